@@ -1,0 +1,16 @@
+"""sb3-ais: approximate-information-state PPO for Stable-Baselines3."""
+
+from sb3_ais.ais_ppo import AISPPO, AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy, NonFiniteLossError
+from sb3_ais.gru_ppo import GRUPPO
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AISPPO",
+    "GRUPPO",
+    "AISGRUPolicy",
+    "CnnAISGRUPolicy",
+    "MultiInputAISGRUPolicy",
+    "NonFiniteLossError",
+    "__version__",
+]

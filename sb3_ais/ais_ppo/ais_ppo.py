@@ -1,0 +1,530 @@
+"""PPO with an approximate-information-state (AIS) history compressor trained by its own loss and optimiser."""
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3 import PPO
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import FloatSchedule, explained_variance, obs_as_tensor, update_learning_rate
+from stable_baselines3.common.vec_env import VecEnv
+from torch.nn import functional as F
+
+from sb3_ais.ais_ppo.policies import AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy
+from sb3_ais.common.actions import action_encoding_dim, check_action_space
+from sb3_ais.common.buffers import (
+    AISDictRolloutBuffer,
+    AISRolloutBuffer,
+    AISRolloutBufferSamples,
+    next_observations_from_step,
+)
+from sb3_ais.common.ipm import IPM_NAMES, TRANSITION_HEAD_FOR_IPM
+from sb3_ais.common.policies import AISActorCriticPolicy
+from sb3_ais.common.sequences import scatter_to_sequences
+
+SelfAISPPO = TypeVar("SelfAISPPO", bound="AISPPO")
+
+# Policy keyword arguments that AISPPO derives from its own parameters.
+_ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components")
+
+
+class NonFiniteLossError(RuntimeError):
+    """Raised when the PPO or the AIS loss becomes NaN or infinite during training."""
+
+
+def _check_positive_rate(name: str, value: float | Schedule) -> None:
+    initial = value(1.0) if callable(value) else value
+    if not np.isfinite(initial) or initial <= 0:
+        raise ValueError(f"{name} must be positive, got {initial} (initial value)")
+
+
+class AISPPO(PPO):
+    """
+    PPO on an approximate information state (Patil, Mahajan, Precup: "On learning history based policies for
+    controlling Markov decision processes").
+
+    A GRU compresses the history (s_t, a_{t-1}) into the AIS z_t. Reward and next-state predictors on (z_t, a_t)
+    train the GRU with the AIS loss ``λ (r̂ - r)² + (1 - λ) d(P̂, s_{t+1})²`` and its own (faster) Adam; actor and
+    critic on z_t are trained by PPO. Defaults are the paper's table "Hyperparameters".
+
+    The paper's GRU-PPO baseline (same GRU, no AIS loss, PPO gradients through the GRU) is
+    ``AISPPO(..., use_ais_loss=False)`` or ``sb3_ais.GRUPPO``.
+
+    :param policy: The policy model (``"AISGRUPolicy"``, ``"CnnAISGRUPolicy"``, ``"MultiInputAISGRUPolicy"``)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: PPO (actor and critic) learning rate, a float or a schedule of the remaining progress
+    :param n_steps: Steps per environment per update
+    :param batch_size: Steps per minibatch (minibatches hold whole sequences, so sizes vary by up to
+        ``sequence_length - 1``)
+    :param n_epochs: Passes over the rollout per update
+    :param gamma: Discount factor
+    :param gae_lambda: GAE λ
+    :param clip_range: PPO clipping parameter (float or schedule)
+    :param clip_range_vf: Value clipping parameter (None: no value clipping)
+    :param normalize_advantage: Normalise the advantages per minibatch
+    :param ent_coef: Entropy coefficient
+    :param vf_coef: Value loss coefficient
+    :param max_grad_norm: Gradient clipping norm, applied to each optimiser's parameters
+    :param use_sde: Use generalised State Dependent Exploration
+    :param sde_sample_freq: gSDE noise resampling frequency (-1: only at rollout start)
+    :param target_kl: Stop the update epochs early when the approximate KL exceeds 1.5 x target_kl
+    :param ais_learning_rate: Learning rate of the AIS optimiser (GRU and predictors), float or schedule
+    :param ais_lambda: λ in [0, 1], the weight of the reward loss in the AIS loss
+    :param ais_ipm: Distance d between P̂ and the next state: ``"mmd_energy"`` (paper's default), ``"mmd_gaussian"``,
+        ``"mmd_laplace"``, ``"kl_gaussian"`` or ``"kl_mixture"`` (KL surrogate of the Wasserstein distance)
+    :param ais_kernel_bandwidth: Bandwidth of the Gaussian and Laplace kernels
+    :param ais_mmd_samples: Samples of P̂ per step for the Gaussian and Laplace MMD estimates (>= 2)
+    :param ais_mixture_components: Number of Gaussians of P̂ for ``"kl_mixture"``
+    :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline (and lets PPO
+        gradients into the GRU unless ``policy_kwargs["detach_ais"]`` says otherwise)
+    :param sequence_length: Longest training sequence (truncated backpropagation through time); sequences also
+        end at episode starts
+    :param stats_window_size: Window size for the rollout logging
+    :param tensorboard_log: The log location for tensorboard (if None, no logging)
+    :param policy_kwargs: Additional arguments for the policy (e.g. ``gru_hidden_size``, ``detach_ais``)
+    :param verbose: Verbosity level: 0 none, 1 info, 2 debug
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...)
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "AISGRUPolicy": AISGRUPolicy,
+        "CnnAISGRUPolicy": CnnAISGRUPolicy,
+        "MultiInputAISGRUPolicy": MultiInputAISGRUPolicy,
+    }
+    policy: AISActorCriticPolicy
+    rollout_buffer: AISRolloutBuffer | AISDictRolloutBuffer  # type: ignore[assignment]
+
+    def __init__(
+        self,
+        policy: str | type[AISActorCriticPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 3.5e-4,
+        n_steps: int = 2048,
+        batch_size: int = 512,
+        n_epochs: int = 12,
+        gamma: float = 0.99,
+        gae_lambda: float = 0.95,
+        clip_range: float | Schedule = 0.2,
+        clip_range_vf: None | float | Schedule = None,
+        normalize_advantage: bool = True,
+        ent_coef: float = 0.0,
+        vf_coef: float = 0.5,
+        max_grad_norm: float = 0.5,
+        use_sde: bool = False,
+        sde_sample_freq: int = -1,
+        target_kl: float | None = None,
+        ais_learning_rate: float | Schedule = 1.5e-3,
+        ais_lambda: float = 0.3,
+        ais_ipm: str = "mmd_energy",
+        ais_kernel_bandwidth: float = 1.0,
+        ais_mmd_samples: int = 8,
+        ais_mixture_components: int = 5,
+        use_ais_loss: bool = True,
+        sequence_length: int = 32,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        # Checks that need no environment come first, so a wrong value fails before any env is built.
+        _check_positive_rate("learning_rate", learning_rate)
+        _check_positive_rate("ais_learning_rate", ais_learning_rate)
+        if not 0.0 <= ais_lambda <= 1.0:
+            raise ValueError(f"ais_lambda must be in [0, 1], got {ais_lambda}")
+        if ais_ipm not in IPM_NAMES:
+            raise ValueError(f"ais_ipm must be one of {IPM_NAMES}, got {ais_ipm!r}")
+        if not ais_kernel_bandwidth > 0:
+            raise ValueError(f"ais_kernel_bandwidth must be positive, got {ais_kernel_bandwidth}")
+        if ais_mmd_samples < 2:
+            raise ValueError(f"ais_mmd_samples must be >= 2 (unbiased MMD estimate), got {ais_mmd_samples}")
+        if ais_mixture_components < 1:
+            raise ValueError(f"ais_mixture_components must be >= 1, got {ais_mixture_components}")
+        if sequence_length < 1:
+            raise ValueError(f"sequence_length must be >= 1, got {sequence_length}")
+        if batch_size < sequence_length:
+            raise ValueError(
+                f"batch_size ({batch_size}) must be >= sequence_length ({sequence_length}): minibatches hold whole sequences"
+            )
+        policy_kwargs = dict(policy_kwargs or {})
+        owned = [key for key in _ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
+        if owned and _init_setup_model:
+            raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
+        if not use_ais_loss:
+            policy_kwargs.setdefault("detach_ais", False)
+
+        self.ais_learning_rate = ais_learning_rate
+        self.ais_lambda = ais_lambda
+        self.ais_ipm = ais_ipm
+        self.ais_kernel_bandwidth = ais_kernel_bandwidth
+        self.ais_mmd_samples = ais_mmd_samples
+        self.ais_mixture_components = ais_mixture_components
+        self.use_ais_loss = use_ais_loss
+        self.sequence_length = sequence_length
+        self._last_gru_state: tuple[th.Tensor, th.Tensor] | None = None
+
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            n_steps=n_steps,
+            batch_size=batch_size,
+            n_epochs=n_epochs,
+            gamma=gamma,
+            gae_lambda=gae_lambda,
+            clip_range=clip_range,
+            clip_range_vf=clip_range_vf,
+            normalize_advantage=normalize_advantage,
+            ent_coef=ent_coef,
+            vf_coef=vf_coef,
+            max_grad_norm=max_grad_norm,
+            use_sde=use_sde,
+            sde_sample_freq=sde_sample_freq,
+            target_kl=target_kl,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=False,
+        )
+        if self.env is not None:
+            check_action_space(self.action_space)
+            self._check_observation_space()
+            if batch_size > self.n_steps * self.n_envs:
+                raise ValueError(
+                    f"batch_size ({batch_size}) must be <= n_steps * n_envs ({self.n_steps} * {self.n_envs})"
+                )
+        if _init_setup_model:
+            self._setup_model()
+
+    def _check_observation_space(self) -> None:
+        is_dict = isinstance(self.observation_space, spaces.Dict)
+        wants_dict = issubclass(self.policy_class, MultiInputAISGRUPolicy)
+        if is_dict and not wants_dict:
+            raise ValueError("Dict observation spaces need policy 'MultiInputAISGRUPolicy'")
+        if wants_dict and not is_dict:
+            raise ValueError(f"'MultiInputAISGRUPolicy' needs a Dict observation space, got {self.observation_space}")
+        supported = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
+        if not isinstance(self.observation_space, supported):
+            raise ValueError(f"observation_space {self.observation_space} is not supported by AISPPO")
+
+    def _setup_model(self) -> None:
+        # The policy's predictor shapes and the buffer's extra fields follow from the algorithm's parameters.
+        self.policy_kwargs = {
+            **self.policy_kwargs,
+            "use_ais_loss": self.use_ais_loss,
+            "transition_head": TRANSITION_HEAD_FOR_IPM[self.ais_ipm],
+            "n_mixture_components": self.ais_mixture_components,
+        }
+        if not self.use_ais_loss:
+            self.policy_kwargs.setdefault("detach_ais", False)
+        is_dict = isinstance(self.observation_space, spaces.Dict)
+        self.rollout_buffer_class = AISDictRolloutBuffer if is_dict else AISRolloutBuffer
+        self.rollout_buffer_kwargs = dict(
+            hidden_size=self.policy_kwargs.get("gru_hidden_size", 256),
+            action_dim=action_encoding_dim(self.action_space),
+        )
+        super()._setup_model()
+        self.ais_lr_schedule = FloatSchedule(self.ais_learning_rate)
+        self._last_gru_state = None
+
+    def _excluded_save_params(self) -> list[str]:
+        # The recurrent state belongs to the current episodes of the current env, like _last_obs's history.
+        return [*super()._excluded_save_params(), "_last_gru_state"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
+        names = ["policy", "policy.optimizer"]
+        if self.policy.ais_optimizer is not None:
+            names.append("policy.ais_optimizer")
+        return names, []
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ) -> tuple[int, BaseCallback]:
+        previous_obs = getattr(self, "_last_obs", None)
+        result = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        state = self._last_gru_state
+        if state is None or self._last_obs is not previous_obs or state[0].shape[0] != self.n_envs:
+            # Fresh env observations (or a loaded model): the history starts here.
+            self._last_gru_state = self.policy.initial_state(self.n_envs)
+            self._last_episode_starts = np.ones((self.n_envs,), dtype=bool)
+        return result
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # Rollout: SB3's loop plus the recurrent state and the AIS fields (terminal observations, raw rewards)
+    # ----------------------------------------------------------------------------------------------------------------
+    def collect_rollouts(
+        self,
+        env: VecEnv,
+        callback: BaseCallback,
+        rollout_buffer: RolloutBuffer,
+        n_rollout_steps: int,
+    ) -> bool:
+        """
+        Collect experiences with the current policy into the AIS rollout buffer.
+
+        :param env: The training environment
+        :param callback: Callback called at each step (and at the beginning and end of the rollout)
+        :param rollout_buffer: Buffer to fill with rollouts
+        :param n_rollout_steps: Number of experiences to collect per environment
+        :return: True if the rollout completed, False if a callback stopped it
+        """
+        assert isinstance(rollout_buffer, (AISRolloutBuffer, AISDictRolloutBuffer))
+        assert self._last_obs is not None and self._last_gru_state is not None, "call learn() (it sets up the state)"
+        self.policy.set_training_mode(False)
+        n_steps = 0
+        rollout_buffer.reset()
+        if self.use_sde:
+            self.policy.reset_noise(env.num_envs)
+        callback.on_rollout_start()
+        hidden, previous_action = self._last_gru_state
+
+        while n_steps < n_rollout_steps:
+            if self.use_sde and self.sde_sample_freq > 0 and n_steps % self.sde_sample_freq == 0:
+                self.policy.reset_noise(env.num_envs)
+
+            with th.no_grad():
+                obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
+                if self._last_episode_starts.any():  # type: ignore[union-attr]
+                    keep = th.as_tensor(~self._last_episode_starts, dtype=th.float32, device=self.device).unsqueeze(1)  # type: ignore[operator]
+                    hidden, previous_action = hidden * keep, previous_action * keep
+                hidden_before = hidden
+                actions, values, log_probs, hidden = self.policy(obs_tensor, hidden_before, previous_action)
+                encoded_actions = self.policy.action_encoder(actions)
+            actions_np = actions.cpu().numpy()
+            clipped_actions = actions_np
+            if isinstance(self.action_space, spaces.Box):
+                if self.policy.squash_output:
+                    clipped_actions = self.policy.unscale_action(clipped_actions)
+                else:
+                    clipped_actions = np.clip(actions_np, self.action_space.low, self.action_space.high)
+
+            new_obs, rewards, dones, infos = env.step(clipped_actions)
+            self.num_timesteps += env.num_envs
+            callback.update_locals(locals())
+            if not callback.on_step():
+                return False
+            self._update_info_buffer(infos, dones)
+            n_steps += 1
+            if isinstance(self.action_space, spaces.Discrete):
+                actions_np = actions_np.reshape(-1, 1)
+
+            next_obs = next_observations_from_step(new_obs, dones, infos)
+            ais_rewards = np.array(rewards, dtype=np.float32)
+            truncated = [i for i, done in enumerate(dones) if done and infos[i].get("TimeLimit.truncated", False)]
+            if truncated:
+                # Bootstrap time-outs with V of the terminal observation, one GRU step past the last state.
+                with th.no_grad():
+                    terminal_obs = obs_as_tensor(_select(next_obs, truncated), self.device)
+                    terminal_ais = self.policy.gru_step(terminal_obs, hidden[truncated], encoded_actions[truncated])
+                    terminal_values = self.policy.value(terminal_ais).flatten().cpu().numpy()
+                rewards = rewards.astype(np.float32, copy=True)
+                rewards[truncated] += self.gamma * terminal_values
+
+            rollout_buffer.add_ais_fields(hidden_before.cpu().numpy(), previous_action.cpu().numpy(), ais_rewards, next_obs)
+            rollout_buffer.add(
+                self._last_obs,  # type: ignore[arg-type]
+                actions_np,
+                rewards,
+                self._last_episode_starts,  # type: ignore[arg-type]
+                values,
+                log_probs,
+            )
+            self._last_obs = new_obs  # type: ignore[assignment]
+            self._last_episode_starts = dones
+            previous_action = encoded_actions
+
+        with th.no_grad():
+            last_ais = self.policy.gru_step(
+                obs_as_tensor(new_obs, self.device),  # type: ignore[arg-type]
+                hidden,
+                previous_action,
+                th.as_tensor(dones, dtype=th.float32, device=self.device),
+            )
+            values = self.policy.value(last_ais)
+        self._last_gru_state = (hidden, previous_action)
+        rollout_buffer.compute_returns_and_advantage(last_values=values, dones=dones)
+        callback.update_locals(locals())
+        callback.on_rollout_end()
+        return True
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # Update: one GRU pass per minibatch feeds both losses; each optimiser steps its own parameters
+    # ----------------------------------------------------------------------------------------------------------------
+    def _encode_minibatch(self, batch: AISRolloutBufferSamples) -> th.Tensor:
+        mask = batch.sequence_mask
+        features = scatter_to_sequences(self.policy.extract_features(batch.observations), mask)  # type: ignore[arg-type]
+        previous_actions = scatter_to_sequences(batch.previous_actions, mask)
+        return self.policy.encode_sequences(features, previous_actions, batch.initial_hidden)[mask]
+
+    def ais_losses(self, ais: th.Tensor, batch: AISRolloutBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        """
+        The AIS loss of a minibatch: ``λ mean (r̂ - r)² + (1 - λ) mean d(P̂, s_{t+1})²``.
+
+        :param ais: AIS z_t of the minibatch's steps
+        :param batch: the minibatch
+        :return: ``(ais_loss, reward_loss, transition_loss)``
+        """
+        encoded_actions = self.policy.action_encoder(batch.actions)
+        reward_loss = F.mse_loss(self.policy.predict_reward(ais, encoded_actions), batch.ais_rewards)
+        transition_loss = self.policy.transition_loss(
+            self.policy.next_state_distribution(ais, encoded_actions),
+            self.policy.next_state_target(batch.next_observations),
+            self.ais_ipm,
+            self.ais_kernel_bandwidth,
+            self.ais_mmd_samples,
+        ).mean()
+        return self.ais_lambda * reward_loss + (1.0 - self.ais_lambda) * transition_loss, reward_loss, transition_loss
+
+    def train(self) -> None:
+        """Update the AIS generator and the actor-critic with the current rollout buffer."""
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        if self.policy.ais_optimizer is not None:
+            ais_learning_rate = self.ais_lr_schedule(self._current_progress_remaining)
+            update_learning_rate(self.policy.ais_optimizer, ais_learning_rate)
+            self.logger.record("train/ais_learning_rate", ais_learning_rate)
+        clip_range = self.clip_range(self._current_progress_remaining)  # type: ignore[operator]
+        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)  # type: ignore[operator]
+        # Drawn from NumPy's global generator, so set_random_seed() makes the minibatch order reproducible.
+        rng = np.random.default_rng(np.random.randint(2**31))
+        ppo_parameters, ais_parameters = self.policy.ppo_parameters(), self.policy.ais_parameters()
+
+        stats: dict[str, list[float]] = {
+            key: [] for key in ("entropy", "pg", "value", "kl", "clip", "ais", "ais_reward", "ais_transition")
+        }
+        continue_training = True
+        loss = th.zeros(())
+        for epoch in range(self.n_epochs):
+            for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
+                ais = self._encode_minibatch(batch)
+                actions = batch.actions.long().flatten() if isinstance(self.action_space, spaces.Discrete) else batch.actions
+                values, log_prob, entropy = self.policy.evaluate_actions_on_ais(ais, actions)
+                values = values.flatten()
+
+                advantages = batch.advantages
+                if self.normalize_advantage and len(advantages) > 1:
+                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                ratio = th.exp(log_prob - batch.old_log_prob)
+                policy_loss = -th.min(advantages * ratio, advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)).mean()
+                if clip_range_vf is not None:
+                    values = batch.old_values + th.clamp(values - batch.old_values, -clip_range_vf, clip_range_vf)
+                value_loss = F.mse_loss(batch.returns, values)
+                entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
+                loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+                if not th.isfinite(loss):
+                    raise NonFiniteLossError(
+                        f"PPO loss is {loss.item()} (policy {policy_loss.item()}, value {value_loss.item()}) "
+                        f"at update {self._n_updates}"
+                    )
+
+                total_loss = loss
+                if self.use_ais_loss:
+                    ais_loss, reward_loss, transition_loss = self.ais_losses(ais, batch)
+                    if not th.isfinite(ais_loss):
+                        raise NonFiniteLossError(
+                            f"AIS loss is {ais_loss.item()} (reward {reward_loss.item()}, transition "
+                            f"{transition_loss.item()}) at update {self._n_updates}"
+                        )
+                    total_loss = loss + ais_loss
+                    stats["ais"].append(ais_loss.item())
+                    stats["ais_reward"].append(reward_loss.item())
+                    stats["ais_transition"].append(transition_loss.item())
+
+                with th.no_grad():
+                    log_ratio = log_prob - batch.old_log_prob
+                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().numpy()
+                stats["pg"].append(policy_loss.item())
+                stats["value"].append(value_loss.item())
+                stats["entropy"].append(entropy_loss.item())
+                stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+                stats["kl"].append(float(approx_kl_div))
+                if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
+                    continue_training = False
+                    if self.verbose >= 1:
+                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
+                    break
+
+                # Parameter sets are disjoint, so one backward pass gives each optimiser its own gradients.
+                self.policy.optimizer.zero_grad()
+                if self.policy.ais_optimizer is not None:
+                    self.policy.ais_optimizer.zero_grad()
+                total_loss.backward()
+                th.nn.utils.clip_grad_norm_(ppo_parameters, self.max_grad_norm)
+                self.policy.optimizer.step()
+                if self.policy.ais_optimizer is not None:
+                    th.nn.utils.clip_grad_norm_(ais_parameters, self.max_grad_norm)
+                    self.policy.ais_optimizer.step()
+            self._n_updates += 1
+            if not continue_training:
+                break
+
+        explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
+        self.logger.record("train/entropy_loss", np.mean(stats["entropy"]))
+        self.logger.record("train/policy_gradient_loss", np.mean(stats["pg"]))
+        self.logger.record("train/value_loss", np.mean(stats["value"]))
+        self.logger.record("train/approx_kl", np.mean(stats["kl"]))
+        self.logger.record("train/clip_fraction", np.mean(stats["clip"]))
+        self.logger.record("train/loss", loss.item())
+        self.logger.record("train/explained_variance", explained_var)
+        if self.use_ais_loss:
+            self.logger.record("train/ais_loss", np.mean(stats["ais"]))
+            self.logger.record("train/ais_reward_loss", np.mean(stats["ais_reward"]))
+            self.logger.record("train/ais_transition_loss", np.mean(stats["ais_transition"]))
+        if hasattr(self.policy, "log_std"):
+            self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/clip_range", clip_range)
+        if clip_range_vf is not None:
+            self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def learn(  # type: ignore[override]
+        self: SelfAISPPO,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 1,
+        tb_log_name: str = "AISPPO",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfAISPPO:
+        """
+        Train the model (as ``PPO.learn``; only the default TensorBoard run name differs).
+
+        :param total_timesteps: Total number of environment steps to train on
+        :param callback: Callback(s) called at every step
+        :param log_interval: Log every ``log_interval`` updates
+        :param tb_log_name: Name of the TensorBoard run
+        :param reset_num_timesteps: Whether or not to reset the current timestep number (used in logging)
+        :param progress_bar: Display a progress bar using tqdm and rich
+        :return: the trained model
+        """
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+
+def _select(obs: np.ndarray | dict[str, np.ndarray], indices: list[int]) -> np.ndarray | dict[str, np.ndarray]:
+    if isinstance(obs, dict):
+        return {key: value[indices] for key, value in obs.items()}
+    return obs[indices]

@@ -1,0 +1,7 @@
+"""Policy aliases of AISPPO, named as SB3 names its own (``MlpPolicy``, ``CnnPolicy``, ``MultiInputPolicy``)."""
+
+from sb3_ais.common.policies import AISActorCriticCnnPolicy, AISActorCriticPolicy, AISMultiInputActorCriticPolicy
+
+AISGRUPolicy = AISActorCriticPolicy
+CnnAISGRUPolicy = AISActorCriticCnnPolicy
+MultiInputAISGRUPolicy = AISMultiInputActorCriticPolicy

@@ -1,0 +1,242 @@
+"""
+Rollout buffers that also keep what the GRU and the AIS loss need, and hand out minibatches of whole sequences.
+
+Beside SB3's fields each step stores: the hidden state h_{t-1} before the step (used where a sequence starts
+mid-episode), the encoded previous action a_{t-1}, the true next observation s_{t+1} (the terminal observation
+at an episode end, never the reset observation), and the reward as the environment gave it (SB3 adds the
+bootstrapped value of truncated episodes to ``rewards``; the AIS must predict the reward itself).
+"""
+
+from collections.abc import Generator
+from typing import NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
+from stable_baselines3.common.type_aliases import TensorDict
+
+from sb3_ais.common.sequences import SequenceLayout, build_sequences, minibatch_sequence_ids, padded_indices
+
+
+class AISRolloutBufferSamples(NamedTuple):
+    """
+    One minibatch: per-step fields for the valid steps of its sequences (in sequence-major order), plus the
+    sequence mask that scatters them into ``(n_sequences, sequence_length)`` for the GRU.
+    """
+
+    observations: th.Tensor | TensorDict
+    actions: th.Tensor
+    old_values: th.Tensor
+    old_log_prob: th.Tensor
+    advantages: th.Tensor
+    returns: th.Tensor
+    next_observations: th.Tensor | TensorDict
+    ais_rewards: th.Tensor
+    previous_actions: th.Tensor
+    initial_hidden: th.Tensor
+    sequence_mask: th.Tensor
+
+
+class _AISStorage:
+    """Fields and sampling shared by the array and the Dict-observation buffers."""
+
+    # Provided by the RolloutBuffer base classes.
+    buffer_size: int
+    n_envs: int
+    pos: int
+    full: bool
+    generator_ready: bool
+    device: th.device
+    observations: np.ndarray | dict[str, np.ndarray]
+    actions: np.ndarray
+    values: np.ndarray
+    log_probs: np.ndarray
+    advantages: np.ndarray
+    returns: np.ndarray
+    episode_starts: np.ndarray
+
+    def _reset_ais_fields(self, hidden_size: int, action_dim: int) -> None:
+        self.hidden_before = np.zeros((self.buffer_size, self.n_envs, hidden_size), dtype=np.float32)
+        self.previous_actions = np.zeros((self.buffer_size, self.n_envs, action_dim), dtype=np.float32)
+        self.ais_rewards = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
+        self.layout: SequenceLayout | None = None
+
+    def add_ais_fields(
+        self, hidden_before: np.ndarray, previous_actions: np.ndarray, ais_rewards: np.ndarray, next_obs: np.ndarray | dict
+    ) -> None:
+        """
+        Store the AIS fields of the step about to be added with ``add()`` (call it first).
+
+        :param hidden_before: h_{t-1} after the episode-start reset, shape ``(n_envs, hidden_size)``
+        :param previous_actions: encoded a_{t-1} after the reset, shape ``(n_envs, action_dim)``
+        :param ais_rewards: r_t as given by the (possibly normalised) environment, shape ``(n_envs,)``
+        :param next_obs: true next observation s_{t+1} (terminal observation where the episode ended)
+        """
+        self.hidden_before[self.pos] = hidden_before
+        self.previous_actions[self.pos] = previous_actions
+        self.ais_rewards[self.pos] = ais_rewards
+        self._store_next_obs(next_obs)
+
+    def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
+        raise NotImplementedError
+
+    def _flatten_ais_fields(self) -> None:
+        for name in ("hidden_before", "previous_actions", "ais_rewards"):
+            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])  # type: ignore[attr-defined]
+
+    def sequence_minibatches(
+        self, batch_size: int, sequence_length: int, rng: np.random.Generator
+    ) -> Generator[AISRolloutBufferSamples, None, None]:
+        """
+        Shuffled minibatches of whole sequences with about ``batch_size`` steps each.
+
+        :param batch_size: target number of steps per minibatch
+        :param sequence_length: longest sequence (truncated backpropagation length)
+        :param rng: random generator
+        """
+        assert self.full, "the rollout buffer must be full before sampling"
+        if not self.generator_ready:
+            # Sequences are cut on the (n_steps, n_envs) layout, before flattening env-major.
+            self.layout = build_sequences(self.episode_starts, sequence_length)
+            self._flatten_all()
+            self.generator_ready = True
+        assert self.layout is not None
+        for sequence_ids in minibatch_sequence_ids(self.layout, batch_size, rng):
+            indices, mask = padded_indices(self.layout, sequence_ids)
+            flat = indices[mask]
+            yield AISRolloutBufferSamples(
+                observations=self._gather_obs(self.observations, flat),
+                actions=self.to_torch(self.actions[flat]),  # type: ignore[attr-defined]
+                old_values=self.to_torch(self.values[flat].flatten()),  # type: ignore[attr-defined]
+                old_log_prob=self.to_torch(self.log_probs[flat].flatten()),  # type: ignore[attr-defined]
+                advantages=self.to_torch(self.advantages[flat].flatten()),  # type: ignore[attr-defined]
+                returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
+                next_observations=self._gather_obs(self.next_observations, flat),  # type: ignore[attr-defined]
+                ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
+                previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
+                initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
+                sequence_mask=th.as_tensor(mask, device=self.device),
+            )
+
+    def _flatten_all(self) -> None:
+        raise NotImplementedError
+
+    def _gather_obs(self, observations: np.ndarray | dict[str, np.ndarray], flat: np.ndarray) -> th.Tensor | TensorDict:
+        if isinstance(observations, dict):
+            return {key: self.to_torch(obs[flat]) for key, obs in observations.items()}  # type: ignore[attr-defined]
+        return self.to_torch(observations[flat])  # type: ignore[attr-defined]
+
+
+class AISRolloutBuffer(_AISStorage, RolloutBuffer):
+    """
+    ``RolloutBuffer`` with the AIS fields, for array observations.
+
+    :param buffer_size: Number of steps per env (n_steps)
+    :param observation_space: Observation space
+    :param action_space: Action space
+    :param device: PyTorch device
+    :param gae_lambda: GAE λ
+    :param gamma: Discount factor
+    :param n_envs: Number of parallel environments
+    :param hidden_size: GRU hidden size
+    :param action_dim: Size of the encoded action
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        gae_lambda: float = 1,
+        gamma: float = 0.99,
+        n_envs: int = 1,
+        hidden_size: int = 256,
+        action_dim: int = 1,
+    ):
+        self.hidden_size, self.action_dim = hidden_size, action_dim
+        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
+
+    def reset(self) -> None:
+        super().reset()
+        self.next_observations = np.zeros_like(self.observations)
+        self._reset_ais_fields(self.hidden_size, self.action_dim)
+
+    def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
+        self.next_observations[self.pos] = np.asarray(next_obs).reshape(self.next_observations.shape[1:])
+
+    def _flatten_all(self) -> None:
+        for name in ("observations", "next_observations", "actions", "values", "log_probs", "advantages", "returns"):
+            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
+        self._flatten_ais_fields()
+
+
+class AISDictRolloutBuffer(_AISStorage, DictRolloutBuffer):
+    """
+    ``DictRolloutBuffer`` with the AIS fields, for Dict observations. Parameters as ``AISRolloutBuffer``.
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Dict,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        gae_lambda: float = 1,
+        gamma: float = 0.99,
+        n_envs: int = 1,
+        hidden_size: int = 256,
+        action_dim: int = 1,
+    ):
+        self.hidden_size, self.action_dim = hidden_size, action_dim
+        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
+
+    def reset(self) -> None:
+        super().reset()
+        self.next_observations = {key: np.zeros_like(obs) for key, obs in self.observations.items()}
+        self._reset_ais_fields(self.hidden_size, self.action_dim)
+
+    def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
+        assert isinstance(next_obs, dict)
+        for key, value in next_obs.items():
+            self.next_observations[key][self.pos] = np.asarray(value).reshape(self.next_observations[key].shape[1:])
+
+    def _flatten_all(self) -> None:
+        for store in (self.observations, self.next_observations):
+            for key in store:
+                store[key] = self.swap_and_flatten(store[key])
+        for name in ("actions", "values", "log_probs", "advantages", "returns"):
+            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
+        self._flatten_ais_fields()
+
+
+def next_observations_from_step(
+    new_obs: np.ndarray | dict[str, np.ndarray], dones: np.ndarray, infos: list[dict]
+) -> np.ndarray | dict[str, np.ndarray]:
+    """
+    The true s_{t+1} of every env after ``VecEnv.step``: the terminal observation where the episode ended (SB3
+    puts it in ``infos``; VecNormalize normalises it as it normalises ``new_obs``), else the new observation.
+
+    :param new_obs: observations returned by ``step`` (reset observations where ``dones``)
+    :param dones: episode ends
+    :param infos: infos returned by ``step``
+    :return: next observations, same structure as ``new_obs``
+    """
+    ended = np.flatnonzero(dones)
+    if len(ended) == 0:
+        return new_obs
+    for idx in ended:
+        if "terminal_observation" not in infos[idx]:
+            raise KeyError(f"env {idx} ended an episode without 'terminal_observation' in its info (not an SB3 VecEnv?)")
+    if isinstance(new_obs, dict):
+        result = {key: value.copy() for key, value in new_obs.items()}
+        for idx in ended:
+            for key in result:
+                result[key][idx] = infos[idx]["terminal_observation"][key]
+        return result
+    result_array = new_obs.copy()
+    for idx in ended:
+        result_array[idx] = infos[idx]["terminal_observation"]
+    return result_array
+

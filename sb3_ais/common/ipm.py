@@ -1,0 +1,134 @@
+"""
+Transition losses d(P̂, s_{t+1})² for the AIS loss, one small pure function per IPM choice.
+
+Every function takes the parameters of the predicted next-state distribution P̂(· | z_t, a_t) and the
+observed next state x = s_{t+1} (one sample of the true P(· | s_t, a_t)) and returns one loss value per
+step (shape ``(batch,)``); the caller averages. Notation follows the paper's "Algorithmic Details" section.
+"""
+
+from collections.abc import Callable
+
+import torch as th
+
+IPM_NAMES = ("mmd_energy", "mmd_gaussian", "mmd_laplace", "kl_gaussian", "kl_mixture")
+
+# What each IPM needs from the next-state head: only a mean, a diagonal Gaussian, or a Gaussian mixture.
+TRANSITION_HEAD_FOR_IPM = {
+    "mmd_energy": "mean",
+    "mmd_gaussian": "gaussian",
+    "mmd_laplace": "gaussian",
+    "kl_gaussian": "gaussian",
+    "kl_mixture": "mixture",
+}
+
+
+def energy_mmd_surrogate(mean: th.Tensor, next_state: th.Tensor) -> th.Tensor:
+    """
+    MMD² surrogate for the energy-distance kernel (p = 2), the paper's default:
+
+    ``loss = (m - 2 x)ᵀ m``,
+
+    where m is the mean of P̂. Since ``(m - 2x)ᵀ m = ‖m - x‖² - ‖x‖²`` its gradient with respect to m equals that of
+    ``‖m - x‖²``, and it is an unbiased estimate of ∇ MMD²(P, P̂) (Proposition "prop-imp2" of the paper).
+
+    :param mean: predicted next-state mean m, shape ``(batch, dim)``
+    :param next_state: observed next state x, shape ``(batch, dim)``
+    :return: per-step surrogate, shape ``(batch,)``
+    """
+    return ((mean - 2.0 * next_state) * mean).sum(dim=-1)
+
+
+def gaussian_kernel(x: th.Tensor, y: th.Tensor, bandwidth: float) -> th.Tensor:
+    """
+    Gaussian (RBF) kernel ``k(x, y) = exp(-‖x - y‖² / (2 σ²))`` on the last dimension, broadcasting the rest.
+
+    :param x: first points, shape ``(..., dim)``
+    :param y: second points, shape ``(..., dim)``
+    :param bandwidth: σ > 0
+    :return: kernel values, shape ``(...)``
+    """
+    return th.exp(-((x - y) ** 2).sum(dim=-1) / (2.0 * bandwidth**2))
+
+
+def laplace_kernel(x: th.Tensor, y: th.Tensor, bandwidth: float) -> th.Tensor:
+    """
+    Laplace kernel ``k(x, y) = exp(-‖x - y‖₂ / σ)`` on the last dimension, broadcasting the rest.
+
+    A small constant inside the square root keeps the gradient finite where x = y.
+
+    :param x: first points, shape ``(..., dim)``
+    :param y: second points, shape ``(..., dim)``
+    :param bandwidth: σ > 0
+    :return: kernel values, shape ``(...)``
+    """
+    distance = th.sqrt(((x - y) ** 2).sum(dim=-1) + 1e-12)
+    return th.exp(-distance / bandwidth)
+
+
+KERNELS: dict[str, Callable[[th.Tensor, th.Tensor, float], th.Tensor]] = {
+    "mmd_gaussian": gaussian_kernel,
+    "mmd_laplace": laplace_kernel,
+}
+
+
+def kernel_mmd_squared(
+    samples: th.Tensor,
+    next_state: th.Tensor,
+    kernel: Callable[[th.Tensor, th.Tensor, float], th.Tensor],
+    bandwidth: float,
+) -> th.Tensor:
+    """
+    Unbiased estimate of MMD²(P̂, δ_x) from n ≥ 2 samples w_1..w_n of P̂ (drawn with reparameterisation):
+
+    ``MMD² ≈ 1/(n(n-1)) Σ_{i≠j} k(w_i, w_j) - 2/n Σ_i k(w_i, x) + k(x, x)``.
+
+    Averaged over the data, δ_x is a sample of P(· | s, a), so the expectation differs from MMD²(P̂, P) only by
+    a term that does not depend on P̂: the gradient is an unbiased estimate of ∇ MMD²(P̂, P).
+
+    :param samples: samples of P̂, shape ``(batch, n_samples, dim)``
+    :param next_state: observed next state x, shape ``(batch, dim)``
+    :param kernel: kernel function ``k(x, y, bandwidth)``
+    :param bandwidth: kernel bandwidth σ > 0
+    :return: per-step estimate, shape ``(batch,)``
+    """
+    n_samples = samples.shape[1]
+    if n_samples < 2:
+        raise ValueError(f"kernel_mmd_squared needs at least 2 samples of the predicted distribution, got {n_samples}")
+    gram = kernel(samples.unsqueeze(2), samples.unsqueeze(1), bandwidth)  # (batch, n, n)
+    off_diagonal_sum = gram.sum(dim=(1, 2)) - th.diagonal(gram, dim1=1, dim2=2).sum(dim=1)
+    sample_sample = off_diagonal_sum / (n_samples * (n_samples - 1))
+    sample_target = kernel(samples, next_state.unsqueeze(1), bandwidth).mean(dim=1)
+    target_target = kernel(next_state, next_state, bandwidth)
+    return sample_sample - 2.0 * sample_target + target_target
+
+
+def gaussian_nll(mean: th.Tensor, log_std: th.Tensor, next_state: th.Tensor) -> th.Tensor:
+    """
+    KL surrogate for the Wasserstein distance with a diagonal-Gaussian P̂: the negative log-likelihood
+
+    ``-log P̂(x) = Σ_d [ (x_d - m_d)² / (2 σ_d²) + log σ_d + ½ log 2π ]``.
+
+    The paper writes the surrogate as "+log P̂"; the quantity to minimise is -log P̂ (cross-entropy of P̂ under P).
+
+    :param mean: predicted mean, shape ``(batch, dim)``
+    :param log_std: predicted log standard deviation, shape ``(batch, dim)``
+    :param next_state: observed next state x, shape ``(batch, dim)``
+    :return: per-step negative log-likelihood, shape ``(batch,)``
+    """
+    return th.distributions.Normal(mean, log_std.exp()).log_prob(next_state).sum(dim=-1).neg()
+
+
+def gaussian_mixture_nll(logits: th.Tensor, means: th.Tensor, log_stds: th.Tensor, next_state: th.Tensor) -> th.Tensor:
+    """
+    KL surrogate for the Wasserstein distance with a mixture of K diagonal Gaussians:
+
+    ``-log P̂(x) = -log Σ_k π_k N(x; m_k, diag σ_k²)``, with ``π = softmax(logits)``.
+
+    :param logits: mixture logits, shape ``(batch, K)``
+    :param means: component means, shape ``(batch, K, dim)``
+    :param log_stds: component log standard deviations, shape ``(batch, K, dim)``
+    :param next_state: observed next state x, shape ``(batch, dim)``
+    :return: per-step negative log-likelihood, shape ``(batch,)``
+    """
+    component_log_prob = th.distributions.Normal(means, log_stds.exp()).log_prob(next_state.unsqueeze(1)).sum(dim=-1)
+    return -th.logsumexp(th.log_softmax(logits, dim=-1) + component_log_prob, dim=-1)

@@ -1,0 +1,497 @@
+"""
+Recurrent actor-critic policy with an approximate-information-state (AIS) head.
+
+Data flow at step t (paper, Section "Reinforcement learning with history-based feature abstraction")::
+
+    x_t = [features(s_t), enc(a_{t-1})]          (a_{-1} = 0 and h_{-1} = 0 at an episode start)
+    z_t = h_t = GRU(x_t, h_{t-1})                the AIS
+    actor π(a_t | z_t), critic V(z_t)            on z_t, detached by default (Algorithm 1)
+    r̂(z_t, a_t), P̂(s_{t+1} | z_t, a_t)          the AIS predictors, trained by the AIS loss
+
+The next-state head predicts ``features(s_{t+1})`` (detached): for vector observations the features extractor is
+``FlattenExtractor`` so this is the observation itself; for images and Dict observations it is the extracted
+feature vector of the next observation.
+"""
+
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.distributions import Distribution
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import (
+    BaseFeaturesExtractor,
+    CombinedExtractor,
+    FlattenExtractor,
+    MlpExtractor,
+    NatureCNN,
+    create_mlp,
+)
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
+
+from sb3_ais.common.actions import ActionEncoder
+from sb3_ais.common.ipm import (
+    KERNELS,
+    energy_mmd_surrogate,
+    gaussian_mixture_nll,
+    gaussian_nll,
+    kernel_mmd_squared,
+)
+
+TRANSITION_HEADS = ("mean", "gaussian", "mixture")
+# Keeps predicted standard deviations in a range where the NLL and reparameterised samples stay finite.
+LOG_STD_MIN, LOG_STD_MAX = -10.0, 2.0
+
+
+class GRUState(NamedTuple):
+    """
+    Recurrent state of the policy for n environments, as returned by ``predict``.
+
+    :param hidden: GRU hidden state h_{t}, shape ``(n_envs, gru_hidden_size)``
+    :param previous_action: encoded last action a_t, fed to the GRU at the next step, shape ``(n_envs, action_dim)``
+    """
+
+    hidden: np.ndarray
+    previous_action: np.ndarray
+
+
+class AISActorCriticPolicy(ActorCriticPolicy):
+    """
+    Actor-critic policy on a GRU history compressor trained as an approximate information state.
+
+    :param observation_space: Observation space
+    :param action_space: Action space
+    :param lr_schedule: Learning rate schedule of the PPO optimiser (actor and critic)
+    :param net_arch: Actor and critic layers on top of the AIS (default: one hidden layer of 32, the paper's actor)
+    :param activation_fn: Activation function of the actor, critic and predictors
+    :param ortho_init: Whether to use orthogonal initialisation
+    :param use_sde: Whether to use generalised State Dependent Exploration
+    :param log_std_init: Initial value of the log standard deviation (paper: 0.0)
+    :param full_std: gSDE: use (n_features x n_actions) parameters for the std instead of (n_features,)
+    :param use_expln: gSDE: use ``expln()`` instead of ``exp()`` to keep the std positive
+    :param squash_output: gSDE: squash the output with tanh
+    :param features_extractor_class: Features extractor applied to each observation before the GRU
+    :param features_extractor_kwargs: Keyword arguments of the features extractor
+    :param share_features_extractor: Must be True: actor and critic share the GRU and its extractor
+    :param normalize_images: Whether to divide images by 255
+    :param optimizer_class: Optimiser class of both optimisers (PPO and AIS)
+    :param optimizer_kwargs: Keyword arguments of both optimisers, excluding the learning rate
+    :param gru_hidden_size: Size of the GRU hidden state, i.e. of the AIS z_t (paper: 256)
+    :param predictor_net_arch: Hidden layers of the reward and next-state predictors
+    :param detach_ais: Stop the PPO loss from reaching the GRU (paper's Algorithm 1). False: PPO gradients flow
+        into the GRU too (the GRU-PPO baseline)
+    :param use_ais_loss: Build the AIS predictors and train the GRU with the AIS loss (set by the algorithm)
+    :param transition_head: Form of P̂: ``"mean"`` (energy MMD), ``"gaussian"`` (diagonal Gaussian) or
+        ``"mixture"`` (mixture of diagonal Gaussians); set by the algorithm from its ``ais_ipm``
+    :param n_mixture_components: Number of mixture components when ``transition_head="mixture"``
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        net_arch: list[int] | dict[str, list[int]] | None = None,
+        activation_fn: type[nn.Module] = nn.Tanh,
+        ortho_init: bool = True,
+        use_sde: bool = False,
+        log_std_init: float = 0.0,
+        full_std: bool = True,
+        use_expln: bool = False,
+        squash_output: bool = False,
+        features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
+        features_extractor_kwargs: dict[str, Any] | None = None,
+        share_features_extractor: bool = True,
+        normalize_images: bool = True,
+        optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
+        optimizer_kwargs: dict[str, Any] | None = None,
+        gru_hidden_size: int = 256,
+        predictor_net_arch: list[int] | None = None,
+        detach_ais: bool = True,
+        use_ais_loss: bool = True,
+        transition_head: str = "mean",
+        n_mixture_components: int = 5,
+    ):
+        if gru_hidden_size < 1:
+            raise ValueError(f"gru_hidden_size must be >= 1, got {gru_hidden_size}")
+        if transition_head not in TRANSITION_HEADS:
+            raise ValueError(f"transition_head must be one of {TRANSITION_HEADS}, got {transition_head!r}")
+        if n_mixture_components < 1:
+            raise ValueError(f"n_mixture_components must be >= 1, got {n_mixture_components}")
+        if not share_features_extractor:
+            raise ValueError("share_features_extractor=False is not supported: actor and critic share the GRU (the AIS)")
+        if not use_ais_loss and detach_ais:
+            raise ValueError(
+                "detach_ais=True with use_ais_loss=False would leave the GRU untrained: "
+                "for the GRU-PPO baseline pass detach_ais=False"
+            )
+        # Plain attributes read by _build(), which ActorCriticPolicy.__init__ calls.
+        self.gru_hidden_size = gru_hidden_size
+        self.predictor_net_arch = [64] if predictor_net_arch is None else list(predictor_net_arch)
+        self.detach_ais = detach_ais
+        self.use_ais_loss = use_ais_loss
+        self.transition_head = transition_head
+        self.n_mixture_components = n_mixture_components
+        super().__init__(
+            observation_space,
+            action_space,
+            lr_schedule,
+            net_arch=dict(pi=[32], vf=[32]) if net_arch is None else net_arch,
+            activation_fn=activation_fn,
+            ortho_init=ortho_init,
+            use_sde=use_sde,
+            log_std_init=log_std_init,
+            full_std=full_std,
+            use_expln=use_expln,
+            squash_output=squash_output,
+            features_extractor_class=features_extractor_class,
+            features_extractor_kwargs=features_extractor_kwargs,
+            share_features_extractor=True,
+            normalize_images=normalize_images,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=optimizer_kwargs,
+        )
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # Construction
+    # ----------------------------------------------------------------------------------------------------------------
+    def _build_mlp_extractor(self) -> None:
+        # Actor and critic read the AIS z_t, not the raw features.
+        self.mlp_extractor = MlpExtractor(
+            self.gru_hidden_size, net_arch=self.net_arch, activation_fn=self.activation_fn, device=self.device
+        )
+
+    def _build(self, lr_schedule: Schedule) -> None:
+        self.action_encoder = ActionEncoder(self.action_space, clamp_box=not self.squash_output)
+        self.gru = nn.GRU(self.features_dim + self.action_encoder.dim, self.gru_hidden_size, batch_first=True)
+        predictor_input = self.gru_hidden_size + self.action_encoder.dim
+        self.reward_head: nn.Module | None = None
+        self.next_state_head: nn.Module | None = None
+        if self.use_ais_loss:
+            self.reward_head = nn.Sequential(*create_mlp(predictor_input, 1, self.predictor_net_arch, self.activation_fn))
+            self.next_state_head = nn.Sequential(
+                *create_mlp(predictor_input, self._next_state_head_size(), self.predictor_net_arch, self.activation_fn)
+            )
+        super()._build(lr_schedule)
+        # Two optimisers on disjoint parameters (paper: the AIS generator runs on a faster time scale).
+        self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+        self.ais_optimizer: th.optim.Optimizer | None = None
+        if self.use_ais_loss:
+            # The learning rate is set by the algorithm from its ais_learning_rate schedule before every update.
+            self.ais_optimizer = self.optimizer_class(self.ais_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+
+    def _next_state_head_size(self) -> int:
+        dim = self.features_dim
+        if self.transition_head == "mean":
+            return dim
+        if self.transition_head == "gaussian":
+            return 2 * dim
+        return self.n_mixture_components * (1 + 2 * dim)
+
+    def _history_compressor_modules(self) -> list[nn.Module]:
+        return [self.features_extractor, self.gru]
+
+    def ais_parameters(self) -> list[nn.Parameter]:
+        """
+        Parameters stepped by the AIS optimiser: features extractor, GRU and predictors (empty without the AIS loss).
+
+        :return: list of parameters
+        """
+        if not self.use_ais_loss:
+            return []
+        modules = [*self._history_compressor_modules(), self.reward_head, self.next_state_head]
+        return [p for module in modules for p in module.parameters()]  # type: ignore[union-attr]
+
+    def ppo_parameters(self) -> list[nn.Parameter]:
+        """
+        Parameters stepped by the PPO optimiser: actor and critic, plus the GRU when there is no AIS loss.
+
+        :return: list of parameters
+        """
+        ais_ids = {id(p) for p in self.ais_parameters()}
+        return [p for p in self.parameters() if id(p) not in ais_ids]
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            dict(
+                gru_hidden_size=self.gru_hidden_size,
+                predictor_net_arch=self.predictor_net_arch,
+                detach_ais=self.detach_ais,
+                use_ais_loss=self.use_ais_loss,
+                transition_head=self.transition_head,
+                n_mixture_components=self.n_mixture_components,
+            )
+        )
+        return data
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # History compression
+    # ----------------------------------------------------------------------------------------------------------------
+    def initial_state(self, n_envs: int) -> tuple[th.Tensor, th.Tensor]:
+        """
+        Zero hidden state and zero previous action (the state at an episode start).
+
+        :param n_envs: number of environments
+        :return: ``(hidden, previous_action)`` tensors
+        """
+        return (
+            th.zeros(n_envs, self.gru_hidden_size, device=self.device),
+            th.zeros(n_envs, self.action_encoder.dim, device=self.device),
+        )
+
+    def gru_step(
+        self,
+        obs: PyTorchObs,
+        hidden: th.Tensor,
+        previous_action: th.Tensor,
+        episode_starts: th.Tensor | None = None,
+    ) -> th.Tensor:
+        """
+        One step of the history compressor for a batch of environments (used while acting).
+
+        :param obs: observations s_t
+        :param hidden: h_{t-1}, shape ``(n_envs, gru_hidden_size)``
+        :param previous_action: encoded a_{t-1}, shape ``(n_envs, action_dim)``
+        :param episode_starts: 1 where s_t starts an episode: state and previous action are reset to zero there
+            (None: no env starts an episode)
+        :return: the AIS z_t = h_t, shape ``(n_envs, gru_hidden_size)``
+        """
+        if episode_starts is not None:
+            keep = (1.0 - episode_starts.float()).unsqueeze(-1)
+            hidden, previous_action = hidden * keep, previous_action * keep
+        gru_input = th.cat([self.extract_features(obs), previous_action], dim=1)
+        # The fused cell with nn.GRU's own weights: half the per-call overhead of nn.GRU on a length-1 sequence.
+        gru = self.gru
+        return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
+
+    def encode_sequences(self, features: th.Tensor, previous_actions: th.Tensor, initial_hidden: th.Tensor) -> th.Tensor:
+        """
+        The one place the GRU runs over sequences during training: a single call for the whole minibatch.
+
+        Sequences contain no episode start after their first step (see ``sb3_ais.common.sequences``), so no reset
+        is needed inside; padding sits at the end and does not affect the valid outputs.
+
+        :param features: extracted observation features, shape ``(n_sequences, length, features_dim)``
+        :param previous_actions: encoded a_{t-1} (zero at episode starts), shape ``(n_sequences, length, action_dim)``
+        :param initial_hidden: h before each sequence's first step, shape ``(n_sequences, gru_hidden_size)``
+        :return: AIS z_t for every step, shape ``(n_sequences, length, gru_hidden_size)``
+        """
+        output, _ = self.gru(th.cat([features, previous_actions], dim=-1), initial_hidden.unsqueeze(0).contiguous())
+        return output
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # Actor and critic on the AIS
+    # ----------------------------------------------------------------------------------------------------------------
+    def _ais_for_ppo(self, ais: th.Tensor) -> th.Tensor:
+        return ais.detach() if self.detach_ais else ais
+
+    def action_distribution(self, ais: th.Tensor) -> Distribution:
+        """
+        :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :return: the action distribution π(· | z_t)
+        """
+        return self._get_action_dist_from_latent(self.mlp_extractor.forward_actor(self._ais_for_ppo(ais)))
+
+    def value(self, ais: th.Tensor) -> th.Tensor:
+        """
+        :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :return: V(z_t), shape ``(batch, 1)``
+        """
+        return self.value_net(self.mlp_extractor.forward_critic(self._ais_for_ppo(ais)))
+
+    def forward(  # type: ignore[override]
+        self,
+        obs: PyTorchObs,
+        hidden: th.Tensor,
+        previous_action: th.Tensor,
+        episode_starts: th.Tensor | None = None,
+        deterministic: bool = False,
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+        """
+        Act for one step in n environments.
+
+        :param obs: observations s_t
+        :param hidden: h_{t-1}
+        :param previous_action: encoded a_{t-1}
+        :param episode_starts: 1 where s_t starts an episode (None: none does)
+        :param deterministic: take the mode of the action distribution
+        :return: ``(actions, values, log_probs, new_hidden)``
+        """
+        ais = self.gru_step(obs, hidden, previous_action, episode_starts)
+        distribution = self.action_distribution(ais)
+        actions = distribution.get_actions(deterministic=deterministic)
+        return actions, self.value(ais), distribution.log_prob(actions), ais
+
+    def evaluate_actions_on_ais(self, ais: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+        """
+        Values, log-likelihoods and entropy of given actions, from already computed AIS.
+
+        :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :param actions: actions a_t
+        :return: ``(values, log_prob, entropy)``
+        """
+        distribution = self.action_distribution(ais)
+        return self.value(ais), distribution.log_prob(actions), distribution.entropy()
+
+    def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+        raise NotImplementedError(
+            "AISActorCriticPolicy needs the history: use encode_sequences() then evaluate_actions_on_ais()"
+        )
+
+    def predict_values(self, obs: PyTorchObs) -> th.Tensor:
+        raise NotImplementedError("AISActorCriticPolicy needs the history: use gru_step() then value()")
+
+    def get_distribution(self, obs: PyTorchObs) -> Distribution:
+        raise NotImplementedError("AISActorCriticPolicy needs the history: use gru_step() then action_distribution()")
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # AIS predictors and losses
+    # ----------------------------------------------------------------------------------------------------------------
+    def next_state_target(self, next_obs: PyTorchObs) -> th.Tensor:
+        """
+        What the next-state head predicts: the (detached) features of s_{t+1}; for vector observations the
+        flattened observation itself.
+
+        :param next_obs: next observations s_{t+1}
+        :return: targets, shape ``(batch, features_dim)``
+        """
+        with th.no_grad():
+            return self.extract_features(next_obs)
+
+    def predict_reward(self, ais: th.Tensor, encoded_actions: th.Tensor) -> th.Tensor:
+        """
+        :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :param encoded_actions: encoded a_t, shape ``(batch, action_dim)``
+        :return: r̂(z_t, a_t), shape ``(batch,)``
+        """
+        assert self.reward_head is not None, "built without AIS predictors (use_ais_loss=False)"
+        return self.reward_head(th.cat([ais, encoded_actions], dim=1)).squeeze(-1)
+
+    def next_state_distribution(self, ais: th.Tensor, encoded_actions: th.Tensor) -> dict[str, th.Tensor]:
+        """
+        Parameters of P̂(s_{t+1} | z_t, a_t).
+
+        :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :param encoded_actions: encoded a_t, shape ``(batch, action_dim)``
+        :return: ``{"mean"}``; ``{"mean", "log_std"}`` for a Gaussian; ``{"logits", "means", "log_stds"}`` for a
+            mixture (shapes ``(batch, K)`` and ``(batch, K, dim)``)
+        """
+        assert self.next_state_head is not None, "built without AIS predictors (use_ais_loss=False)"
+        out = self.next_state_head(th.cat([ais, encoded_actions], dim=1))
+        dim = self.features_dim
+        if self.transition_head == "mean":
+            return {"mean": out}
+        if self.transition_head == "gaussian":
+            mean, log_std = out.split(dim, dim=1)
+            return {"mean": mean, "log_std": log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)}
+        k = self.n_mixture_components
+        logits, rest = out.split([k, 2 * k * dim], dim=1)
+        means, log_stds = rest.reshape(-1, k, 2 * dim).split(dim, dim=2)
+        return {"logits": logits, "means": means, "log_stds": log_stds.clamp(LOG_STD_MIN, LOG_STD_MAX)}
+
+    def transition_loss(
+        self,
+        distribution: dict[str, th.Tensor],
+        next_state: th.Tensor,
+        ipm: str,
+        kernel_bandwidth: float = 1.0,
+        n_mmd_samples: int = 8,
+    ) -> th.Tensor:
+        """
+        Per-step d(P̂, s_{t+1})² surrogate for the chosen IPM (see ``sb3_ais.common.ipm``).
+
+        :param distribution: output of ``next_state_distribution``
+        :param next_state: targets from ``next_state_target``
+        :param ipm: one of ``sb3_ais.common.ipm.IPM_NAMES``
+        :param kernel_bandwidth: bandwidth of the Gaussian/Laplace kernels
+        :param n_mmd_samples: samples of P̂ for the kernel MMD estimate
+        :return: per-step loss, shape ``(batch,)``
+        """
+        if ipm == "mmd_energy":
+            return energy_mmd_surrogate(distribution["mean"], next_state)
+        if ipm in KERNELS:
+            mean, std = distribution["mean"], distribution["log_std"].exp()
+            noise = th.randn(mean.shape[0], n_mmd_samples, mean.shape[1], device=mean.device)
+            samples = mean.unsqueeze(1) + std.unsqueeze(1) * noise
+            return kernel_mmd_squared(samples, next_state, KERNELS[ipm], kernel_bandwidth)
+        if ipm == "kl_gaussian":
+            return gaussian_nll(distribution["mean"], distribution["log_std"], next_state)
+        if ipm == "kl_mixture":
+            return gaussian_mixture_nll(distribution["logits"], distribution["means"], distribution["log_stds"], next_state)
+        raise ValueError(f"Unknown ipm {ipm!r}")
+
+    # ----------------------------------------------------------------------------------------------------------------
+    # Acting from numpy (predict / evaluate_policy)
+    # ----------------------------------------------------------------------------------------------------------------
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: GRUState | tuple[np.ndarray, np.ndarray] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, GRUState]:
+        """
+        Action and next recurrent state from an observation, like sb3-contrib's recurrent policies.
+
+        :param observation: the input observation (one env, or a batch from a VecEnv)
+        :param state: the state returned by the previous call, ``None`` at the start
+        :param episode_start: 1 where the observation starts a new episode (state reset)
+        :param deterministic: take the mode of the action distribution
+        :return: the actions and the next state
+        """
+        self.set_training_mode(False)
+        if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
+            raise ValueError("predict() got an (obs, info) tuple: pass only the observation (SB3 VecEnv API)")
+        obs_tensor, vectorized_env = self.obs_to_tensor(observation)
+        n_envs = (next(iter(obs_tensor.values())) if isinstance(obs_tensor, dict) else obs_tensor).shape[0]
+        if state is None:
+            hidden, previous_action = self.initial_state(n_envs)
+        else:
+            if len(state) != 2:
+                raise ValueError("state must be the (hidden, previous_action) pair returned by predict()")
+            hidden = th.as_tensor(np.asarray(state[0]), dtype=th.float32, device=self.device).reshape(n_envs, -1)
+            previous_action = th.as_tensor(np.asarray(state[1]), dtype=th.float32, device=self.device).reshape(n_envs, -1)
+            if hidden.shape[1] != self.gru_hidden_size or previous_action.shape[1] != self.action_encoder.dim:
+                raise ValueError(
+                    f"state has shapes {tuple(hidden.shape)} and {tuple(previous_action.shape)}, expected "
+                    f"({n_envs}, {self.gru_hidden_size}) and ({n_envs}, {self.action_encoder.dim})"
+                )
+        starts = np.zeros(n_envs) if episode_start is None else np.asarray(episode_start, dtype=np.float32).reshape(n_envs)
+        with th.no_grad():
+            ais = self.gru_step(obs_tensor, hidden, previous_action, th.as_tensor(starts, device=self.device))
+            actions = self.action_distribution(ais).get_actions(deterministic=deterministic)
+            new_state = GRUState(ais.cpu().numpy(), self.action_encoder(actions).cpu().numpy())
+        actions_np = actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
+        if isinstance(self.action_space, spaces.Box):
+            if self.squash_output:
+                actions_np = self.unscale_action(actions_np)
+            else:
+                actions_np = np.clip(actions_np, self.action_space.low, self.action_space.high)
+        if not vectorized_env:
+            actions_np = actions_np.squeeze(axis=0)
+        return actions_np, new_state
+
+
+class AISActorCriticCnnPolicy(AISActorCriticPolicy):
+    """
+    AIS policy for image observations: NatureCNN features go into the GRU, and the next-state head predicts the
+    (detached) NatureCNN features of the next image. Parameters as ``AISActorCriticPolicy``.
+    """
+
+    def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN, **kwargs: Any):
+        super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
+
+
+class AISMultiInputActorCriticPolicy(AISActorCriticPolicy):
+    """
+    AIS policy for Dict observations: CombinedExtractor features go into the GRU, and the next-state head predicts
+    the (detached) combined features of the next observation. Parameters as ``AISActorCriticPolicy``.
+    """
+
+    def __init__(
+        self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any
+    ):
+        super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)

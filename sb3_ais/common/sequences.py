@@ -1,0 +1,108 @@
+"""
+The one place that turns a rollout into GRU sequences.
+
+A rollout of shape ``(n_steps, n_envs)`` is flattened env-major (as SB3's ``swap_and_flatten`` does), so step t of
+env e sits at flat index ``e * n_steps + t`` and each env's trajectory is contiguous. It is cut into sequences at
+every episode start and every ``sequence_length`` steps. Inside a sequence there is no reset, so the GRU runs over
+all sequences of a minibatch in a single call, starting from the hidden state stored at each sequence start
+(zero at an episode start).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch as th
+
+
+@dataclass(frozen=True)
+class SequenceLayout:
+    """
+    Where each sequence lies in the env-major flattened rollout.
+
+    :param starts: flat index of each sequence's first step, shape ``(n_sequences,)``
+    :param lengths: number of steps of each sequence (1..sequence_length), shape ``(n_sequences,)``
+    :param sequence_length: the longest a sequence may be (padding length)
+    """
+
+    starts: np.ndarray
+    lengths: np.ndarray
+    sequence_length: int
+
+    @property
+    def n_sequences(self) -> int:
+        return len(self.starts)
+
+
+def build_sequences(episode_starts: np.ndarray, sequence_length: int) -> SequenceLayout:
+    """
+    Cut each env's trajectory into sequences at episode starts and every ``sequence_length`` steps.
+
+    :param episode_starts: 1 where a step is the first of an episode, shape ``(n_steps, n_envs)``
+    :param sequence_length: the longest a sequence may be
+    :return: the layout of the sequences, ordered by env then time
+    """
+    if sequence_length < 1:
+        raise ValueError(f"sequence_length must be >= 1, got {sequence_length}")
+    n_steps, n_envs = episode_starts.shape
+    # A cut at t when t = 0 (rollout start), the step starts an episode, or the running segment reached full length.
+    starts = []
+    for env in range(n_envs):
+        episode_begin = np.flatnonzero(episode_starts[:, env].astype(bool) | (np.arange(n_steps) == 0))
+        episode_end = np.append(episode_begin[1:], n_steps)
+        for begin, end in zip(episode_begin, episode_end):
+            starts.append(env * n_steps + np.arange(begin, end, sequence_length))
+    start_array = np.concatenate(starts)
+    # A sequence ends at the next start within the same env, or at the env's last step.
+    env_end = (start_array // n_steps + 1) * n_steps
+    next_start = np.append(start_array[1:], n_steps * n_envs)
+    lengths = np.minimum(next_start, env_end) - start_array
+    return SequenceLayout(starts=start_array, lengths=lengths, sequence_length=sequence_length)
+
+
+def padded_indices(layout: SequenceLayout, sequence_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Flat indices of the steps of the chosen sequences, padded to ``sequence_length``.
+
+    :param layout: the rollout's sequence layout
+    :param sequence_ids: which sequences, shape ``(n,)``
+    :return: ``(indices, mask)``, both shape ``(n, sequence_length)``; padded entries have mask False and
+        repeat the sequence's first index so that gathering with them stays in bounds
+    """
+    offsets = np.arange(layout.sequence_length)
+    mask = offsets[None, :] < layout.lengths[sequence_ids, None]
+    indices = layout.starts[sequence_ids, None] + np.where(mask, offsets[None, :], 0)
+    return indices, mask
+
+
+def minibatch_sequence_ids(layout: SequenceLayout, batch_size: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """
+    Shuffle the sequences and group them into minibatches of about ``batch_size`` steps each.
+
+    A sequence is never split. Groups are formed by the running step count, so every minibatch but the last
+    holds at least ``batch_size - sequence_length + 1`` steps.
+
+    :param layout: the rollout's sequence layout
+    :param batch_size: target number of (valid) steps per minibatch
+    :param rng: random generator (seeded by the algorithm)
+    :return: list of arrays of sequence ids
+    """
+    order = rng.permutation(layout.n_sequences)
+    steps_before = np.cumsum(layout.lengths[order]) - layout.lengths[order]
+    group = steps_before // batch_size
+    return [order[group == g] for g in range(int(group.max()) + 1)]
+
+
+def scatter_to_sequences(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
+    """
+    Place per-step rows (sequence-major order of the valid steps) into a zero-padded sequence tensor.
+
+    The inverse is ``padded[mask]``. Gradients flow through to ``values``.
+
+    :param values: per-step values, shape ``(n_valid, *feature_shape)``
+    :param mask: True at valid steps, shape ``(n_sequences, length)``; ``mask.sum() == n_valid``
+    :return: padded values, shape ``(n_sequences, length, *feature_shape)``
+    """
+    if int(mask.sum()) != values.shape[0]:
+        raise ValueError(f"mask has {int(mask.sum())} valid steps but {values.shape[0]} values were given")
+    padded = values.new_zeros((*mask.shape, *values.shape[1:]))
+    return padded.masked_scatter(mask.reshape(*mask.shape, *([1] * (values.dim() - 1))), values)
