@@ -7,6 +7,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
@@ -111,7 +112,7 @@ class AISPPO(PPO):
         gamma: float = 0.99,
         gae_lambda: float = 0.95,
         clip_range: float | Schedule = 0.2,
-        clip_range_vf: None | float | Schedule = None,
+        clip_range_vf: float | Schedule | None = None,
         normalize_advantage: bool = True,
         ent_coef: float = 0.0,
         vf_coef: float = 0.5,
@@ -161,6 +162,11 @@ class AISPPO(PPO):
         if not use_ais_loss:
             policy_kwargs.setdefault("detach_ais", False)
 
+        # Made here (as BaseAlgorithm would) so that an unsupported action space is a ValueError, not an assert.
+        env = maybe_make_env(env, verbose)
+        if env is not None:
+            check_action_space(env.action_space)
+
         self.ais_learning_rate = ais_learning_rate
         self.ais_lambda = ais_lambda
         self.ais_ipm = ais_ipm
@@ -198,12 +204,9 @@ class AISPPO(PPO):
             _init_setup_model=False,
         )
         if self.env is not None:
-            check_action_space(self.action_space)
             self._check_observation_space()
             if batch_size > self.n_steps * self.n_envs:
-                raise ValueError(
-                    f"batch_size ({batch_size}) must be <= n_steps * n_envs ({self.n_steps} * {self.n_envs})"
-                )
+                raise ValueError(f"batch_size ({batch_size}) must be <= n_steps * n_envs ({self.n_steps} * {self.n_envs})")
         if _init_setup_model:
             self._setup_model()
 
@@ -232,7 +235,7 @@ class AISPPO(PPO):
         self.rollout_buffer_class = AISDictRolloutBuffer if is_dict else AISRolloutBuffer
         self.rollout_buffer_kwargs = dict(
             hidden_size=self.policy_kwargs.get("gru_hidden_size", 256),
-            action_dim=action_encoding_dim(self.action_space),
+            encoded_action_dim=action_encoding_dim(self.action_space),
         )
         super()._setup_model()
         self.ais_lr_schedule = FloatSchedule(self.ais_learning_rate)
@@ -392,6 +395,38 @@ class AISPPO(PPO):
         ).mean()
         return self.ais_lambda * reward_loss + (1.0 - self.ais_lambda) * transition_loss, reward_loss, transition_loss
 
+    def ppo_losses(
+        self, ais: th.Tensor, batch: AISRolloutBufferSamples, clip_range: float, clip_range_vf: float | None
+    ) -> tuple[th.Tensor, ...]:
+        """
+        PPO's clipped surrogate, value and entropy losses of a minibatch (as ``PPO.train``), on the AIS.
+
+        :param ais: AIS z_t of the minibatch's steps
+        :param batch: the minibatch
+        :param clip_range: policy clipping parameter
+        :param clip_range_vf: value clipping parameter (None: no value clipping)
+        :return: ``(loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio)``
+        """
+        actions = batch.actions
+        if isinstance(self.action_space, spaces.Discrete):
+            actions = actions.long().flatten()
+        elif not actions.is_floating_point():
+            actions = actions.float()  # MultiBinary actions are stored as integers; Bernoulli wants floats
+        values, log_prob, entropy = self.policy.evaluate_actions_on_ais(ais, actions)
+        values = values.flatten()
+        advantages = batch.advantages
+        if self.normalize_advantage and len(advantages) > 1:
+            advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+        log_ratio = log_prob - batch.old_log_prob
+        ratio = th.exp(log_ratio)
+        policy_loss = -th.min(advantages * ratio, advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)).mean()
+        if clip_range_vf is not None:
+            values = batch.old_values + th.clamp(values - batch.old_values, -clip_range_vf, clip_range_vf)
+        value_loss = F.mse_loss(batch.returns, values)
+        entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
+        loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+        return loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio.detach()
+
     def train(self) -> None:
         """Update the AIS generator and the actor-critic with the current rollout buffer."""
         self.policy.set_training_mode(True)
@@ -414,20 +449,9 @@ class AISPPO(PPO):
         for epoch in range(self.n_epochs):
             for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
                 ais = self._encode_minibatch(batch)
-                actions = batch.actions.long().flatten() if isinstance(self.action_space, spaces.Discrete) else batch.actions
-                values, log_prob, entropy = self.policy.evaluate_actions_on_ais(ais, actions)
-                values = values.flatten()
-
-                advantages = batch.advantages
-                if self.normalize_advantage and len(advantages) > 1:
-                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
-                ratio = th.exp(log_prob - batch.old_log_prob)
-                policy_loss = -th.min(advantages * ratio, advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)).mean()
-                if clip_range_vf is not None:
-                    values = batch.old_values + th.clamp(values - batch.old_values, -clip_range_vf, clip_range_vf)
-                value_loss = F.mse_loss(batch.returns, values)
-                entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
-                loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+                loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio = self.ppo_losses(
+                    ais, batch, clip_range, clip_range_vf
+                )
                 if not th.isfinite(loss):
                     raise NonFiniteLossError(
                         f"PPO loss is {loss.item()} (policy {policy_loss.item()}, value {value_loss.item()}) "
@@ -448,7 +472,6 @@ class AISPPO(PPO):
                     stats["ais_transition"].append(transition_loss.item())
 
                 with th.no_grad():
-                    log_ratio = log_prob - batch.old_log_prob
                     approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().numpy()
                 stats["pg"].append(policy_loss.item())
                 stats["value"].append(value_loss.item())

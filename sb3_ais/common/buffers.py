@@ -140,7 +140,7 @@ class AISRolloutBuffer(_AISStorage, RolloutBuffer):
     :param gamma: Discount factor
     :param n_envs: Number of parallel environments
     :param hidden_size: GRU hidden size
-    :param action_dim: Size of the encoded action
+    :param encoded_action_dim: Size of the encoded action (one-hot for discrete actions)
     """
 
     def __init__(
@@ -153,15 +153,15 @@ class AISRolloutBuffer(_AISStorage, RolloutBuffer):
         gamma: float = 0.99,
         n_envs: int = 1,
         hidden_size: int = 256,
-        action_dim: int = 1,
+        encoded_action_dim: int = 1,
     ):
-        self.hidden_size, self.action_dim = hidden_size, action_dim
+        self.hidden_size, self.encoded_action_dim = hidden_size, encoded_action_dim
         super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
 
     def reset(self) -> None:
         super().reset()
         self.next_observations = np.zeros_like(self.observations)
-        self._reset_ais_fields(self.hidden_size, self.action_dim)
+        self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 
     def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
         self.next_observations[self.pos] = np.asarray(next_obs).reshape(self.next_observations.shape[1:])
@@ -187,15 +187,15 @@ class AISDictRolloutBuffer(_AISStorage, DictRolloutBuffer):
         gamma: float = 0.99,
         n_envs: int = 1,
         hidden_size: int = 256,
-        action_dim: int = 1,
+        encoded_action_dim: int = 1,
     ):
-        self.hidden_size, self.action_dim = hidden_size, action_dim
+        self.hidden_size, self.encoded_action_dim = hidden_size, encoded_action_dim
         super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
 
     def reset(self) -> None:
         super().reset()
         self.next_observations = {key: np.zeros_like(obs) for key, obs in self.observations.items()}
-        self._reset_ais_fields(self.hidden_size, self.action_dim)
+        self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 
     def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
         assert isinstance(next_obs, dict)
@@ -239,4 +239,3 @@ def next_observations_from_step(
     for idx in ended:
         result_array[idx] = infos[idx]["terminal_observation"]
     return result_array
-

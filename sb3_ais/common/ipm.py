@@ -61,7 +61,7 @@ def laplace_kernel(x: th.Tensor, y: th.Tensor, bandwidth: float) -> th.Tensor:
     :param bandwidth: σ > 0
     :return: kernel values, shape ``(...)``
     """
-    distance = th.sqrt(((x - y) ** 2).sum(dim=-1) + 1e-12)
+    distance = th.sqrt(((x - y) ** 2).sum(dim=-1) + 1e-20)
     return th.exp(-distance / bandwidth)
 
 

@@ -323,7 +323,9 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         ais = self.gru_step(obs, hidden, previous_action, episode_starts)
         distribution = self.action_distribution(ais)
         actions = distribution.get_actions(deterministic=deterministic)
-        return actions, self.value(ais), distribution.log_prob(actions), ais
+        log_prob = distribution.log_prob(actions)
+        # As SB3's ActorCriticPolicy: actions in the shape of the action space (distributions work on flat ones).
+        return actions.reshape((-1, *self.action_space.shape)), self.value(ais), log_prob, ais  # type: ignore[misc]
 
     def evaluate_actions_on_ais(self, ais: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
         """
@@ -491,7 +493,5 @@ class AISMultiInputActorCriticPolicy(AISActorCriticPolicy):
     the (detached) combined features of the next observation. Parameters as ``AISActorCriticPolicy``.
     """
 
-    def __init__(
-        self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any
-    ):
+    def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any):
         super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)

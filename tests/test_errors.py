@@ -1,0 +1,65 @@
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from sb3_ais import AISPPO, NonFiniteLossError
+from tests.conftest import FAST
+from tests.helpers import NaNRewardEnv, SpaceEnv
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(ais_lambda=1.5), "ais_lambda"),
+        (dict(ais_lambda=-0.1), "ais_lambda"),
+        (dict(learning_rate=0.0), "learning_rate"),
+        (dict(ais_learning_rate=-1e-3), "ais_learning_rate"),
+        (dict(ais_learning_rate=lambda _: 0.0), "ais_learning_rate"),
+        (dict(ais_ipm="wasserstein"), "ais_ipm"),
+        (dict(ais_kernel_bandwidth=0.0), "ais_kernel_bandwidth"),
+        (dict(ais_mmd_samples=1), "ais_mmd_samples"),
+        (dict(ais_mixture_components=0), "ais_mixture_components"),
+        (dict(sequence_length=0), "sequence_length"),
+        (dict(batch_size=4, sequence_length=8), "batch_size"),
+        (dict(batch_size=128, n_steps=64), "batch_size"),
+        (dict(policy_kwargs=dict(transition_head="mean")), "set by AISPPO"),
+        (dict(policy_kwargs=dict(gru_hidden_size=0)), "gru_hidden_size"),
+        (dict(policy_kwargs=dict(share_features_extractor=False)), "share_features_extractor"),
+        (dict(use_ais_loss=False, policy_kwargs=dict(detach_ais=True)), "untrained"),
+    ],
+)
+def test_bad_parameters_raise_value_error(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        AISPPO("AISGRUPolicy", "Pendulum-v1", **{**FAST, **kwargs})
+
+
+def test_unsupported_spaces_raise_value_error():
+    box = spaces.Box(-1, 1, (2,), np.float32)
+    tuple_actions = SpaceEnv(box, spaces.Tuple([spaces.Discrete(2), spaces.Discrete(2)]))
+    with pytest.raises(ValueError, match="action_space"):
+        AISPPO("AISGRUPolicy", tuple_actions, **FAST)
+    dict_obs = SpaceEnv(spaces.Dict({"a": box}), spaces.Discrete(2))
+    with pytest.raises(ValueError, match="MultiInputAISGRUPolicy"):
+        AISPPO("AISGRUPolicy", dict_obs, **FAST)
+    with pytest.raises(ValueError, match="Dict observation space"):
+        AISPPO("MultiInputAISGRUPolicy", SpaceEnv(box, spaces.Discrete(2)), **FAST)
+
+
+def test_nan_in_ais_loss_names_the_loss():
+    # NaN rewards poison the returns (PPO loss, checked first) and the AIS reward loss: the error names which.
+    model = AISPPO("AISGRUPolicy", NaNRewardEnv(), seed=0, **FAST)
+    with pytest.raises(NonFiniteLossError, match=r"(AIS|PPO) loss is nan"):
+        model.learn(FAST["n_steps"])
+
+
+def test_nan_in_ais_loss_only():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
+    original = model.ais_losses
+
+    def poisoned(ais, batch):
+        loss, reward, transition = original(ais, batch)
+        return loss * float("nan"), reward, transition
+
+    model.ais_losses = poisoned
+    with pytest.raises(NonFiniteLossError, match="AIS loss is nan"):
+        model.learn(FAST["n_steps"])

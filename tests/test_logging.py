@@ -1,0 +1,24 @@
+import csv
+
+from stable_baselines3.common.logger import configure
+
+from sb3_ais import AISPPO
+from tests.conftest import FAST
+
+
+def test_ais_losses_logged_to_csv_and_tensorboard(tmp_path):
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, tensorboard_log=str(tmp_path / "tb"), **FAST)
+    model.set_logger(configure(str(tmp_path / "csv"), ["csv", "tensorboard"]))
+    model.learn(2 * FAST["n_steps"])
+    with open(tmp_path / "csv" / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    for key in (
+        "train/ais_loss",
+        "train/ais_reward_loss",
+        "train/ais_transition_loss",
+        "train/ais_learning_rate",
+        "train/policy_gradient_loss",
+        "train/value_loss",
+    ):
+        assert rows[-1][key] != "", key
+    assert any(p.name.startswith("events.out.tfevents") for p in (tmp_path / "csv").iterdir())

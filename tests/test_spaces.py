@@ -1,0 +1,94 @@
+"""Every policy alias, every supported action space, gSDE, several envs, VecNormalize."""
+
+import numpy as np
+import pytest
+from gymnasium import spaces
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
+
+from sb3_ais import AISPPO, GRUPPO
+from tests.conftest import FAST
+from tests.helpers import SpaceEnv
+
+BOX_OBS = spaces.Box(-1, 1, (4,), np.float32)
+ACTION_SPACES = {
+    "box": spaces.Box(-2, 2, (2,), np.float32),
+    "box_2d": spaces.Box(-1, 1, (2, 2), np.float32),
+    "discrete": spaces.Discrete(3),
+    "multidiscrete": spaces.MultiDiscrete([2, 3]),
+    "multibinary": spaces.MultiBinary(3),
+}
+
+
+def _learn(model):
+    model.learn(2 * FAST["n_steps"] * model.n_envs)
+    assert np.isfinite(model.logger.name_to_value["train/ais_loss"])
+    return model
+
+
+@pytest.mark.parametrize("name", list(ACTION_SPACES))
+def test_action_spaces(name):
+    env = make_vec_env(lambda: SpaceEnv(BOX_OBS, ACTION_SPACES[name]), n_envs=2)
+    _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
+
+
+def test_discrete_observations():
+    env = make_vec_env(lambda: SpaceEnv(spaces.Discrete(5), spaces.Discrete(2)), n_envs=1)
+    model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
+    assert model.policy.next_state_head[-1].out_features == 5  # one-hot of the next state
+
+
+def test_cnn_policy_predicts_next_image_features():
+    image = spaces.Box(0, 255, (36, 36, 3), np.uint8)
+    env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
+    kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
+    model = _learn(AISPPO("CnnAISGRUPolicy", env, seed=0, **kwargs))
+    assert model.policy.next_state_head[-1].out_features == 32
+
+
+def test_multi_input_policy():
+    obs = spaces.Dict({"vec": BOX_OBS, "id": spaces.Discrete(3)})
+    env = make_vec_env(lambda: SpaceEnv(obs, spaces.Box(-1, 1, (1,), np.float32)), n_envs=2)
+    _learn(AISPPO("MultiInputAISGRUPolicy", env, seed=0, **FAST))
+
+
+def test_gsde():
+    env = make_vec_env(lambda: SpaceEnv(BOX_OBS, ACTION_SPACES["box"]), n_envs=1)
+    _learn(AISPPO("AISGRUPolicy", env, seed=0, use_sde=True, sde_sample_freq=4, **FAST))
+
+
+def test_subproc_vec_env_and_vecnormalize():
+    env = VecNormalize(make_vec_env("Pendulum-v1", n_envs=2, vec_env_cls=SubprocVecEnv))
+    try:
+        _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("ipm", ["mmd_energy", "mmd_gaussian", "mmd_laplace", "kl_gaussian", "kl_mixture"])
+def test_every_ipm_trains(ipm):
+    _learn(AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_ipm=ipm, ais_mixture_components=3, **FAST))
+
+
+def test_mujoco_env():
+    _learn(AISPPO("AISGRUPolicy", "Hopper-v5", seed=0, **FAST))
+
+
+def test_gru_ppo_baseline_has_no_ais_head_and_trains_gru_with_ppo():
+    model = GRUPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
+    assert model.policy.reward_head is None and model.policy.ais_optimizer is None
+    assert not model.policy.detach_ais
+    before = [p.detach().clone() for p in model.policy.gru.parameters()]
+    model.learn(2 * FAST["n_steps"])
+    assert "train/ais_loss" not in model.logger.name_to_value
+    assert any(not np.allclose(b, p.detach()) for b, p in zip(before, model.policy.gru.parameters()))
+
+
+def test_ppo_gradient_does_not_reach_gru_by_default():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
+    gru_ids = {id(p) for p in model.policy.gru.parameters()}
+    assert gru_ids.isdisjoint(id(p) for group in model.policy.optimizer.param_groups for p in group["params"])
+    assert gru_ids <= {id(p) for group in model.policy.ais_optimizer.param_groups for p in group["params"]}
+    model.learn(FAST["n_steps"])
+    assert model.policy.ais_optimizer.param_groups[0]["lr"] == pytest.approx(1.5e-3)
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3.5e-4)
