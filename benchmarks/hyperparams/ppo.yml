@@ -1,0 +1,61 @@
+# Stock PPO (MLP) for the benchmark. MuJoCo: rl-zoo's tuned values for the -v4 tasks (rl_zoo3/hyperparams/ppo.yml,
+# rl-zoo3 2.9), used unchanged for -v5. Memory tasks: rl-zoo's tuned CartPole-v1 / Pendulum-v1 PPO values.
+Hopper-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  batch_size: 32
+  n_steps: 512
+  gamma: 0.999
+  learning_rate: !!float 9.80828e-05
+  ent_coef: 0.00229519
+  clip_range: 0.2
+  n_epochs: 5
+  gae_lambda: 0.99
+  max_grad_norm: 0.7
+  vf_coef: 0.835671
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+HalfCheetah-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  batch_size: 64
+  n_steps: 512
+  gamma: 0.98
+  learning_rate: !!float 2.0633e-05
+  ent_coef: 0.000401762
+  clip_range: 0.1
+  n_epochs: 20
+  gae_lambda: 0.92
+  max_grad_norm: 0.8
+  vf_coef: 0.58096
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+CartPoleNoVel-v1:
+  normalize: true
+  n_envs: 8
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e5
+  n_steps: 32
+  batch_size: 256
+  gae_lambda: 0.8
+  gamma: 0.98
+  n_epochs: 20
+  ent_coef: 0.0
+  learning_rate: lin_0.001
+  clip_range: lin_0.2
+PendulumNoVel-v1:
+  normalize: true
+  n_envs: 4
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e5
+  n_steps: 1024
+  gae_lambda: 0.95
+  gamma: 0.9
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: !!float 1e-3
+  clip_range: 0.2
+  use_sde: true
+  sde_sample_freq: 4

@@ -1,0 +1,46 @@
+# RecurrentPPO (sb3-contrib, LSTM) for the benchmark. MuJoCo: the paper's PPO settings with one shared LSTM of 256
+# (the configuration of the throughput benchmark). Memory tasks: rl-zoo's tuned values (rl_zoo3/hyperparams/ppo_lstm.yml).
+Hopper-v5: &paper
+  policy: 'MlpLstmPolicy'
+  n_timesteps: !!float 1e6
+  n_envs: 1
+  n_steps: 2048
+  batch_size: 512
+  n_epochs: 12
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  learning_rate: !!float 3.5e-4
+  policy_kwargs: "dict(log_std_init=0.0, lstm_hidden_size=256, shared_lstm=True, enable_critic_lstm=False, net_arch=dict(pi=[32], vf=[32]))"
+HalfCheetah-v5:
+  <<: *paper
+CartPoleNoVel-v1:
+  normalize: true
+  n_envs: 8
+  n_timesteps: !!float 1e5
+  policy: 'MlpLstmPolicy'
+  n_steps: 32
+  batch_size: 256
+  gae_lambda: 0.8
+  gamma: 0.98
+  n_epochs: 20
+  ent_coef: 0.0
+  learning_rate: lin_0.001
+  clip_range: lin_0.2
+  policy_kwargs: "dict(ortho_init=False, activation_fn=nn.ReLU, lstm_hidden_size=64, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"
+PendulumNoVel-v1:
+  normalize: true
+  n_envs: 4
+  n_timesteps: !!float 1e5
+  policy: 'MlpLstmPolicy'
+  n_steps: 1024
+  gae_lambda: 0.95
+  gamma: 0.9
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: !!float 1e-3
+  clip_range: 0.2
+  use_sde: true
+  sde_sample_freq: 4
+  policy_kwargs: "dict(ortho_init=False, activation_fn=nn.ReLU, lstm_hidden_size=64, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"

@@ -1,0 +1,117 @@
+"""
+rl-zoo integration: registers ``ais_ppo`` (AISPPO) and ``gru_ppo`` (the GRU-PPO baseline) in rl_zoo3's algorithm
+table, with default hyperparameter files shipped in ``sb3_ais/hyperparams`` and an Optuna sampler.
+"""
+
+from pathlib import Path
+from typing import Any
+
+from sb3_ais import AISPPO, GRUPPO
+from sb3_ais.common.ipm import IPM_NAMES
+
+HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
+ZOO_ALGOS = {"ais_ppo": AISPPO, "gru_ppo": GRUPPO}
+
+
+def convert_ais_ppo_params(params: dict[str, Any]) -> dict[str, Any]:
+    """
+    Turn sampled Optuna parameters into AISPPO keyword arguments (also used by rl-zoo to reload a study's best trial).
+
+    :param params: the trial's parameters (``trial.params``)
+    :return: keyword arguments of ``AISPPO``
+    """
+    n_steps = 2 ** params["n_steps_pow"]
+    hyperparams: dict[str, Any] = {
+        "n_steps": n_steps,
+        # Minibatches hold whole sequences: at least one sequence, at most one rollout (checked again with n_envs).
+        "batch_size": min(2 ** params["batch_size_pow"], n_steps),
+        "gamma": 1 - params["one_minus_gamma"],
+        "gae_lambda": 1 - params["one_minus_gae_lambda"],
+        "learning_rate": params["learning_rate"],
+        "n_epochs": params["n_epochs"],
+        "clip_range": params["clip_range"],
+        "sequence_length": params["sequence_length"],
+        "policy_kwargs": {"gru_hidden_size": params["gru_hidden_size"]},
+    }
+    if "ais_lambda" in params:
+        hyperparams.update(
+            ais_lambda=params["ais_lambda"], ais_learning_rate=params["ais_learning_rate"], ais_ipm=params["ais_ipm"]
+        )
+    hyperparams["sequence_length"] = min(hyperparams["sequence_length"], hyperparams["batch_size"])
+    return hyperparams
+
+
+def sample_ais_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+    """
+    Optuna sampler for AISPPO: PPO's main parameters plus the AIS ones (λ, ais_learning_rate, IPM, hidden size).
+
+    :param trial: Optuna trial
+    :param n_actions: number of actions (unused, rl-zoo's sampler signature)
+    :param n_envs: number of environments (unused)
+    :param additional_args: rl-zoo's extra arguments (unused)
+    :return: keyword arguments of ``AISPPO``
+    """
+    trial.suggest_int("n_steps_pow", 8, 11)
+    trial.suggest_int("batch_size_pow", 6, 9)
+    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
+    trial.suggest_float("one_minus_gae_lambda", 0.001, 0.1, log=True)
+    trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True)
+    trial.suggest_categorical("n_epochs", [5, 10, 12, 20])
+    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
+    trial.suggest_categorical("sequence_length", [16, 32, 64])
+    trial.suggest_categorical("gru_hidden_size", [64, 128, 256])
+    trial.suggest_float("ais_lambda", 0.0, 1.0)
+    trial.suggest_float("ais_learning_rate", 1e-4, 5e-3, log=True)
+    trial.suggest_categorical("ais_ipm", list(IPM_NAMES))
+    return convert_ais_ppo_params(trial.params)
+
+
+def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+    """
+    Optuna sampler for the GRU-PPO baseline: ``sample_ais_ppo_params`` without the AIS parameters.
+
+    :param trial: Optuna trial
+    :param n_actions: number of actions (unused)
+    :param n_envs: number of environments (unused)
+    :param additional_args: rl-zoo's extra arguments (unused)
+    :return: keyword arguments of ``GRUPPO``
+    """
+    trial.suggest_int("n_steps_pow", 8, 11)
+    trial.suggest_int("batch_size_pow", 6, 9)
+    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
+    trial.suggest_float("one_minus_gae_lambda", 0.001, 0.1, log=True)
+    trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True)
+    trial.suggest_categorical("n_epochs", [5, 10, 12, 20])
+    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
+    trial.suggest_categorical("sequence_length", [16, 32, 64])
+    trial.suggest_categorical("gru_hidden_size", [64, 128, 256])
+    return convert_ais_ppo_params(trial.params)
+
+
+def register_with_zoo() -> None:
+    """Add ``ais_ppo`` and ``gru_ppo`` to rl_zoo3's algorithm table, Optuna samplers and parameter converters."""
+    from rl_zoo3 import hyperparams_opt, utils
+
+    utils.ALGOS.update(ZOO_ALGOS)
+    hyperparams_opt.HYPERPARAMS_SAMPLER.update(ais_ppo=sample_ais_ppo_params, gru_ppo=sample_gru_ppo_params)
+    hyperparams_opt.HYPERPARAMS_CONVERTER.update(ais_ppo=convert_ais_ppo_params, gru_ppo=convert_ais_ppo_params)
+
+
+def with_default_config(argv: list[str]) -> list[str]:
+    """
+    Add ``--conf-file sb3_ais/hyperparams/<algo>.yml`` to rl-zoo train arguments for our algorithms when the user
+    gave no config file.
+
+    :param argv: rl_zoo3 train arguments
+    :return: the arguments, possibly with the config file added
+    """
+    algo = None
+    for i, arg in enumerate(argv):
+        if arg == "--algo" and i + 1 < len(argv):
+            algo = argv[i + 1]
+        elif arg.startswith("--algo="):
+            algo = arg.split("=", 1)[1]
+    has_config = any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
+    if algo in ZOO_ALGOS and not has_config:
+        return [*argv, "--conf-file", str(HYPERPARAMS_DIR / f"{algo}.yml")]
+    return list(argv)

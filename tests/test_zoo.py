@@ -1,0 +1,76 @@
+"""rl-zoo integration: train, enjoy, the shipped default config, and Optuna with a shared SQLite storage."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import optuna
+import pytest
+import yaml
+
+from sb3_ais.zoo import HYPERPARAMS_DIR, with_default_config
+
+SMALL = ["-params", "n_steps:64", "batch_size:32", "n_epochs:1", "sequence_length:8", "policy_kwargs:dict(gru_hidden_size=16)"]
+
+
+def _zoo(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "sb3_ais.zoo", *args], cwd=cwd, capture_output=True, text=True, timeout=600, check=False
+    )
+
+
+def test_default_config_is_added_only_for_our_algorithms():
+    assert with_default_config(["--algo", "ais_ppo", "--env", "X"])[-1] == str(HYPERPARAMS_DIR / "ais_ppo.yml")
+    assert with_default_config(["--algo=gru_ppo"])[-1] == str(HYPERPARAMS_DIR / "gru_ppo.yml")
+    assert with_default_config(["--algo", "ais_ppo", "-conf", "mine.yml"]) == ["--algo", "ais_ppo", "-conf", "mine.yml"]
+    assert with_default_config(["--algo", "ppo"]) == ["--algo", "ppo"]
+
+
+@pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo"])
+def test_hyperparameter_files_cover_the_paper_tasks(algo):
+    entries = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
+    for env in (
+        "HalfCheetah-v5",
+        "Hopper-v5",
+        "Walker2d-v5",
+        "Ant-v5",
+        "Humanoid-v5",
+        "Swimmer-v5",
+        "CartPoleNoVel-v1",
+        "PendulumNoVel-v1",
+        "MountainCarContinuousNoVel-v0",
+        "default",
+    ):
+        assert env in entries, env
+    assert entries["Hopper-v5"]["n_steps"] == 2048 and entries["Hopper-v5"]["n_epochs"] == 12
+    assert ("ais_lambda" in entries["Hopper-v5"]) == (algo == "ais_ppo")
+
+
+def test_usage_error_without_command():
+    result = subprocess.run([sys.executable, "-m", "sb3_ais.zoo"], capture_output=True, text=True, check=False)
+    assert result.returncode == 2 and "train" in result.stderr
+
+
+def test_train_then_enjoy(tmp_path):
+    train = _zoo("train", "--algo", "ais_ppo", "--env", "CartPoleNoVel-v1", "-n", "1024", "-f", "logs", "--seed", "1",
+                 "--eval-freq", "512", "--eval-episodes", "2", *SMALL, cwd=tmp_path)  # fmt: skip
+    assert train.returncode == 0, train.stderr[-2000:]
+    run_dir = tmp_path / "logs" / "ais_ppo" / "CartPoleNoVel-v1_1"
+    assert (run_dir / "CartPoleNoVel-v1.zip").exists() and (run_dir / "evaluations.npz").exists()
+    enjoy = _zoo("enjoy", "--algo", "ais_ppo", "--env", "CartPoleNoVel-v1", "-f", "logs", "--no-render", "-n", "50",
+                 cwd=tmp_path)  # fmt: skip
+    assert enjoy.returncode == 0, enjoy.stderr[-2000:]
+
+
+def test_optuna_study_shared_through_sqlite(tmp_path):
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    common = ["train", "--algo", "ais_ppo", "--env", "Pendulum-v1", "-n", "256", "-optimize", "--n-trials", "1",
+              "--n-jobs", "1", "--sampler", "random", "--pruner", "none", "--storage", storage, "--study-name", "shared",
+              "--eval-episodes", "1", "-f", "logs"]  # fmt: skip
+    for seed in ("1", "2"):  # two processes (think: two machines) adding trials to one study
+        result = _zoo(*common, "--seed", seed, cwd=tmp_path)
+        assert result.returncode == 0, result.stderr[-2000:]
+    study = optuna.load_study(study_name="shared", storage=storage)
+    complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    assert len(complete) == 2
+    assert {"ais_lambda", "ais_learning_rate", "ais_ipm", "gru_hidden_size"} <= set(complete[0].params)
