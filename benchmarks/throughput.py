@@ -139,10 +139,8 @@ def main() -> None:
             results["peak_rss_mib"][name] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
     print()
-    print(
     header = ["env", "n_envs", "algorithm", "steps/s (min / median / max)", "× PPO (median, range)", "× RecurrentPPO"]
     print("| " + " | ".join([*header, "rollout s/update", "update s/update"]) + " |")
-    )
     print("|---|---|---|---|---|---|---|---|")
     for row in results["runs"]:
         s, r = row["steps_per_s"], row["ratio_to_ppo"]
