@@ -33,6 +33,13 @@ CONFIG = {
     "gru_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "gru_ppo.yml",
     "ais_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo.yml",
 }
+# Ablations of the paper (MMD kernels; MMD vs KL): AISPPO with one parameter changed, overriding the yaml.
+VARIANTS = {
+    "ais_ppo_mmd_gaussian": ("ais_ppo", ["ais_ipm:'mmd_gaussian'"]),
+    "ais_ppo_mmd_laplace": ("ais_ppo", ["ais_ipm:'mmd_laplace'"]),
+    "ais_ppo_kl_gaussian": ("ais_ppo", ["ais_ipm:'kl_gaussian'"]),
+    **{name: (name, []) for name in CONFIG},
+}
 
 
 def result_path(algo: str, env: str, seed: int, results: Path = RESULTS) -> Path:
@@ -42,13 +49,16 @@ def result_path(algo: str, env: str, seed: int, results: Path = RESULTS) -> Path
 def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_episodes: int, results: Path) -> str:
     """Train one (algo, env, seed) job with rl-zoo and write its evaluation curve as JSON."""
     out = result_path(algo, env, seed, results)
+    zoo_algo, overrides = VARIANTS[algo]
     with tempfile.TemporaryDirectory(prefix=f"{algo}_{env}_{seed}_") as log_folder:
         command = [
-            sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", algo, "--env", env, "-n", str(budget),
+            sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", zoo_algo, "--env", env, "-n", str(budget),
             "--seed", str(seed), "--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes),
             "--n-eval-envs", "1", "--num-threads", "1", "--device", "cpu", "-f", log_folder,
-            "--conf-file", str(CONFIG[algo]), "--verbose", "0",
+            "--conf-file", str(CONFIG[zoo_algo]), "--verbose", "0",
         ]  # fmt: skip
+        if overrides:
+            command += ["-params", *overrides]
         start = time.time()
         completed = subprocess.run(command, capture_output=True, text=True)
         wall = time.time() - start
@@ -59,6 +69,8 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         data = np.load(evaluations)
     record = {
         "algo": algo,
+        "zoo_algo": zoo_algo,
+        "overrides": overrides,
         "env": env,
         "seed": seed,
         "budget": budget,
@@ -75,7 +87,7 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--algos", nargs="+", default=["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"], choices=list(CONFIG))
+    parser.add_argument("--algos", nargs="+", default=["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"], choices=list(VARIANTS))
     parser.add_argument("--envs", nargs="+", default=["Hopper-v5", "HalfCheetah-v5", "CartPoleNoVel-v1", "PendulumNoVel-v1"])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--budget", type=int, default=300_000, help="environment steps per job (same for all)")

@@ -23,8 +23,24 @@ from rliable import library as rly
 from rliable import metrics
 
 HERE = Path(__file__).resolve().parent
-LABELS = {"ppo": "PPO (MLP)", "ppo_lstm": "RecurrentPPO (LSTM)", "gru_ppo": "GRU-PPO", "ais_ppo": "AISPPO"}
-COLORS = {"ppo": "tab:gray", "ppo_lstm": "tab:blue", "gru_ppo": "tab:orange", "ais_ppo": "tab:red"}
+LABELS = {
+    "ppo": "PPO (MLP)",
+    "ppo_lstm": "RecurrentPPO (LSTM)",
+    "gru_ppo": "GRU-PPO",
+    "ais_ppo": "AISPPO (MMD energy)",
+    "ais_ppo_mmd_gaussian": "AISPPO (MMD Gaussian)",
+    "ais_ppo_mmd_laplace": "AISPPO (MMD Laplace)",
+    "ais_ppo_kl_gaussian": "AISPPO (KL, Gaussian)",
+}
+COLORS = {
+    "ppo": "tab:gray",
+    "ppo_lstm": "tab:blue",
+    "gru_ppo": "tab:orange",
+    "ais_ppo": "tab:red",
+    "ais_ppo_mmd_gaussian": "tab:green",
+    "ais_ppo_mmd_laplace": "tab:purple",
+    "ais_ppo_kl_gaussian": "tab:brown",
+}
 
 
 def load(results: Path) -> dict[str, dict[str, list[dict]]]:

@@ -56,6 +56,21 @@ class _AISStorage:
     returns: np.ndarray
     episode_starts: np.ndarray
 
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        gae_lambda: float = 1,
+        gamma: float = 0.99,
+        n_envs: int = 1,
+        hidden_size: int = 256,
+        encoded_action_dim: int = 1,
+    ):
+        self.hidden_size, self.encoded_action_dim = hidden_size, encoded_action_dim
+        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)  # type: ignore[call-arg]
+
     def _reset_ais_fields(self, hidden_size: int, action_dim: int) -> None:
         self.hidden_before = np.zeros((self.buffer_size, self.n_envs, hidden_size), dtype=np.float32)
         self.previous_actions = np.zeros((self.buffer_size, self.n_envs, action_dim), dtype=np.float32)
@@ -143,21 +158,6 @@ class AISRolloutBuffer(_AISStorage, RolloutBuffer):
     :param encoded_action_dim: Size of the encoded action (one-hot for discrete actions)
     """
 
-    def __init__(
-        self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        gae_lambda: float = 1,
-        gamma: float = 0.99,
-        n_envs: int = 1,
-        hidden_size: int = 256,
-        encoded_action_dim: int = 1,
-    ):
-        self.hidden_size, self.encoded_action_dim = hidden_size, encoded_action_dim
-        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
-
     def reset(self) -> None:
         super().reset()
         self.next_observations = np.zeros_like(self.observations)
@@ -176,21 +176,6 @@ class AISDictRolloutBuffer(_AISStorage, DictRolloutBuffer):
     """
     ``DictRolloutBuffer`` with the AIS fields, for Dict observations. Parameters as ``AISRolloutBuffer``.
     """
-
-    def __init__(
-        self,
-        buffer_size: int,
-        observation_space: spaces.Dict,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        gae_lambda: float = 1,
-        gamma: float = 0.99,
-        n_envs: int = 1,
-        hidden_size: int = 256,
-        encoded_action_dim: int = 1,
-    ):
-        self.hidden_size, self.encoded_action_dim = hidden_size, encoded_action_dim
-        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
 
     def reset(self) -> None:
         super().reset()

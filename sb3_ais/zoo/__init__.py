@@ -41,6 +41,19 @@ def convert_ais_ppo_params(params: dict[str, Any]) -> dict[str, Any]:
     return hyperparams
 
 
+def _suggest_common_params(trial: Any) -> None:
+    # The parameters GRU-PPO and AISPPO share: PPO's main ones, the GRU size and the sequence length.
+    trial.suggest_int("n_steps_pow", 8, 11)
+    trial.suggest_int("batch_size_pow", 6, 9)
+    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
+    trial.suggest_float("one_minus_gae_lambda", 0.001, 0.1, log=True)
+    trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True)
+    trial.suggest_categorical("n_epochs", [5, 10, 12, 20])
+    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
+    trial.suggest_categorical("sequence_length", [16, 32, 64])
+    trial.suggest_categorical("gru_hidden_size", [64, 128, 256])
+
+
 def sample_ais_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
     """
     Optuna sampler for AISPPO: PPO's main parameters plus the AIS ones (λ, ais_learning_rate, IPM, hidden size).
@@ -51,15 +64,7 @@ def sample_ais_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
     :param additional_args: rl-zoo's extra arguments (unused)
     :return: keyword arguments of ``AISPPO``
     """
-    trial.suggest_int("n_steps_pow", 8, 11)
-    trial.suggest_int("batch_size_pow", 6, 9)
-    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
-    trial.suggest_float("one_minus_gae_lambda", 0.001, 0.1, log=True)
-    trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True)
-    trial.suggest_categorical("n_epochs", [5, 10, 12, 20])
-    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
-    trial.suggest_categorical("sequence_length", [16, 32, 64])
-    trial.suggest_categorical("gru_hidden_size", [64, 128, 256])
+    _suggest_common_params(trial)
     trial.suggest_float("ais_lambda", 0.0, 1.0)
     trial.suggest_float("ais_learning_rate", 1e-4, 5e-3, log=True)
     trial.suggest_categorical("ais_ipm", list(IPM_NAMES))
@@ -76,15 +81,7 @@ def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
     :param additional_args: rl-zoo's extra arguments (unused)
     :return: keyword arguments of ``GRUPPO``
     """
-    trial.suggest_int("n_steps_pow", 8, 11)
-    trial.suggest_int("batch_size_pow", 6, 9)
-    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
-    trial.suggest_float("one_minus_gae_lambda", 0.001, 0.1, log=True)
-    trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True)
-    trial.suggest_categorical("n_epochs", [5, 10, 12, 20])
-    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
-    trial.suggest_categorical("sequence_length", [16, 32, 64])
-    trial.suggest_categorical("gru_hidden_size", [64, 128, 256])
+    _suggest_common_params(trial)
     return convert_ais_ppo_params(trial.params)
 
 
