@@ -11,7 +11,7 @@ The 1-bit feature is Z_t = F_{S_{t-1}, S_t}(A_{t-1}) with the codebooks F(1), F(
 action a); Z_0 = 0 by convention (there is no previous step).
 """
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -88,7 +88,7 @@ class FourStateEnv(gym.Env):
     :param max_episode_steps: episodes are truncated after this many steps (the MDP itself never terminates)
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(self, k: float = 10.0, observation_mode: str = "feature", max_episode_steps: int = 100):
         if not k > 0:

@@ -61,7 +61,7 @@ def feature_chain_values(
     :param policies: μ(a | z), shape ``(n_policies, Z, A)``
     :return: values of the pairs (s, z), shape ``(n_policies, S, Z)``
     """
-    n_actions, n_states, _ = transitions.shape
+    n_states = transitions.shape[1]
     n_features = policies.shape[1]
     # K[a, (s, z_ignored), (s', z')] = P[a, s, s'] 1{F[a, s, s'] = z'}
     next_feature = np.eye(n_features)[np.clip(codebooks, 0, n_features - 1)]  # (A, S, S, Z)
