@@ -1,0 +1,152 @@
+"""
+Sample estimates of the AIS constants of the paper's Definition (P1)/(P2) on fresh rollouts, and a callback that
+logs them during training.
+
+- ε (P1): |r_t − r̂(z_t, a_t)|; reported as its maximum and quantiles over the rollout.
+- δ (P2): the distance between P̂(· | z_t, a_t) and the next-state distribution in the chosen IPM. Only one sample
+  s_{t+1} of that distribution is seen per step, so the estimate is the distance from P̂ to that sample:
+  ``‖m − s_{t+1}‖`` for the energy-distance MMD (whose MMD between two laws is the distance of their means), and the
+  square root of the unbiased MMD² estimate against δ_{s_{t+1}} for the Gaussian/Laplace kernels. It includes the
+  spread of the true next-state distribution, so it over-estimates δ except in deterministic environments. For the
+  KL surrogates no distance is available; the negative log-likelihood is logged instead.
+"""
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.utils import obs_as_tensor
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+
+from sb3_ais.ais_ppo.ais_ppo import AISPPO
+from sb3_ais.common.buffers import next_observations_from_step
+from sb3_ais.common.ipm import KERNELS, kernel_mmd_squared
+from sb3_ais.theory.bounds import ais_bound
+
+
+def estimate_ais_constants(
+    model: AISPPO,
+    env: VecEnv,
+    n_steps: int = 1000,
+    deterministic: bool = False,
+    quantiles: tuple[float, ...] = (0.5, 0.9, 0.99),
+    n_mmd_samples: int = 32,
+) -> dict[str, float]:
+    """
+    Run the policy for ``n_steps`` steps per env of ``env`` and estimate ε and δ (see the module docstring).
+
+    :param model: a model trained with the AIS loss
+    :param env: environment to roll out (normalised like the training env, if that was normalised)
+    :param n_steps: steps per environment
+    :param deterministic: act with the mode of the policy
+    :param quantiles: quantiles to report besides the maximum
+    :param n_mmd_samples: samples of P̂ per step for the kernel MMD estimates
+    :return: ``epsilon``, ``epsilon_q<q>``, and ``delta``, ``delta_q<q>`` (or ``transition_nll``, ``..._q<q>``)
+    """
+    policy = model.policy
+    if not model.use_ais_loss:
+        raise ValueError("the model has no AIS predictors (use_ais_loss=False)")
+    if n_steps < 1:
+        raise ValueError(f"n_steps must be >= 1, got {n_steps}")
+    obs = env.reset()
+    hidden, previous_action = policy.initial_state(env.num_envs)
+    starts = np.ones(env.num_envs, dtype=bool)
+    reward_errors, transition_errors = [], []
+    with th.no_grad():
+        for _ in range(n_steps):
+            ais = policy.gru_step(obs_as_tensor(obs, policy.device), hidden, previous_action, th.as_tensor(starts).float())
+            actions = policy.action_distribution(ais).get_actions(deterministic=deterministic)
+            encoded = policy.action_encoder(actions)
+            predicted_reward = policy.predict_reward(ais, encoded).cpu().numpy()
+            distribution = policy.next_state_distribution(ais, encoded)
+            env_actions = actions.cpu().numpy().reshape((-1, *model.action_space.shape))  # type: ignore[misc]
+            if hasattr(model.action_space, "low"):
+                env_actions = np.clip(env_actions, model.action_space.low, model.action_space.high)  # type: ignore[attr-defined]
+            new_obs, rewards, dones, infos = env.step(env_actions)
+            target = policy.next_state_target(obs_as_tensor(next_observations_from_step(new_obs, dones, infos), policy.device))
+            reward_errors.append(np.abs(rewards - predicted_reward))
+            transition_errors.append(_transition_error(policy, distribution, target, model.ais_ipm, model, n_mmd_samples))
+            obs, starts, hidden, previous_action = new_obs, dones, ais, encoded
+    result: dict[str, float] = {}
+    _summarise(result, "epsilon", np.concatenate(reward_errors), quantiles)
+    name = "transition_nll" if model.ais_ipm.startswith("kl") else "delta"
+    _summarise(result, name, np.concatenate(transition_errors), quantiles)
+    return result
+
+
+def _transition_error(
+    policy: Any, distribution: dict, target: th.Tensor, ipm: str, model: AISPPO, n_samples: int
+) -> np.ndarray:
+    if ipm == "mmd_energy":
+        return th.linalg.vector_norm(distribution["mean"] - target, dim=1).cpu().numpy()
+    if ipm in KERNELS:
+        mean, std = distribution["mean"], distribution["log_std"].exp()
+        samples = mean.unsqueeze(1) + std.unsqueeze(1) * th.randn(mean.shape[0], n_samples, mean.shape[1])
+        squared = kernel_mmd_squared(samples, target, KERNELS[ipm], model.ais_kernel_bandwidth)
+        return squared.clamp(min=0).sqrt().cpu().numpy()
+    return policy.transition_loss(distribution, target, ipm).cpu().numpy()
+
+
+def _summarise(result: dict[str, float], name: str, values: np.ndarray, quantiles: tuple[float, ...]) -> None:
+    result[name] = float(values.max())
+    for q in quantiles:
+        result[f"{name}_q{round(q * 100)}"] = float(np.quantile(values, q))
+
+
+class AISDiagnosticsCallback(BaseCallback):
+    """
+    Every ``eval_freq`` rollouts, estimate ε and δ on fresh rollouts of ``eval_env`` and log them as ``ais/epsilon``,
+    ``ais/delta`` (maxima) and their quantiles; with ``kappa`` given, also the theorem's bound
+    ``2 (ε + γ δ κ) / (1 − γ)`` as ``ais/bound``. The latest estimates are kept in ``self.last_diagnostics``.
+
+    :param eval_env: environment for the diagnostic rollouts (a VecEnv or a gymnasium env)
+    :param n_steps: steps per diagnostic rollout (per env)
+    :param eval_freq: run every ``eval_freq`` training rollouts
+    :param kappa: κ_F(V̂, f̂) for the bound, if known
+    :param deterministic: act with the mode of the policy
+    :param verbose: 1 prints the estimates
+    """
+
+    def __init__(
+        self,
+        eval_env: Any,
+        n_steps: int = 1000,
+        eval_freq: int = 1,
+        kappa: float | None = None,
+        deterministic: bool = False,
+        verbose: int = 0,
+    ):
+        super().__init__(verbose)
+        if eval_freq < 1:
+            raise ValueError(f"eval_freq must be >= 1, got {eval_freq}")
+        if n_steps < 1:
+            raise ValueError(f"n_steps must be >= 1, got {n_steps}")
+        if kappa is not None and kappa < 0:
+            raise ValueError(f"kappa must be >= 0, got {kappa}")
+        self.eval_env = eval_env if isinstance(eval_env, VecEnv) else DummyVecEnv([lambda: eval_env])
+        self.n_steps, self.eval_freq, self.kappa, self.deterministic = n_steps, eval_freq, kappa, deterministic
+        self.n_rollouts = 0
+        self.last_diagnostics: dict[str, float] = {}
+
+    def _init_callback(self) -> None:
+        if not isinstance(self.model, AISPPO) or not self.model.use_ais_loss:
+            raise ValueError("AISDiagnosticsCallback needs an AISPPO model trained with the AIS loss")
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.n_rollouts += 1
+        if self.n_rollouts % self.eval_freq != 0:
+            return
+        assert isinstance(self.model, AISPPO)
+        diagnostics = estimate_ais_constants(self.model, self.eval_env, self.n_steps, self.deterministic)
+        self.model.policy.set_training_mode(False)
+        if self.kappa is not None and "delta" in diagnostics:
+            diagnostics["bound"] = ais_bound(diagnostics["epsilon"], diagnostics["delta"], self.model.gamma, self.kappa)
+        for key, value in diagnostics.items():
+            self.logger.record(f"ais/{key}", value)
+        self.last_diagnostics = diagnostics
+        if self.verbose >= 1:
+            print("AIS diagnostics: " + ", ".join(f"{k}={v:.4g}" for k, v in diagnostics.items()))

@@ -1,0 +1,152 @@
+"""The section-2 example solved exactly, the bounds, the tree analysis and the diagnostics callback."""
+
+import csv
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import configure
+
+import sb3_ais.envs  # noqa: F401
+from sb3_ais import AISPPO
+from sb3_ais.envs.four_state import (
+    FEATURE_CODEBOOKS,
+    MEMORY_CODEBOOKS,
+    OPTIMAL_POLICY,
+    FourStateEnv,
+    feature,
+    rewards,
+    transition_matrices,
+)
+from sb3_ais.experiments import four_state as experiment
+from sb3_ais.theory import AISDiagnosticsCallback, ais_bound, mmd_bound, tv_bound, wasserstein_bound
+from sb3_ais.theory.bounds import discounted_tail
+from sb3_ais.theory.exact import (
+    best_memoryless_feature_policy,
+    evaluate_policy,
+    feature_chain_values,
+    finite_state_controller_value,
+    value_iteration,
+)
+from sb3_ais.theory.four_state_analysis import _project_to_simplex, analyse_four_state
+
+P, R = transition_matrices(), rewards(10.0)
+
+
+def test_transition_matrices_are_stochastic_and_match_codebooks():
+    np.testing.assert_allclose(P.sum(axis=2), 1.0)
+    for a in range(3):
+        for s in range(4):
+            reachable = np.flatnonzero(P[a, s] > 0)
+            assert len(reachable) == 2
+            # The two reachable states have different features: the feature reveals the transition.
+            assert {feature(s, s_next, a) for s_next in reachable} == {0, 1}
+    with pytest.raises(ValueError, match="impossible"):
+        feature(0, 2, 0)
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.9, 0.99])
+def test_value_iteration_finds_the_papers_optimal_policy(gamma):
+    values, policy = value_iteration(P, R, gamma)
+    np.testing.assert_array_equal(policy, OPTIMAL_POLICY)
+    np.testing.assert_allclose(evaluate_policy(P, R, gamma, policy), values, atol=1e-8)
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.9])
+def test_finite_state_controller_reaches_optimal_value(gamma):
+    values, _ = value_iteration(P, R, gamma)
+    value = finite_state_controller_value(P, R, gamma, FEATURE_CODEBOOKS, MEMORY_CODEBOOKS, OPTIMAL_POLICY, 0, 0)
+    assert value == pytest.approx(values[0], abs=1e-9)
+
+
+def test_best_memoryless_policy_is_worse_than_optimal_and_at_least_every_deterministic_one():
+    gamma = 0.9
+    values, _ = value_iteration(P, R, gamma)
+    best, policy = best_memoryless_feature_policy(P, R, gamma, FEATURE_CODEBOOKS, 0, 0, resolution=10)
+    assert best < values[0] - 1.0
+    assert policy.shape == (2, 3) and np.allclose(policy.sum(axis=1), 1)
+    deterministic = np.array([[np.eye(3)[a0], np.eye(3)[a1]] for a0 in range(3) for a1 in range(3)])
+    assert best >= feature_chain_values(P, R, gamma, FEATURE_CODEBOOKS, deterministic)[:, 0, 0].max() - 1e-12
+
+
+def test_env_follows_the_model():
+    env = FourStateEnv(k=10.0, observation_mode="state", max_episode_steps=100000)
+    env.reset(seed=0)
+    counts = np.zeros((4, 4))
+    for _ in range(20000):
+        s = env.state
+        _, reward, terminated, _, _ = env.step(2)
+        assert reward == R[s] and not terminated
+        counts[s, env.state] += 1
+    np.testing.assert_allclose(counts / counts.sum(axis=1, keepdims=True), P[2], atol=0.03)
+    with pytest.raises(ValueError, match="observation_mode"):
+        FourStateEnv(observation_mode="pixels")
+    with pytest.raises(ValueError, match="k must be positive"):
+        FourStateEnv(k=0)
+    assert gym.make("FourState-v0").observation_space == gym.spaces.Discrete(2)
+
+
+def test_bounds_match_their_formulas_and_reject_bad_input():
+    assert ais_bound(0.1, 0.2, 0.9, 3.0) == pytest.approx(2 * (0.1 + 0.9 * 0.2 * 3.0) / 0.1)
+    assert tv_bound(0.1, 0.2, 0.9, 5.0) == pytest.approx(2 * 0.1 / 0.1 + 0.9 * 0.2 * 5.0 / 0.01)
+    assert wasserstein_bound(0.1, 0.2, 0.5, 2.0, 1.0, 1.0) == pytest.approx(0.4 + 2 * 0.5 * 0.2 * 2.0 / (0.5 * 0.5))
+    assert mmd_bound(0.1, 0.2, 0.9, 3.0) == ais_bound(0.1, 0.2, 0.9, 3.0)
+    assert discounted_tail(0.5, 2, -10, 1) == (-5.0, 0.5)
+    with pytest.raises(ValueError, match="gamma"):
+        ais_bound(0.1, 0.1, 1.0, 1.0)
+    with pytest.raises(ValueError, match="epsilon"):
+        tv_bound(-0.1, 0.1, 0.5, 1.0)
+    with pytest.raises(ValueError, match="L_f"):
+        wasserstein_bound(0.1, 0.1, 0.9, 1.0, 2.0, 1.0)
+
+
+def test_project_to_simplex():
+    projected = _project_to_simplex(np.array([[0.7, 0.5], [1.4, -0.2], [0.3, 0.3]]))
+    np.testing.assert_allclose(projected, [[0.6, 0.4], [1.0, 0.0], [0.5, 0.5]])
+
+
+def _four_state_model(timesteps: int = 2048) -> AISPPO:
+    env = make_vec_env("FourState-v0", n_envs=2, seed=0, env_kwargs=dict(k=10.0, max_episode_steps=20))
+    model = AISPPO("AISGRUPolicy", env, seed=0, gamma=0.5, n_steps=128, batch_size=64, n_epochs=2,
+                   policy_kwargs=dict(gru_hidden_size=16))  # fmt: skip
+    return model.learn(timesteps)
+
+
+def test_bound_covers_the_gap_of_the_ais_dp_policy():
+    model = _four_state_model()
+    gamma = 0.5
+    analysis = analyse_four_state(model, gamma, 10.0, depth=5)
+    optimal = value_iteration(P, R, gamma)[0][0]
+    low, high = analysis.ais_dp_value
+    assert low <= high and high - low == pytest.approx(analysis.tail_width)
+    assert high <= optimal + 1e-9  # no policy beats V*
+    assert analysis.bound_theorem >= optimal - low
+    assert analysis.bound_tv >= optimal - low
+    assert 0 <= analysis.delta_tv <= 1 and analysis.epsilon >= 0
+
+
+def test_experiment_writes_the_documented_keys(tmp_path):
+    out = tmp_path / "four_state.json"
+    experiment.main(["--timesteps", "1024", "--depth", "3", "--episodes", "20", "--output", str(out)])
+    result = json.loads(out.read_text())
+    for key in ("gamma", "K", "optimal_value", "best_memoryless_value", "aisppo_value", "ais_dp_value", "bound"):
+        assert key in result
+    assert result["optimal_value"] > result["best_memoryless_value"]
+
+
+def test_diagnostics_callback_logs_epsilon_delta_and_bound(tmp_path):
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, n_steps=64, batch_size=32, n_epochs=1,
+                   policy_kwargs=dict(gru_hidden_size=16))  # fmt: skip
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    callback = AISDiagnosticsCallback(gym.make("Pendulum-v1"), n_steps=30, kappa=1.0)
+    model.learn(128, callback=callback)
+    diagnostics = callback.last_diagnostics
+    assert diagnostics["epsilon"] >= diagnostics["epsilon_q90"] >= diagnostics["epsilon_q50"] >= 0
+    assert diagnostics["bound"] == pytest.approx(ais_bound(diagnostics["epsilon"], diagnostics["delta"], 0.99, 1.0))
+    with open(tmp_path / "progress.csv") as f:
+        row = list(csv.DictReader(f))[-1]
+    assert float(row["ais/epsilon"]) >= 0 and float(row["ais/delta"]) >= 0 and float(row["ais/bound"]) > 0
+    with pytest.raises(ValueError, match="eval_freq"):
+        AISDiagnosticsCallback(gym.make("Pendulum-v1"), eval_freq=0)
