@@ -46,6 +46,8 @@ class FourStateAnalysis:
     policy_value: tuple[float, float]
     planned_value: float
     tail_width: float
+    epsilon_on_policy: float
+    delta_tv_on_policy: float
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -165,6 +167,7 @@ def analyse_four_state(model: AISPPO, gamma: float, k: float, depth: int) -> Fou
         mu_actions[t] = q_hat.argmax(axis=1)
         v_hat = q_hat.max(axis=1)
     planned_value = float(v_hat[0])
+    epsilon_on_policy, delta_on_policy = _on_policy_errors(levels, mu_actions, reward_table)
 
     # Whatever happens after the last level, its value lies in [r_min, r_max] / (1 − γ).
     tails = (float(reward_table.min()) / (1 - gamma), float(reward_table.max()) / (1 - gamma))
@@ -186,4 +189,28 @@ def analyse_four_state(model: AISPPO, gamma: float, k: float, depth: int) -> Fou
         policy_value=policy_value,  # type: ignore[arg-type]
         planned_value=planned_value,
         tail_width=high - low,
+        epsilon_on_policy=epsilon_on_policy,
+        delta_tv_on_policy=delta_on_policy,
     )
+
+
+def _on_policy_errors(
+    levels: list[dict], actions_per_level: list[np.ndarray], reward_table: np.ndarray
+) -> tuple[float, float]:
+    """ε and δ restricted to the histories and actions of μ that have positive probability (for comparison only:
+    the theorem needs the suprema over all histories)."""
+    reach = np.ones(1)
+    epsilon, delta = 0.0, 0.0
+    for t, actions in enumerate(actions_per_level):
+        lv, n = levels[t], len(levels[t]["states"])
+        rows = np.arange(n)
+        visited = reach > 0
+        true_next = _true_next_observation(lv["states"])[rows, actions]
+        errors = np.abs(reward_table[lv["states"]] - lv["predicted_reward"][rows, actions])
+        distances = 0.5 * np.abs(true_next - lv["predicted_next"][rows, actions]).sum(axis=-1)
+        epsilon = max(epsilon, float(errors[visited].max()))
+        delta = max(delta, float(distances[visited].max()))
+        child_reach = np.zeros((n, N_ACTIONS, N_OBS))
+        child_reach[rows, actions] = reach[:, None] * true_next
+        reach = child_reach.reshape(-1)
+    return epsilon, delta
