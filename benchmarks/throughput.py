@@ -96,6 +96,10 @@ def main() -> None:
         ),
         "runs": [],
     }
+    # One untimed rollout+update per algorithm first: the first model of a process pays one-off start-up costs.
+    for name in args.algos:
+        model = make_model(name, make_vec_env(args.envs[0], n_envs=1), 1, seed=0)
+        model.learn(model.n_steps)
     for env_id in args.envs:
         for n_envs in args.n_envs:
             samples: dict[str, list[dict[str, float]]] = {name: [] for name in args.algos}

@@ -77,7 +77,8 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     :param share_features_extractor: Must be True: actor and critic share the GRU and its extractor
     :param normalize_images: Whether to divide images by 255
     :param optimizer_class: Optimiser class of both optimisers (PPO and AIS)
-    :param optimizer_kwargs: Keyword arguments of both optimisers, excluding the learning rate
+    :param optimizer_kwargs: Keyword arguments of both optimisers, excluding the learning rate (default for Adam:
+        ``eps=1e-5`` as SB3, ``foreach=True``)
     :param gru_hidden_size: Size of the GRU hidden state, i.e. of the AIS z_t (paper: 256)
     :param predictor_net_arch: Hidden layers of the reward and next-state predictors
     :param detach_ais: Stop the PPO loss from reaching the GRU (paper's Algorithm 1). False: PPO gradients flow
@@ -127,6 +128,9 @@ class AISActorCriticPolicy(ActorCriticPolicy):
                 "detach_ais=True with use_ais_loss=False would leave the GRU untrained: "
                 "for the GRU-PPO baseline pass detach_ais=False"
             )
+        if optimizer_kwargs is None and optimizer_class is th.optim.Adam:
+            # SB3's default eps, plus the multi-tensor Adam (on CPU PyTorch otherwise steps one tensor at a time).
+            optimizer_kwargs = {"eps": 1e-5, "foreach": True}
         # Plain attributes read by _build(), which ActorCriticPolicy.__init__ calls.
         self.gru_hidden_size = gru_hidden_size
         self.predictor_net_arch = [64] if predictor_net_arch is None else list(predictor_net_arch)
