@@ -46,7 +46,7 @@ def main() -> None:
     evaluations = np.load(args.output / "evaluations.npz")
     returns = evaluations["results"]
     plt.figure(figsize=(6, 4))
-    plt.plot(evaluations["timesteps"], np.median(returns, axis=1), label="AISPPO (median of 5 episodes)")
+    plt.plot(evaluations["timesteps"], np.median(returns, axis=1), marker="o", label="AISPPO (median of 5 episodes)")
     plt.fill_between(
         evaluations["timesteps"], np.percentile(returns, 25, axis=1), np.percentile(returns, 75, axis=1), alpha=0.3
     )

@@ -15,6 +15,7 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(learning_rate=0.0), "learning_rate"),
         (dict(ais_learning_rate=-1e-3), "ais_learning_rate"),
         (dict(ais_learning_rate=lambda _: 0.0), "ais_learning_rate"),
+        (dict(ais_learning_rate="lin_0.001"), "ais_learning_rate must be a float or a schedule"),
         (dict(ais_ipm="wasserstein"), "ais_ipm"),
         (dict(ais_kernel_bandwidth=0.0), "ais_kernel_bandwidth"),
         (dict(ais_mmd_samples=1), "ais_mmd_samples"),

@@ -8,9 +8,11 @@ import optuna
 import pytest
 import yaml
 
+from sb3_ais import AISPPO
 from sb3_ais.zoo import HYPERPARAMS_DIR, with_default_config
 
-SMALL = ["-params", "n_steps:64", "batch_size:32", "n_epochs:1", "sequence_length:8", "policy_kwargs:dict(gru_hidden_size=16)"]
+SMALL = ["-params", "n_steps:64", "batch_size:32", "n_epochs:1", "sequence_length:8", "policy_kwargs:dict(gru_hidden_size=16)",
+         "ais_learning_rate:'lin_0.003'"]  # fmt: skip
 
 
 def _zoo(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -57,6 +59,8 @@ def test_train_then_enjoy(tmp_path):
     assert train.returncode == 0, train.stderr[-2000:]
     run_dir = tmp_path / "logs" / "ais_ppo" / "CartPoleNoVel-v1_1"
     assert (run_dir / "CartPoleNoVel-v1.zip").exists() and (run_dir / "evaluations.npz").exists()
+    model = AISPPO.load(run_dir / "CartPoleNoVel-v1.zip")
+    assert model.ais_lr_schedule(1.0) == pytest.approx(0.003) and model.ais_lr_schedule(0.5) == pytest.approx(0.0015)
     enjoy = _zoo("enjoy", "--algo", "ais_ppo", "--env", "CartPoleNoVel-v1", "-f", "logs", "--no-render", "-n", "50",
                  cwd=tmp_path)  # fmt: skip
     assert enjoy.returncode == 0, enjoy.stderr[-2000:]

@@ -38,6 +38,8 @@ class NonFiniteLossError(RuntimeError):
 
 
 def _check_positive_rate(name: str, value: float | Schedule) -> None:
+    if not callable(value) and not isinstance(value, (int, float)):
+        raise ValueError(f"{name} must be a float or a schedule (callable of the remaining progress), got {value!r}")
     initial = value(1.0) if callable(value) else value
     if not np.isfinite(initial) or initial <= 0:
         raise ValueError(f"{name} must be positive, got {initial} (initial value)")

@@ -86,12 +86,30 @@ def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
 
 
 def register_with_zoo() -> None:
-    """Add ``ais_ppo`` and ``gru_ppo`` to rl_zoo3's algorithm table, Optuna samplers and parameter converters."""
-    from rl_zoo3 import hyperparams_opt, utils
+    """
+    Add ``ais_ppo`` and ``gru_ppo`` to rl_zoo3's algorithm table, Optuna samplers and parameter converters, and let
+    rl-zoo's schedule strings (``lin_0.001``) apply to ``ais_learning_rate`` as they do to ``learning_rate``.
+    """
+    from rl_zoo3 import exp_manager, hyperparams_opt, utils
 
     utils.ALGOS.update(ZOO_ALGOS)
     hyperparams_opt.HYPERPARAMS_SAMPLER.update(ais_ppo=sample_ais_ppo_params, gru_ppo=sample_gru_ppo_params)
     hyperparams_opt.HYPERPARAMS_CONVERTER.update(ais_ppo=convert_ais_ppo_params, gru_ppo=convert_ais_ppo_params)
+
+    manager = exp_manager.ExperimentManager
+    if getattr(manager._preprocess_schedules, "_handles_ais_learning_rate", False):
+        return
+    preprocess = manager._preprocess_schedules
+
+    def preprocess_with_ais(hyperparams: dict[str, Any]) -> dict[str, Any]:
+        ais_learning_rate = hyperparams.pop("ais_learning_rate", None)
+        hyperparams = preprocess(hyperparams)
+        if ais_learning_rate is not None:
+            hyperparams["ais_learning_rate"] = preprocess({"learning_rate": ais_learning_rate})["learning_rate"]
+        return hyperparams
+
+    preprocess_with_ais._handles_ais_learning_rate = True  # type: ignore[attr-defined]
+    manager._preprocess_schedules = staticmethod(preprocess_with_ais)  # type: ignore[method-assign]
 
 
 def with_default_config(argv: list[str]) -> list[str]:
