@@ -161,8 +161,6 @@ class AISPPO(PPO):
         owned = [key for key in _ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
         if owned and _init_setup_model:
             raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
-        if not use_ais_loss:
-            policy_kwargs.setdefault("detach_ais", False)
 
         # Made here (as BaseAlgorithm would) so that an unsupported action space is a ValueError, not an assert.
         env = maybe_make_env(env, verbose)
