@@ -3,7 +3,9 @@ Learning-curve figures and the final-performance table from ``benchmarks/results
 
 Writes one PNG per env (median over seeds with the interquartile range shaded, like the paper's figures), an
 overview figure with all envs, and ``benchmarks/RESULTS.md`` with the final evaluation return per algorithm: median,
-IQR, and IQM with a 95% stratified-bootstrap confidence interval (rliable), plus the commands that produced them.
+IQR, and the interquartile mean (IQM) with a 95% bootstrap confidence interval over runs, as defined by Agarwal et
+al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021), plus the commands that produced them.
+(rliable implements the same statistics, but its dependency ``arch`` fails to import with pandas 3.)
 
     python benchmarks/report.py
 """
@@ -19,8 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from rliable import library as rly
-from rliable import metrics
+from scipy.stats import trim_mean
 
 HERE = Path(__file__).resolve().parent
 LABELS = {
@@ -67,6 +68,22 @@ def plot_env(ax: plt.Axes, env: str, by_algo: dict[str, list[dict]]) -> None:
     ax.legend(fontsize=7)
 
 
+def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """
+    Interquartile mean of all scores (runs x episodes) and a 95% percentile-bootstrap interval, resampling runs.
+
+    :param scores: final evaluation returns, shape ``(runs, episodes)``
+    :param reps: bootstrap resamples
+    :param seed: seed of the resampling
+    :return: ``(iqm, low, high)``
+    """
+    rng = np.random.default_rng(seed)
+    iqm = float(trim_mean(scores.reshape(-1), 0.25))
+    resampled = [trim_mean(scores[rng.integers(0, len(scores), len(scores))].reshape(-1), 0.25) for _ in range(reps)]
+    low, high = np.percentile(resampled, [2.5, 97.5])
+    return iqm, float(low), float(high)
+
+
 def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
     rows = []
     for algo in LABELS:
@@ -74,12 +91,11 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
             continue
         records = by_algo[algo]
         finals = np.array([np.mean(r["returns"][-1]) for r in records])
-        scores = {algo: np.array([r["returns"][-1] for r in records])}  # (seeds, episodes)
-        iqm, ci = rly.get_interval_estimates(scores, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=2000)
+        iqm, low, high = iqm_with_ci(np.array([r["returns"][-1] for r in records]))  # (seeds, episodes)
         q1, q3 = np.percentile(finals, [25, 75])
         rows.append(
             f"| {env} | {LABELS[algo]} | {len(records)} | {np.median(finals):.1f} | {q1:.1f} – {q3:.1f} | "
-            f"{iqm[algo][0]:.1f} [{ci[algo][0, 0]:.1f}, {ci[algo][1, 0]:.1f}] | {records[0]['budget']} |"
+            f"{iqm:.1f} [{low:.1f}, {high:.1f}] | {records[0]['budget']} |"
         )
     return rows
 

@@ -1,0 +1,58 @@
+"""The benchmark scripts: job bookkeeping of the learning runner and the report on synthetic results."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _fake_result(folder: Path, algo: str, seed: int, final: float) -> None:
+    record = {
+        "algo": algo, "env": "Fake-v0", "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
+        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 1.0], [final / 2, final / 2], [final, final + 1.0]],
+        "wall_seconds": 1.0, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
+    }  # fmt: skip
+    (folder / f"{algo}__Fake-v0__{seed}.json").write_text(json.dumps(record))
+
+
+def test_report_writes_table_and_figures(tmp_path):
+    results = tmp_path / "results"
+    results.mkdir()
+    for seed in range(3):
+        _fake_result(results, "ppo", seed, 10.0 + seed)
+        _fake_result(results, "ais_ppo", seed, 20.0 + seed)
+    out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
+    subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "report.py"), "--results", str(results), "--figures", str(figures),
+         "--output", str(out)], check=True, capture_output=True,
+    )  # fmt: skip
+    text = out.read_text()
+    assert "| Fake-v0 | AISPPO (MMD energy) | 3 | 21.5 |" in text  # median over seeds of the last evaluation means
+    assert "| Fake-v0 | PPO (MLP) | 3 | 11.5 |" in text
+    assert (figures / "learning_Fake-v0.png").exists() and (figures / "learning_overview.png").exists()
+
+
+def test_learning_runner_skips_finished_jobs(tmp_path):
+    _fake_result(tmp_path, "ppo", 0, 1.0)
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--algos", "ppo", "--envs", "Fake-v0", "--seeds", "0",
+         "--budget", "3000", "--eval-freq", "1000", "--results", str(tmp_path)], check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    assert "0 jobs to run" in done.stdout
+    assert np.isclose(json.loads((tmp_path / "ppo__Fake-v0__0.json").read_text())["returns"][-1][0], 1.0)
+
+
+def test_iqm_matches_hand_computation():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("report", ROOT / "benchmarks" / "report.py")
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    scores = np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 100.0]])
+    iqm, low, high = report.iqm_with_ci(scores, reps=200)
+    assert iqm == 4.5  # middle half of 1..7, 100 is (3, 4, 5, 6)
+    assert low <= iqm <= high
