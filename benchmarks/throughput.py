@@ -13,6 +13,7 @@ inseparable: one GRU pass feeds both losses), and optionally the peak RSS of one
 
 import argparse
 import json
+import multiprocessing
 import platform
 import resource
 import statistics
@@ -70,6 +71,14 @@ def time_phases(model, updates: int) -> dict[str, float]:
     return phases
 
 
+def peak_rss_of_one_update(name: str, env_id: str, threads: int) -> float:
+    """Peak resident memory (MiB) of a process that builds the model and runs one rollout+update."""
+    th.set_num_threads(threads)
+    model = make_model(name, make_vec_env(env_id, n_envs=1), 1, seed=0)
+    model.learn(model.n_steps)
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=["HalfCheetah-v5", "Hopper-v5"])
@@ -92,7 +101,7 @@ def main() -> None:
         + " ".join(
             f"--{k.replace('_', '-')} {' '.join(map(str, v)) if isinstance(v, list) else v}"
             for k, v in vars(args).items()
-            if k not in ("output", "memory")
+            if k != "output"
         ),
         "runs": [],
     }
@@ -135,12 +144,13 @@ def main() -> None:
                     }
                 results["runs"].append(row)
     if args.memory:
+        # A fresh process per algorithm, so that each peak RSS covers that algorithm's rollout+update alone.
+        context = multiprocessing.get_context("spawn")
         results["peak_rss_mib"] = {}
         for name in args.algos:
-            # Peak RSS is per process and only grows: measured after the timings, the figure is an upper bound.
-            model = make_model(name, make_vec_env(args.envs[0], n_envs=1), 1, seed=0)
-            model.learn(model.n_steps)
-            results["peak_rss_mib"][name] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+            with context.Pool(1) as pool:
+                results["peak_rss_mib"][name] = pool.apply(peak_rss_of_one_update, (name, args.envs[0], args.threads))
+            print(f"peak RSS of one rollout+update, {name}: {results['peak_rss_mib'][name]:.0f} MiB")
 
     print()
     header = ["env", "n_envs", "algorithm", "steps/s (min / median / max)", "× PPO (median, range)", "× RecurrentPPO"]
