@@ -33,6 +33,7 @@ LABELS = {
     "ais_ppo_mmd_laplace": "AISPPO (MMD Laplace)",
     "ais_ppo_kl_gaussian": "AISPPO (KL, Gaussian)",
 }
+MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
     "ppo": "tab:gray",
     "ppo_lstm": "tab:blue",
@@ -44,12 +45,31 @@ COLORS = {
 }
 
 
-def load(results: Path) -> dict[str, dict[str, list[dict]]]:
+def load(results: Path) -> tuple[dict[str, dict[str, list[dict]]], list[str]]:
+    """
+    Read the job files. Within an env only the seeds that every compared algorithm (baselines and main AISPPO) has
+    finished are kept, so that all rows of an env share budget and seeds; ablation variants are kept on those seeds too.
+
+    :return: ``(runs[env][algo] -> records, notes on left-out jobs)``
+    """
     runs: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     for path in sorted(results.glob("*.json")):
         record = json.loads(path.read_text())
         runs[record["env"]][record["algo"]].append(record)
-    return runs
+    notes = []
+    for env, by_algo in runs.items():
+        main = [algo for algo in by_algo if algo in MAIN_ALGOS]
+        common = set.intersection(*({r["seed"] for r in by_algo[algo]} for algo in main)) if main else set()
+        for algo in list(by_algo):
+            kept = [r for r in by_algo[algo] if r["seed"] in common]
+            left_out = sorted(r["seed"] for r in by_algo[algo] if r["seed"] not in common)
+            if left_out:
+                notes.append(f"{env} / {LABELS.get(algo, algo)}: seeds {left_out} left out (not finished by every algorithm)")
+            if kept:
+                by_algo[algo] = kept
+            else:
+                del by_algo[algo]
+    return runs, notes
 
 
 def plot_env(ax: plt.Axes, env: str, by_algo: dict[str, list[dict]]) -> None:
@@ -106,7 +126,8 @@ def main() -> None:
     parser.add_argument("--figures", type=Path, default=HERE / "figures")
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     args = parser.parse_args()
-    runs = load(args.results)
+    runs, notes = load(args.results)
+    runs = {env: by_algo for env, by_algo in runs.items() if by_algo}
     if not runs:
         parser.error(f"no results in {args.results}: run benchmarks/learning.py first")
     args.figures.mkdir(parents=True, exist_ok=True)
@@ -143,6 +164,7 @@ def main() -> None:
         "",
         *table,
         "",
+        *(["Left out:", "", *[f"- {note}" for note in notes], ""] if notes else []),
         "## Commands (one per job)",
         "",
         *commands,
