@@ -20,13 +20,11 @@ class SequenceLayout:
     Where each sequence lies in the env-major flattened rollout.
 
     :param starts: flat index of each sequence's first step, shape ``(n_sequences,)``
-    :param lengths: number of steps of each sequence (1..sequence_length), shape ``(n_sequences,)``
-    :param sequence_length: the longest a sequence may be (padding length)
+    :param lengths: number of steps of each sequence (1 to the sequence length it was cut with), shape ``(n_sequences,)``
     """
 
     starts: np.ndarray
     lengths: np.ndarray
-    sequence_length: int
 
     @property
     def n_sequences(self) -> int:
@@ -56,7 +54,7 @@ def build_sequences(episode_starts: np.ndarray, sequence_length: int) -> Sequenc
     env_end = (start_array // n_steps + 1) * n_steps
     next_start = np.append(start_array[1:], n_steps * n_envs)
     lengths = np.minimum(next_start, env_end) - start_array
-    return SequenceLayout(starts=start_array, lengths=lengths, sequence_length=sequence_length)
+    return SequenceLayout(starts=start_array, lengths=lengths)
 
 
 def padded_indices(layout: SequenceLayout, sequence_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
