@@ -47,12 +47,31 @@ def test_learning_runner_skips_finished_jobs(tmp_path):
 
 
 def test_iqm_matches_hand_computation():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("report", ROOT / "benchmarks" / "report.py")
-    report = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(report)
+    report = _load_script("report")
     scores = np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 100.0]])
     iqm, low, high = report.iqm_with_ci(scores, reps=200)
     assert iqm == 4.5  # middle half of 1..7, 100 is (3, 4, 5, 6)
     assert low <= iqm <= high
+
+
+def _load_script(name: str):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_throughput_models_share_the_papers_configuration():
+    import pytest
+
+    throughput = _load_script("throughput")
+    for name in ("PPO", "RecurrentPPO", "GRU-PPO", "AISPPO"):
+        model = throughput.make_model(name, "Pendulum-v1", 1, seed=0)
+        assert (model.n_steps, model.batch_size, model.n_epochs) == (2048, 512, 12), name
+    assert throughput.make_model("RecurrentPPO", "Pendulum-v1", 1, 0).policy.lstm_actor.hidden_size == 256
+    assert throughput.make_model("AISPPO", "Pendulum-v1", 1, 0).policy.gru.hidden_size == 256
+    assert throughput.make_model("PPO", "Pendulum-v1", 4, 0).n_steps == 512  # same rollout size with 4 envs
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        throughput.make_model("DQN", "Pendulum-v1", 1, 0)
