@@ -86,6 +86,14 @@ def test_env_follows_the_model():
     with pytest.raises(ValueError, match="k must be positive"):
         FourStateEnv(k=0)
     assert gym.make("FourState-v0").observation_space == gym.spaces.Discrete(2)
+    text_env = FourStateEnv(render_mode="ansi")
+    text_env.reset(seed=0)
+    assert text_env.render() == "[0]  1   2   3 "
+    image_env = FourStateEnv(render_mode="rgb_array")
+    image_env.reset(seed=0)
+    assert image_env.render().shape == (16, 64, 3)
+    with pytest.raises(ValueError, match="render_mode"):
+        FourStateEnv(render_mode="human")
 
 
 def test_bounds_match_their_formulas_and_reject_bad_input():

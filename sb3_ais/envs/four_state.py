@@ -86,18 +86,24 @@ class FourStateEnv(gym.Env):
     :param k: penalty K of state 3 (r(3) = -K), > 0
     :param observation_mode: ``"feature"`` (the 1-bit Z_t, Discrete(2)) or ``"state"`` (S_t, Discrete(4))
     :param max_episode_steps: episodes are truncated after this many steps (the MDP itself never terminates)
+    :param render_mode: ``"ansi"`` (a line of text) or ``"rgb_array"`` (four cells, the current state lit)
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["ansi", "rgb_array"]}
 
-    def __init__(self, k: float = 10.0, observation_mode: str = "feature", max_episode_steps: int = 100):
+    def __init__(
+        self, k: float = 10.0, observation_mode: str = "feature", max_episode_steps: int = 100, render_mode: str | None = None
+    ):
         if not k > 0:
             raise ValueError(f"k must be positive, got {k}")
         if observation_mode not in ("feature", "state"):
             raise ValueError(f"observation_mode must be 'feature' or 'state', got {observation_mode!r}")
         if max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.k, self.observation_mode, self.max_episode_steps = k, observation_mode, max_episode_steps
+        self.render_mode = render_mode
         self.transitions, self.reward_table = transition_matrices(), rewards(k)
         self.observation_space = spaces.Discrete(2 if observation_mode == "feature" else N_STATES)
         self.action_space = spaces.Discrete(N_ACTIONS)
@@ -121,3 +127,12 @@ class FourStateEnv(gym.Env):
         self.steps += 1
         z = feature(previous, self.state, action)
         return self._observation(z), reward, False, self.steps >= self.max_episode_steps, {"state": self.state}
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode == "ansi":
+            return " ".join(f"[{s}]" if s == self.state else f" {s} " for s in range(N_STATES))
+        if self.render_mode == "rgb_array":
+            image = np.full((16, 16 * N_STATES, 3), 40, dtype=np.uint8)
+            image[:, 16 * self.state : 16 * (self.state + 1)] = (255, 80, 80) if self.state == 3 else (80, 220, 80)
+            return image
+        return None

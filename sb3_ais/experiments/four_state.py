@@ -13,7 +13,6 @@ import argparse
 import json
 import sys
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -69,7 +68,6 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     if not 0 < args.gamma < 1 or args.k <= 0 or args.timesteps <= 0 or args.depth < 1 or args.episodes < 2:
         parser.error("need 0 < gamma < 1, k > 0, timesteps > 0, depth >= 1, episodes >= 2")
-    warnings.filterwarnings("ignore", message=".*render_mode.*")
     th.set_num_threads(1)
 
     transitions, reward_table = transition_matrices(), rewards(args.k)
