@@ -38,6 +38,11 @@ VARIANTS = {
     "ais_ppo_mmd_gaussian": ("ais_ppo", ["ais_ipm:'mmd_gaussian'"]),
     "ais_ppo_mmd_laplace": ("ais_ppo", ["ais_ipm:'mmd_laplace'"]),
     "ais_ppo_kl_gaussian": ("ais_ppo", ["ais_ipm:'kl_gaussian'"]),
+    # PPO gradients reach the GRU too (AIS loss kept). The policy_kwargs are those of the memory-task yaml entries.
+    "ais_ppo_undetached": (
+        "ais_ppo",
+        ["policy_kwargs:dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"],
+    ),
     **{name: (name, []) for name in CONFIG},
 }
 
@@ -79,10 +84,17 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         "timesteps": data["timesteps"].tolist(),
         "returns": data["results"].tolist(),
         "wall_seconds": wall,
+        "commit": _commit(),
         "command": " ".join(command[1:]).replace(log_folder, "<tmp>"),
     }
     out.write_text(json.dumps(record))
     return f"done {out.name} in {wall:.0f}s, final mean return {np.mean(data['results'][-1]):.1f}"
+
+
+def _commit() -> str:
+    """The git commit of the code that ran (the benchmark may run from a snapshot worktree)."""
+    result = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True)
+    return result.stdout.strip() or "unknown"
 
 
 def main() -> None:

@@ -32,6 +32,7 @@ LABELS = {
     "ais_ppo_mmd_gaussian": "AISPPO (MMD Gaussian)",
     "ais_ppo_mmd_laplace": "AISPPO (MMD Laplace)",
     "ais_ppo_kl_gaussian": "AISPPO (KL, Gaussian)",
+    "ais_ppo_undetached": "AISPPO (PPO gradients into the GRU)",
 }
 MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
@@ -42,6 +43,7 @@ COLORS = {
     "ais_ppo_mmd_gaussian": "tab:green",
     "ais_ppo_mmd_laplace": "tab:purple",
     "ais_ppo_kl_gaussian": "tab:brown",
+    "ais_ppo_undetached": "tab:pink",
 }
 
 
@@ -159,6 +161,9 @@ def main() -> None:
         'evaluation (deterministic policy on a separate env, rl-zoo\'s EvalCallback). "Final return" is the mean over the',
         "evaluation episodes at the last evaluation; median and IQR are over seeds; the IQM pools seeds x episodes.",
         f"Machine: {platform.machine()}, {platform.processor() or 'CPU'}, one torch thread per job, two jobs in parallel.",
+        "Code: commit(s) "
+        + ", ".join(sorted({r.get("commit", "unrecorded") for e in runs.values() for a in e.values() for r in a}))
+        + " of this repository (the runner records the commit it ran from).",
         "",
         "![learning curves](figures/learning_overview.png)",
         "",
