@@ -43,6 +43,9 @@ VARIANTS = {
         "ais_ppo",
         ["policy_kwargs:dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"],
     ),
+    # Constant learning rate and clip range instead of the memory-task yaml's lin_ schedules (same for both GRU methods).
+    "ais_ppo_constant_lr": ("ais_ppo", ["learning_rate:0.001", "clip_range:0.2"]),
+    "gru_ppo_constant_lr": ("gru_ppo", ["learning_rate:0.001", "clip_range:0.2"]),
     **{name: (name, []) for name in CONFIG},
 }
 

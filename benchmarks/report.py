@@ -33,6 +33,8 @@ LABELS = {
     "ais_ppo_mmd_laplace": "AISPPO (MMD Laplace)",
     "ais_ppo_kl_gaussian": "AISPPO (KL, Gaussian)",
     "ais_ppo_undetached": "AISPPO (PPO gradients into the GRU)",
+    "ais_ppo_constant_lr": "AISPPO (constant lr, clip)",
+    "gru_ppo_constant_lr": "GRU-PPO (constant lr, clip)",
 }
 MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
@@ -44,6 +46,8 @@ COLORS = {
     "ais_ppo_mmd_laplace": "tab:purple",
     "ais_ppo_kl_gaussian": "tab:brown",
     "ais_ppo_undetached": "tab:pink",
+    "ais_ppo_constant_lr": "tab:olive",
+    "gru_ppo_constant_lr": "tab:cyan",
 }
 
 
