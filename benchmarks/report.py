@@ -35,6 +35,8 @@ LABELS = {
     "ais_ppo_undetached": "AISPPO (PPO gradients into the GRU)",
     "ais_ppo_constant_lr": "AISPPO (constant lr, clip)",
     "gru_ppo_constant_lr": "GRU-PPO (constant lr, clip)",
+    "ais_ppo_no_normalize": "AISPPO (no VecNormalize)",
+    "gru_ppo_no_normalize": "GRU-PPO (no VecNormalize)",
 }
 MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
@@ -48,6 +50,8 @@ COLORS = {
     "ais_ppo_undetached": "tab:pink",
     "ais_ppo_constant_lr": "tab:olive",
     "gru_ppo_constant_lr": "tab:cyan",
+    "ais_ppo_no_normalize": "darkred",
+    "gru_ppo_no_normalize": "darkorange",
 }
 
 
