@@ -114,6 +114,14 @@ def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[fl
     return iqm, float(low), float(high)
 
 
+def _save_single(path: Path, env: str, by_algo: dict[str, list[dict]]) -> None:
+    figure, ax = plt.subplots(figsize=(6, 4))
+    plot_env(ax, env, by_algo)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
 def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
     rows = []
     for algo in LABELS:
@@ -143,23 +151,28 @@ def main() -> None:
     args.figures.mkdir(parents=True, exist_ok=True)
 
     envs = sorted(runs)
-    fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 4), squeeze=False)
-    table = [
+    header = [
         "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] | budget (steps) |",
         "|---|---|---|---|---|---|---|",
     ]
-    commands = []
+    table, variant_table, commands = list(header), list(header), []
+    fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 4), squeeze=False)
     for ax, env in zip(axes[0], envs):
-        plot_env(ax, env, runs[env])
-        single, single_ax = plt.subplots(figsize=(6, 4))
-        plot_env(single_ax, env, runs[env])
-        single.tight_layout()
-        single.savefig(args.figures / f"learning_{env}.png", dpi=110)
-        plt.close(single)
-        table += final_table(env, runs[env])
+        main_runs = {algo: records for algo, records in runs[env].items() if algo in MAIN_ALGOS}
+        # Variants are shown against AISPPO's main configuration.
+        variant_runs = {algo: records for algo, records in runs[env].items() if algo not in MAIN_ALGOS or algo == "ais_ppo"}
+        plot_env(ax, env, main_runs)
+        _save_single(args.figures / f"learning_{env}.png", env, main_runs)
+        table += final_table(env, main_runs)
+        if len(variant_runs) > 1:
+            _save_single(args.figures / f"variants_{env}.png", env, variant_runs)
+            variant_table += final_table(env, variant_runs)
         commands += [f"- `{r['command']}` ({r['wall_seconds']:.0f} s)" for algo in runs[env] for r in runs[env][algo]]
     fig.tight_layout()
     fig.savefig(args.figures / "learning_overview.png", dpi=110)
+    variant_figures = [
+        f"![{env}](figures/variants_{env}.png)" for env in envs if (args.figures / f"variants_{env}.png").exists()
+    ]
 
     text = [
         "# Benchmark results",
@@ -178,6 +191,12 @@ def main() -> None:
         *table,
         "",
         *(["Left out:", "", *[f"- {note}" for note in notes], ""] if notes else []),
+        "## Ablations and variants (AISPPO's main configuration repeated for reference)",
+        "",
+        *variant_table,
+        "",
+        *variant_figures,
+        "",
         "## Commands (one per job)",
         "",
         *commands,
