@@ -311,12 +311,7 @@ class AISPPO(PPO):
                 actions, values, log_probs, hidden = self.policy(obs_tensor, hidden_before, previous_action)
                 encoded_actions = self.policy.action_encoder(actions)
             actions_np = actions.cpu().numpy()
-            clipped_actions = actions_np
-            if isinstance(self.action_space, spaces.Box):
-                if self.policy.squash_output:
-                    clipped_actions = self.policy.unscale_action(clipped_actions)
-                else:
-                    clipped_actions = np.clip(actions_np, self.action_space.low, self.action_space.high)
+            clipped_actions = self.policy.env_actions(actions_np)
 
             new_obs, rewards, dones, infos = env.step(clipped_actions)
             self.num_timesteps += env.num_envs

@@ -432,6 +432,20 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     # ----------------------------------------------------------------------------------------------------------------
     # Acting from numpy (predict / evaluate_policy)
     # ----------------------------------------------------------------------------------------------------------------
+    def env_actions(self, actions: np.ndarray) -> np.ndarray:
+        """
+        The actions the environment executes, as SB3 does: squashed gSDE actions are rescaled to the bounds, other
+        Box actions (Gaussian samples) are clipped to them; other spaces are unchanged.
+
+        :param actions: policy actions in the shape of the action space, with a batch dimension
+        :return: environment actions
+        """
+        if not isinstance(self.action_space, spaces.Box):
+            return actions
+        if self.squash_output:
+            return self.unscale_action(actions)
+        return np.clip(actions, self.action_space.low, self.action_space.high)
+
     def predict(  # type: ignore[override]
         self,
         observation: np.ndarray | dict[str, np.ndarray],
@@ -470,12 +484,7 @@ class AISActorCriticPolicy(ActorCriticPolicy):
             ais = self.gru_step(obs_tensor, hidden, previous_action, th.as_tensor(starts, device=self.device))
             actions = self.action_distribution(ais).get_actions(deterministic=deterministic)
             new_state = GRUState(ais.cpu().numpy(), self.action_encoder(actions).cpu().numpy())
-        actions_np = actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
-        if isinstance(self.action_space, spaces.Box):
-            if self.squash_output:
-                actions_np = self.unscale_action(actions_np)
-            else:
-                actions_np = np.clip(actions_np, self.action_space.low, self.action_space.high)
+        actions_np = self.env_actions(actions.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]
         if not vectorized_env:
             actions_np = actions_np.squeeze(axis=0)
         return actions_np, new_state

@@ -60,10 +60,8 @@ def estimate_ais_constants(
             encoded = policy.action_encoder(actions)
             predicted_reward = policy.predict_reward(ais, encoded).cpu().numpy()
             distribution = policy.next_state_distribution(ais, encoded)
-            env_actions = actions.cpu().numpy().reshape((-1, *model.action_space.shape))  # type: ignore[misc]
-            if hasattr(model.action_space, "low"):
-                env_actions = np.clip(env_actions, model.action_space.low, model.action_space.high)  # type: ignore[attr-defined]
-            new_obs, rewards, dones, infos = env.step(env_actions)
+            shaped = actions.cpu().numpy().reshape((-1, *model.action_space.shape))  # type: ignore[misc]
+            new_obs, rewards, dones, infos = env.step(policy.env_actions(shaped))
             target = policy.next_state_target(obs_as_tensor(next_observations_from_step(new_obs, dones, infos), policy.device))
             reward_errors.append(np.abs(rewards - predicted_reward))
             transition_errors.append(_transition_error(policy, distribution, target, model.ais_ipm, model, n_mmd_samples))
