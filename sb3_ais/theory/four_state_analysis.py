@@ -56,13 +56,7 @@ class FourStateAnalysis:
 def _history_tree(model: AISPPO, depth: int) -> list[dict[str, np.ndarray]]:
     """Level t holds the 6^t histories of length t: true state, AIS, r̂(z, ·), P̂(· | z, ·)."""
     policy = model.policy
-    transitions = transition_matrices()
-    # next_state[a, s, y]: the state reached from s with action a when the next observation is y
-    next_state = np.full((N_ACTIONS, 4, N_OBS), -1)
-    for a in range(N_ACTIONS):
-        for s in range(4):
-            for s_next in np.flatnonzero(transitions[a, s] > 0):
-                next_state[a, s, FEATURE_CODEBOOKS[a, s, s_next]] = s_next
+    next_state, _ = _OBSERVATION_TABLES
     eye_actions = th.eye(N_ACTIONS)
     levels = []
     states = np.array([START_STATE])
@@ -105,15 +99,29 @@ def _project_to_simplex(values: np.ndarray) -> np.ndarray:
     return np.maximum(values - theta, 0)
 
 
-def _true_next_observation(states: np.ndarray) -> np.ndarray:
-    """P(y_{t+1} | s_t, a) for every node and action, shape (n, A, 2)."""
+def _observation_tables() -> tuple[np.ndarray, np.ndarray]:
+    """
+    From the model and the feature codebooks: ``next_state[a, s, y]``, the state reached from s under a when the next
+    observation is y (each action leads to two states with different features), and ``p_obs[a, s, y]`` = P(y | s, a).
+    """
     transitions = transition_matrices()
-    table = np.zeros((N_ACTIONS, 4, N_OBS))
+    next_state = np.full((N_ACTIONS, 4, N_OBS), -1)
+    p_obs = np.zeros((N_ACTIONS, 4, N_OBS))
     for a in range(N_ACTIONS):
         for s in range(4):
             for s_next in np.flatnonzero(transitions[a, s] > 0):
-                table[a, s, FEATURE_CODEBOOKS[a, s, s_next]] += transitions[a, s, s_next]
-    return table[:, states, :].transpose(1, 0, 2)
+                y = FEATURE_CODEBOOKS[a, s, s_next]
+                next_state[a, s, y] = s_next
+                p_obs[a, s, y] += transitions[a, s, s_next]
+    return next_state, p_obs
+
+
+_OBSERVATION_TABLES = _observation_tables()
+
+
+def _true_next_observation(states: np.ndarray) -> np.ndarray:
+    """P(y_{t+1} | s_t, a) for every node and action, shape (n, A, 2)."""
+    return _OBSERVATION_TABLES[1][:, states, :].transpose(1, 0, 2)
 
 
 def _evaluate_in_true_model(
