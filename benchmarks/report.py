@@ -1,8 +1,9 @@
 """
-Learning-curve figures and the final-performance table from ``benchmarks/results/learning/*.json``.
+Learning-curve figures and the final-performance table from the job files of ``benchmarks/learning.py``
+(``benchmarks/results/learning/`` for the 100k-step runs, ``benchmarks/results/learning_300k/`` for the 300k ones).
 
-Writes one PNG per env (median over seeds with the interquartile range shaded, like the paper's figures), an
-overview figure with all envs, and ``benchmarks/RESULTS.md`` with the final evaluation return per algorithm: median,
+Writes one PNG per (env, budget) (median over seeds with the interquartile range shaded, like the paper's figures), an
+overview figure with every env at its largest budget, and ``benchmarks/RESULTS.md`` with the final evaluation return per algorithm: median,
 IQR, and the interquartile mean (IQM) with a 95% bootstrap confidence interval over runs, as defined by Agarwal et
 al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021), plus the commands that produced them.
 (rliable implements the same statistics, but its dependency ``arch`` fails to import with pandas 3.)
@@ -55,26 +56,35 @@ COLORS = {
 }
 
 
-def load(results: Path) -> tuple[dict[str, dict[str, list[dict]]], list[str]]:
-    """
-    Read the job files. Within an env only the seeds that every compared algorithm (baselines and main AISPPO) has
-    finished are kept, so that all rows of an env share budget and seeds; ablation variants are kept on those seeds too.
+Study = tuple[str, int]  # (env, budget): the rows of one table block share both
 
-    :return: ``(runs[env][algo] -> records, notes on left-out jobs)``
+
+def load(folders: list[Path]) -> tuple[dict[Study, dict[str, list[dict]]], list[str]]:
     """
-    runs: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
-    for path in sorted(results.glob("*.json")):
-        record = json.loads(path.read_text())
-        runs[record["env"]][record["algo"]].append(record)
+    Read the job files. Within a study (env, budget) only the seeds that every compared algorithm (baselines and main
+    AISPPO) has finished are kept, so that all its rows share budget and seeds; ablation variants are kept on those
+    seeds too.
+
+    :param folders: folders of job files
+    :return: ``(runs[(env, budget)][algo] -> records, notes on left-out jobs)``
+    """
+    runs: dict[Study, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
+    for folder in folders:
+        for path in sorted(folder.glob("*.json")):
+            record = json.loads(path.read_text())
+            runs[(record["env"], record["budget"])][record["algo"]].append(record)
     notes = []
-    for env, by_algo in runs.items():
+    for (env, budget), by_algo in runs.items():
         main = [algo for algo in by_algo if algo in MAIN_ALGOS]
         common = set.intersection(*({r["seed"] for r in by_algo[algo]} for algo in main)) if main else set()
         for algo in list(by_algo):
             kept = [r for r in by_algo[algo] if r["seed"] in common]
             left_out = sorted(r["seed"] for r in by_algo[algo] if r["seed"] not in common)
             if left_out:
-                notes.append(f"{env} / {LABELS.get(algo, algo)}: seeds {left_out} left out (not finished by every algorithm)")
+                notes.append(
+                    f"{env} at {budget} steps / {LABELS.get(algo, algo)}: seeds {left_out} left out "
+                    "(not finished by every algorithm)"
+                )
             if kept:
                 by_algo[algo] = kept
             else:
@@ -82,7 +92,11 @@ def load(results: Path) -> tuple[dict[str, dict[str, list[dict]]], list[str]]:
     return runs, notes
 
 
-def plot_env(ax: plt.Axes, env: str, by_algo: dict[str, list[dict]]) -> None:
+def _name(study: Study) -> str:
+    return f"{study[0]}_{study[1] // 1000}k"
+
+
+def plot_env(ax: plt.Axes, study: Study, by_algo: dict[str, list[dict]]) -> None:
     for algo in LABELS:
         if algo not in by_algo:
             continue
@@ -92,7 +106,7 @@ def plot_env(ax: plt.Axes, env: str, by_algo: dict[str, list[dict]]) -> None:
         curves = np.array([np.mean(r["returns"][:length], axis=1) for r in records])  # (seeds, evals)
         ax.plot(steps, np.median(curves, axis=0), color=COLORS[algo], label=f"{LABELS[algo]} ({len(records)} seeds)")
         ax.fill_between(steps, *np.percentile(curves, [25, 75], axis=0), color=COLORS[algo], alpha=0.2)
-    ax.set_title(env)
+    ax.set_title(f"{study[0]}, {study[1]:,} steps")
     ax.set_xlabel("environment steps")
     ax.set_ylabel("evaluation return")
     ax.legend(fontsize=7)
@@ -114,9 +128,9 @@ def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[fl
     return iqm, float(low), float(high)
 
 
-def _save_single(path: Path, env: str, by_algo: dict[str, list[dict]]) -> None:
+def _save_single(path: Path, study: Study, by_algo: dict[str, list[dict]]) -> None:
     figure, ax = plt.subplots(figsize=(6, 4))
-    plot_env(ax, env, by_algo)
+    plot_env(ax, study, by_algo)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -140,45 +154,56 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--results", type=Path, default=HERE / "results" / "learning")
+    parser.add_argument(
+        "--results", type=Path, nargs="+", default=[HERE / "results" / "learning", HERE / "results" / "learning_300k"]
+    )
     parser.add_argument("--figures", type=Path, default=HERE / "figures")
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     args = parser.parse_args()
     runs, notes = load(args.results)
-    runs = {env: by_algo for env, by_algo in runs.items() if by_algo}
+    runs = {study: by_algo for study, by_algo in runs.items() if by_algo}
     if not runs:
         parser.error(f"no results in {args.results}: run benchmarks/learning.py first")
     args.figures.mkdir(parents=True, exist_ok=True)
 
-    envs = sorted(runs)
+    studies = sorted(runs)
+    # The overview shows each env once, at its largest budget.
+    largest = {env: max(b for e, b in studies if e == env) for env, _ in studies}
+    overview = [(env, budget) for env, budget in studies if budget == largest[env]]
     header = [
         "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] | budget (steps) |",
         "|---|---|---|---|---|---|---|",
     ]
     table, variant_table, commands = list(header), list(header), []
-    fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 4), squeeze=False)
-    for ax, env in zip(axes[0], envs):
-        main_runs = {algo: records for algo, records in runs[env].items() if algo in MAIN_ALGOS}
+    n_columns = min(3, len(overview))
+    fig, axes = plt.subplots(
+        -(-len(overview) // n_columns), n_columns, figsize=(5 * n_columns, 4 * -(-len(overview) // n_columns)), squeeze=False
+    )
+    for ax in axes.flat[len(overview) :]:
+        ax.set_visible(False)
+    variant_figures = []
+    for study in studies:
+        main_runs = {algo: records for algo, records in runs[study].items() if algo in MAIN_ALGOS}
         # Variants are shown against AISPPO's main configuration.
-        variant_runs = {algo: records for algo, records in runs[env].items() if algo not in MAIN_ALGOS or algo == "ais_ppo"}
-        plot_env(ax, env, main_runs)
-        _save_single(args.figures / f"learning_{env}.png", env, main_runs)
-        table += final_table(env, main_runs)
+        variant_runs = {algo: records for algo, records in runs[study].items() if algo not in MAIN_ALGOS or algo == "ais_ppo"}
+        if study in overview:
+            plot_env(axes.flat[overview.index(study)], study, main_runs)
+        _save_single(args.figures / f"learning_{_name(study)}.png", study, main_runs)
+        table += final_table(study[0], main_runs)
         if len(variant_runs) > 1:
-            _save_single(args.figures / f"variants_{env}.png", env, variant_runs)
-            variant_table += final_table(env, variant_runs)
-        commands += [f"- `{r['command']}` ({r['wall_seconds']:.0f} s)" for algo in runs[env] for r in runs[env][algo]]
+            _save_single(args.figures / f"variants_{_name(study)}.png", study, variant_runs)
+            variant_table += final_table(study[0], variant_runs)
+            variant_figures.append(f"![{study[0]}, {study[1]} steps](figures/variants_{_name(study)}.png)")
+        commands += [f"- `{r['command']}` ({r['wall_seconds']:.0f} s)" for algo in runs[study] for r in runs[study][algo]]
     fig.tight_layout()
     fig.savefig(args.figures / "learning_overview.png", dpi=110)
-    variant_figures = [
-        f"![{env}](figures/variants_{env}.png)" for env in envs if (args.figures / f"variants_{env}.png").exists()
-    ]
 
     text = [
         "# Benchmark results",
         "",
-        "Generated by `python benchmarks/report.py` from the per-job files in `benchmarks/results/learning/`, which",
-        "`benchmarks/learning.py` writes. Every algorithm in an env has the same budget, the same seeds and the same",
+        "Generated by `python benchmarks/report.py` from the per-job files in `benchmarks/results/learning/` (100k",
+        "steps) and `benchmarks/results/learning_300k/`, which `benchmarks/learning.py` writes. Every algorithm in a",
+        "block of rows (env, budget) has the same budget, the same seeds and the same",
         'evaluation (deterministic policy on a separate env, rl-zoo\'s EvalCallback). "Final return" is the mean over the',
         "evaluation episodes at the last evaluation; median and IQR are over seeds; the IQM pools seeds x episodes.",
         f"Machine: {platform.machine()}, {platform.processor() or 'CPU'}, one torch thread per job, two jobs in parallel.",

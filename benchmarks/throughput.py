@@ -15,7 +15,6 @@ import argparse
 import json
 import multiprocessing
 import platform
-import resource
 import statistics
 import time
 from pathlib import Path
@@ -71,12 +70,30 @@ def time_phases(model, updates: int) -> dict[str, float]:
     return phases
 
 
-def peak_rss_of_one_update(name: str, env_id: str, threads: int) -> float:
-    """Peak resident memory (MiB) of a process that builds the model and runs one rollout+update."""
+def _status_mib(field: str) -> float:
+    """A memory field (``VmRSS``, ``VmHWM``) of this process from /proc/self/status, in MiB."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError(f"{field} not in /proc/self/status")
+
+
+def peak_rss_of_one_update(name: str, env_id: str, threads: int) -> tuple[float, float]:
+    """
+    Peak resident memory (MiB) of a process that builds the model and runs one rollout+update.
+
+    The high-water mark is reset after the imports (Linux ``clear_refs``), so the peak is that of model building,
+    rollout and update, not of importing the libraries.
+
+    :return: ``(peak RSS, peak RSS minus the RSS after the imports)``
+    """
     th.set_num_threads(threads)
+    Path("/proc/self/clear_refs").write_text("5")  # resets VmHWM to the current RSS
+    baseline = _status_mib("VmRSS")
     model = make_model(name, make_vec_env(env_id, n_envs=1), 1, seed=0)
     model.learn(model.n_steps)
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    peak = _status_mib("VmHWM")
+    return peak, peak - baseline
 
 
 def main() -> None:
@@ -149,8 +166,9 @@ def main() -> None:
         results["peak_rss_mib"] = {}
         for name in args.algos:
             with context.Pool(1) as pool:
-                results["peak_rss_mib"][name] = pool.apply(peak_rss_of_one_update, (name, args.envs[0], args.threads))
-            print(f"peak RSS of one rollout+update, {name}: {results['peak_rss_mib'][name]:.0f} MiB")
+                peak, above_imports = pool.apply(peak_rss_of_one_update, (name, args.envs[0], args.threads))
+            results["peak_rss_mib"][name] = {"peak": peak, "above_imports": above_imports}
+            print(f"peak RSS of one rollout+update, {name}: {peak:.0f} MiB ({above_imports:.0f} MiB above the imports)")
 
     print()
     header = ["env", "n_envs", "algorithm", "steps/s (min / median / max)", "× PPO (median, range)", "× RecurrentPPO"]

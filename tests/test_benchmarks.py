@@ -33,7 +33,7 @@ def test_report_writes_table_and_figures(tmp_path):
     text = out.read_text()
     assert "| Fake-v0 | AISPPO (MMD energy) | 3 | 21.5 |" in text  # median over seeds of the last evaluation means
     assert "| Fake-v0 | PPO (MLP) | 3 | 11.5 |" in text
-    assert (figures / "learning_Fake-v0.png").exists() and (figures / "learning_overview.png").exists()
+    assert (figures / "learning_Fake-v0_3k.png").exists() and (figures / "learning_overview.png").exists()
 
 
 def test_learning_runner_skips_finished_jobs(tmp_path):
