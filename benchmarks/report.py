@@ -2,10 +2,11 @@
 Learning-curve figures and the final-performance table from the job files of ``benchmarks/learning.py``
 (``benchmarks/results/learning/`` for the 100k-step runs, ``benchmarks/results/learning_300k/`` for the 300k ones).
 
-Writes one PNG per (env, budget) (median over seeds with the interquartile range shaded, like the paper's figures), an
-overview figure with every env at its largest budget, and ``benchmarks/RESULTS.md`` with the final evaluation return per algorithm: median,
-IQR, and the interquartile mean (IQM) with a 95% bootstrap confidence interval over runs, as defined by Agarwal et
-al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021), plus the commands that produced them.
+Writes one PNG per (env, budget) (median over seeds with the interquartile range shaded, like the paper's
+figures), an overview figure with every env at its largest budget, and ``benchmarks/RESULTS.md`` with the final
+evaluation return per algorithm: median, IQR, and the interquartile mean (IQM) with a 95% bootstrap confidence
+interval over runs, as defined by Agarwal et al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021),
+plus the commands that produced them.
 (rliable implements the same statistics, but its dependency ``arch`` fails to import with pandas 3.)
 
     python benchmarks/report.py
