@@ -89,6 +89,7 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         "eval_episodes": eval_episodes,
         "timesteps": data["timesteps"].tolist(),
         "returns": data["results"].tolist(),
+        "episode_lengths": data["ep_lengths"].tolist(),
         "wall_seconds": wall,
         "commit": _commit(),
         "command": " ".join(command[1:]).replace(log_folder, "<tmp>"),

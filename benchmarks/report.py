@@ -146,9 +146,12 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
         finals = np.array([np.mean(r["returns"][-1]) for r in records])
         iqm, low, high = iqm_with_ci(np.array([r["returns"][-1] for r in records]))  # (seeds, episodes)
         q1, q3 = np.percentile(finals, [25, 75])
+        # Episode lengths at the last evaluation (recorded by the runner since they were added; older files lack them).
+        lengths = [np.mean(r["episode_lengths"][-1]) for r in records if "episode_lengths" in r]
+        length = f"{np.median(lengths):.0f}" if len(lengths) == len(records) else "not recorded"
         rows.append(
             f"| {env} | {LABELS[algo]} | {len(records)} | {np.median(finals):.1f} | {q1:.1f} – {q3:.1f} | "
-            f"{iqm:.1f} [{low:.1f}, {high:.1f}] | {records[0]['budget']} |"
+            f"{iqm:.1f} [{low:.1f}, {high:.1f}] | {length} | {records[0]['budget']} |"
         )
     return rows
 
@@ -172,8 +175,9 @@ def main() -> None:
     largest = {env: max(b for e, b in studies if e == env) for env, _ in studies}
     overview = [(env, budget) for env, budget in studies if budget == largest[env]]
     header = [
-        "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] | budget (steps) |",
-        "|---|---|---|---|---|---|---|",
+        "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] | episode length, median "
+        "| budget (steps) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     table, variant_table, commands = list(header), list(header), []
     n_columns = min(3, len(overview))

@@ -33,6 +33,7 @@ def test_report_writes_table_and_figures(tmp_path):
     text = out.read_text()
     assert "| Fake-v0 | AISPPO (MMD energy) | 3 | 21.5 |" in text  # median over seeds of the last evaluation means
     assert "| Fake-v0 | PPO (MLP) | 3 | 11.5 |" in text
+    assert "| not recorded | 3000 |" in text  # the fake files carry no episode lengths
     assert (figures / "learning_Fake-v0_3k.png").exists() and (figures / "learning_overview.png").exists()
 
 
