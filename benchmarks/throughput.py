@@ -45,26 +45,48 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
     raise ValueError(f"unknown algorithm {name!r}")
 
 
-def time_phases(model, updates: int) -> dict[str, float]:
-    """Train for ``updates`` cycles and return the seconds spent collecting, updating, and in all."""
-    phases = {"collect_s": 0.0, "train_s": 0.0}
-    collect, train = model.collect_rollouts, model.train
+def _timed(owner: Any, attribute: str, phases: dict[str, float], key: str) -> None:
+    """Replace ``owner.attribute`` (a callable) by a wrapper that adds its run time to ``phases[key]``."""
+    function = getattr(owner, attribute)
+    phases.setdefault(key, 0.0)
 
-    def timed_collect(*args, **kwargs):
+    def timed(*args, **kwargs):
         start = time.perf_counter()
-        result = collect(*args, **kwargs)
-        phases["collect_s"] += time.perf_counter() - start
+        result = function(*args, **kwargs)
+        phases[key] += time.perf_counter() - start
         return result
 
-    def timed_train(*args, **kwargs):
-        start = time.perf_counter()
-        train(*args, **kwargs)
-        phases["train_s"] += time.perf_counter() - start
+    setattr(owner, attribute, timed)
 
-    model.collect_rollouts, model.train = timed_collect, timed_train
+
+# Parts of the GRU methods' update, timed inside train(): the one GRU pass feeds both losses and one backward call
+# serves both optimisers (the PPO loss reads the detached AIS, so its share of the backward is the small actor-critic).
+UPDATE_PARTS = ("gru_forward_s", "ais_loss_s", "ppo_loss_s", "backward_s", "ais_step_s", "ppo_step_s")
+
+
+def time_phases(model, updates: int) -> dict[str, float]:
+    """
+    Train for ``updates`` cycles and return the seconds spent collecting, updating, and in all; for the GRU methods
+    also the parts of the update (``UPDATE_PARTS``).
+    """
+    phases = {"collect_s": 0.0, "train_s": 0.0}
+    _timed(model, "collect_rollouts", phases, "collect_s")
+    _timed(model, "train", phases, "train_s")
+    backward = th.Tensor.backward
+    if isinstance(model, AISPPO):
+        _timed(model, "_encode_minibatch", phases, "gru_forward_s")
+        _timed(model, "ais_losses", phases, "ais_loss_s")
+        _timed(model, "ppo_losses", phases, "ppo_loss_s")
+        _timed(model.policy.optimizer, "step", phases, "ppo_step_s")
+        if model.policy.ais_optimizer is not None:
+            _timed(model.policy.ais_optimizer, "step", phases, "ais_step_s")
+        _timed(th.Tensor, "backward", phases, "backward_s")
     steps = updates * model.n_steps * model.n_envs
     start = time.perf_counter()
-    model.learn(steps)
+    try:
+        model.learn(steps)
+    finally:
+        th.Tensor.backward = backward
     phases["total_s"] = time.perf_counter() - start
     phases["steps_per_s"] = steps / phases["total_s"]
     return phases
@@ -152,6 +174,11 @@ def main() -> None:
                     "collect_s_per_update": statistics.median(s["collect_s"] / args.updates for s in samples[name]),
                     "train_s_per_update": statistics.median(s["train_s"] / args.updates for s in samples[name]),
                 }
+                if "gru_forward_s" in samples[name][0]:
+                    row["update_parts_s_per_update"] = {
+                        part: statistics.median(s.get(part, 0.0) / args.updates for s in samples[name])
+                        for part in UPDATE_PARTS
+                    }
                 if "RecurrentPPO" in samples:
                     vs_rppo = [s["steps_per_s"] / r["steps_per_s"] for s, r in zip(samples[name], samples["RecurrentPPO"])]
                     row["ratio_to_recurrent_ppo"] = {
@@ -182,6 +209,19 @@ def main() -> None:
             f"{r['median']:.2f} ({r['min']:.2f}–{r['max']:.2f}) | {rr:.1f} | {row['collect_s_per_update']:.2f} | "
             f"{row['train_s_per_update']:.2f} |"
         )
+    parts = [row for row in results["runs"] if "update_parts_s_per_update" in row]
+    if parts:
+        print("\nUpdate, seconds per 2048-step update (median):")
+        print("| env | n_envs | algorithm | update | " + " | ".join(p.removesuffix("_s") for p in UPDATE_PARTS) + " | other |")
+        print("|---|---|---|---|" + "---|" * (len(UPDATE_PARTS) + 1))
+        for row in parts:
+            values = row["update_parts_s_per_update"]
+            other = row["train_s_per_update"] - sum(values.values())
+            print(
+                f"| {row['env']} | {row['n_envs']} | {row['algo']} | {row['train_s_per_update']:.3f} | "
+                + " | ".join(f"{values[p]:.3f}" for p in UPDATE_PARTS)
+                + f" | {other:.3f} |"
+            )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(results, indent=2))
     print(f"\nwrote {args.output}")

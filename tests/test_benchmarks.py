@@ -76,3 +76,17 @@ def test_throughput_models_share_the_papers_configuration():
     assert throughput.make_model("PPO", "Pendulum-v1", 4, 0).n_steps == 512  # same rollout size with 4 envs
     with pytest.raises(ValueError, match="unknown algorithm"):
         throughput.make_model("DQN", "Pendulum-v1", 1, 0)
+
+
+def test_throughput_times_the_parts_of_the_update():
+    import torch as th
+
+    throughput = _load_script("throughput")
+    backward = th.Tensor.backward
+    model = throughput.make_model("AISPPO", "Pendulum-v1", 4, seed=0)  # n_steps 512 on one env: one quick update
+    phases = throughput.time_phases(model, updates=1)
+    assert th.Tensor.backward is backward  # the timing wrapper is removed again
+    parts = [phases[part] for part in throughput.UPDATE_PARTS]
+    assert all(part > 0 for part in parts)
+    assert sum(parts) <= phases["train_s"] <= phases["total_s"]
+    assert "gru_forward_s" not in throughput.time_phases(throughput.make_model("PPO", "Pendulum-v1", 4, 0), updates=1)
