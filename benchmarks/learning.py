@@ -49,6 +49,9 @@ VARIANTS = {
     # Without VecNormalize (the memory-task yaml entries normalise observations and rewards).
     "ais_ppo_no_normalize": ("ais_ppo", ["normalize:False"]),
     "gru_ppo_no_normalize": ("gru_ppo", ["normalize:False"]),
+    # With VecNormalize on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not normalise).
+    "ais_ppo_normalize": ("ais_ppo", ["normalize:True"]),
+    "gru_ppo_normalize": ("gru_ppo", ["normalize:True"]),
     **{name: (name, []) for name in CONFIG},
 }
 

@@ -39,6 +39,8 @@ LABELS = {
     "gru_ppo_constant_lr": "GRU-PPO (constant lr, clip)",
     "ais_ppo_no_normalize": "AISPPO (no VecNormalize)",
     "gru_ppo_no_normalize": "GRU-PPO (no VecNormalize)",
+    "ais_ppo_normalize": "AISPPO (VecNormalize)",
+    "gru_ppo_normalize": "GRU-PPO (VecNormalize)",
 }
 MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
@@ -54,6 +56,8 @@ COLORS = {
     "gru_ppo_constant_lr": "tab:cyan",
     "ais_ppo_no_normalize": "darkred",
     "gru_ppo_no_normalize": "darkorange",
+    "ais_ppo_normalize": "darkred",
+    "gru_ppo_normalize": "darkorange",
 }
 
 
