@@ -81,6 +81,7 @@ def load(folders: list[Path]) -> tuple[dict[Study, dict[str, list[dict]]], list[
     notes = []
     for (env, budget), by_algo in runs.items():
         main = [algo for algo in by_algo if algo in MAIN_ALGOS]
+        notes += [f"{env} at {budget} steps / {LABELS[algo]}: not run" for algo in MAIN_ALGOS if algo not in main]
         common = set.intersection(*({r["seed"] for r in by_algo[algo]} for algo in main)) if main else set()
         for algo in list(by_algo):
             kept = [r for r in by_algo[algo] if r["seed"] in common]
