@@ -186,9 +186,8 @@ def main() -> None:
     ]
     table, variant_table, commands = list(header), list(header), []
     n_columns = min(3, len(overview))
-    fig, axes = plt.subplots(
-        -(-len(overview) // n_columns), n_columns, figsize=(5 * n_columns, 4 * -(-len(overview) // n_columns)), squeeze=False
-    )
+    n_rows = -(-len(overview) // n_columns)  # ceiling division
+    fig, axes = plt.subplots(n_rows, n_columns, figsize=(5 * n_columns, 4 * n_rows), squeeze=False)
     for ax in axes.flat[len(overview) :]:
         ax.set_visible(False)
     variant_figures = []
