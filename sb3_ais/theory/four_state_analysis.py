@@ -56,7 +56,7 @@ class FourStateAnalysis:
 def _history_tree(model: AISPPO, depth: int) -> list[dict[str, np.ndarray]]:
     """Level t holds the 6^t histories of length t: true state, AIS, r̂(z, ·), P̂(· | z, ·)."""
     policy = model.policy
-    next_state, _ = _OBSERVATION_TABLES
+    next_state = _NEXT_STATE
     eye_actions = th.eye(N_ACTIONS)
     levels = []
     states = np.array([START_STATE])
@@ -116,12 +116,12 @@ def _observation_tables() -> tuple[np.ndarray, np.ndarray]:
     return next_state, p_obs
 
 
-_OBSERVATION_TABLES = _observation_tables()
+_NEXT_STATE, _P_OBSERVATION = _observation_tables()
 
 
 def _true_next_observation(states: np.ndarray) -> np.ndarray:
     """P(y_{t+1} | s_t, a) for every node and action, shape (n, A, 2)."""
-    return _OBSERVATION_TABLES[1][:, states, :].transpose(1, 0, 2)
+    return _P_OBSERVATION[:, states, :].transpose(1, 0, 2)
 
 
 def _evaluate_in_true_model(
