@@ -40,11 +40,11 @@ benchmark-throughput: $(STAMP)
 
 # The committed study: memory tasks and MuJoCo at 100k steps, MuJoCo at 300k, the ablations on Hopper (resumable).
 benchmark-learning: $(STAMP)
-	$(PY) benchmarks/learning.py --budget 100000 --eval-freq 10000 --eval-episodes 5 --jobs 2
+	$(PY) benchmarks/learning.py --budget 100000 --eval-freq 10000 --eval-episodes 5
 	$(PY) benchmarks/learning.py --envs Hopper-v5 HalfCheetah-v5 --budget 300000 --eval-freq 10000 --eval-episodes 5 \
-		--jobs 2 --results benchmarks/results/learning_300k
+		--results benchmarks/results/learning_300k
 	$(PY) benchmarks/learning.py --algos ais_ppo_mmd_gaussian ais_ppo_mmd_laplace ais_ppo_kl_gaussian --envs Hopper-v5 \
-		--budget 100000 --eval-freq 10000 --eval-episodes 5 --jobs 2
+		--budget 100000 --eval-freq 10000 --eval-episodes 5
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

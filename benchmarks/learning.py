@@ -5,7 +5,7 @@ Each job is ``python -m sb3_ais.zoo train --algo A --env E -n BUDGET --seed S --
 the deterministic policy is evaluated on a separate env every F steps (rl-zoo's EvalCallback, K episodes). The
 result of each job is one JSON file ``benchmarks/results/learning/<algo>__<env>__<seed>.json``; a job whose file
 exists is skipped, so an interrupted study resumes where it stopped. ``--jobs`` runs jobs in parallel processes
-(one torch thread each).
+(one torch thread each; by default one per CPU core, so a larger machine is filled without flags).
 
 Hyperparameters: ``ais_ppo``/``gru_ppo`` from ``sb3_ais/hyperparams``; ``ppo`` and ``ppo_lstm`` (RecurrentPPO) from
 ``benchmarks/hyperparams`` (rl-zoo's tuned values where rl-zoo has them, see the comments there).
@@ -16,6 +16,7 @@ Hyperparameters: ``ais_ppo``/``gru_ppo`` from ``sb3_ais/hyperparams``; ``ppo`` a
 import argparse
 import itertools
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -115,11 +116,13 @@ def main() -> None:
     parser.add_argument("--budget", type=int, default=300_000, help="environment steps per job (same for all)")
     parser.add_argument("--eval-freq", type=int, default=10_000)
     parser.add_argument("--eval-episodes", type=int, default=10)
-    parser.add_argument("--jobs", type=int, default=2, help="parallel processes")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: one per CPU core)")
     parser.add_argument("--results", type=Path, default=RESULTS)
     args = parser.parse_args()
     if args.budget <= 0 or args.eval_freq <= 0 or args.eval_freq > args.budget:
         parser.error("need 0 < --eval-freq <= --budget")
+    if args.jobs < 1:
+        parser.error(f"--jobs must be at least 1, got {args.jobs}")
     args.results.mkdir(parents=True, exist_ok=True)
 
     # Seeds outermost: a study stopped early still has complete (algo x env) sets for the first seeds.

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,6 +46,16 @@ def test_learning_runner_skips_finished_jobs(tmp_path):
     )  # fmt: skip
     assert "0 jobs to run" in done.stdout
     assert np.isclose(json.loads((tmp_path / "ppo__Fake-v0__0.json").read_text())["returns"][-1][0], 1.0)
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [(["--jobs", "0"], "--jobs must be at least 1"), (["--budget", "1000", "--eval-freq", "2000"], "--eval-freq <= --budget")],
+)
+def test_learning_runner_rejects_bad_arguments(tmp_path, arguments, message):
+    runner = [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--algos", "ppo", "--envs", "Fake-v0"]
+    failed = subprocess.run([*runner, "--results", str(tmp_path), *arguments], capture_output=True, text=True)
+    assert failed.returncode != 0 and message in failed.stderr
 
 
 def test_iqm_matches_hand_computation():
