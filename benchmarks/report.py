@@ -42,6 +42,7 @@ LABELS = {
     "ais_ppo_normalize": "AISPPO (VecNormalize)",
     "gru_ppo_normalize": "GRU-PPO (VecNormalize)",
 }
+RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
     "ppo": "tab:gray",
@@ -142,13 +143,21 @@ def _save_single(path: Path, study: Study, by_algo: dict[str, list[dict]]) -> No
     plt.close(figure)
 
 
+def final_returns(records: list[dict]) -> np.ndarray:
+    """
+    :param records: the job files of one algorithm in one study
+    :return: each run's final return: the mean over the episodes of its last evaluation, shape ``(runs,)``
+    """
+    return np.array([np.mean(r["returns"][-1]) for r in records])
+
+
 def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
     rows = []
     for algo in LABELS:
         if algo not in by_algo:
             continue
         records = by_algo[algo]
-        finals = np.array([np.mean(r["returns"][-1]) for r in records])
+        finals = final_returns(records)
         iqm, low, high = iqm_with_ci(np.array([r["returns"][-1] for r in records]))  # (seeds, episodes)
         q1, q3 = np.percentile(finals, [25, 75])
         # Episode lengths at the last evaluation (recorded by the runner since they were added; older files lack them).
@@ -163,9 +172,7 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument(
-        "--results", type=Path, nargs="+", default=[HERE / "results" / "learning", HERE / "results" / "learning_300k"]
-    )
+    parser.add_argument("--results", type=Path, nargs="+", default=list(RESULT_FOLDERS))
     parser.add_argument("--figures", type=Path, default=HERE / "figures")
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     args = parser.parse_args()

@@ -66,6 +66,28 @@ def test_iqm_matches_hand_computation():
     assert low <= iqm <= high
 
 
+def test_readme_table_matches_committed_results():
+    """Every number in the README's median table is the median that the committed job files give."""
+    report = _load_script("report")
+    runs, _ = report.load(list(report.RESULT_FOLDERS))
+    readme = (ROOT / "README.md").read_text()
+    table = readme.split("Median over the 3 seeds of the final evaluation return:")[1].split("\n\n")[1]
+    header, _, *rows = table.splitlines()
+    algos = {"PPO (MLP)": "ppo", "RecurrentPPO": "ppo_lstm", "GRU-PPO": "gru_ppo", "AISPPO": "ais_ppo"}
+    columns = [algos[name.strip()] for name in header.strip("|").split("|")[2:]]
+    assert len(rows) >= 6
+    for row in rows:
+        env, budget, *cells = (cell.strip() for cell in row.strip("|").split("|"))
+        by_algo = runs[(env.split(" ")[0], int(budget.rstrip("k")) * 1000)]
+        for algo, cell in zip(columns, cells):
+            if cell == "not run":
+                assert algo not in by_algo, f"{env} {budget} {algo}: README says not run"
+                continue
+            # A cell starts with the rounded median ("**1257**", "−14", "165 (500 without VecNormalize)").
+            shown = float(cell.replace("**", "").replace("\u2212", "-").split(" ")[0])
+            assert shown == round(float(np.median(report.final_returns(by_algo[algo])))), f"{env} {budget} {algo}"
+
+
 def _load_script(name: str):
     import importlib.util
 
