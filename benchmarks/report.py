@@ -223,7 +223,8 @@ def main() -> None:
         'evaluation (deterministic policy on a separate env, rl-zoo\'s EvalCallback). "Final return" is the mean over the',
         "evaluation episodes at the last evaluation; median and IQR are over seeds; the IQM pools seeds x episodes.",
         f"Machine: {platform.machine()}, {platform.processor() or 'CPU'}, one torch thread per job, two jobs in parallel.",
-        "Wall times (in the command list) are those of the job's process and include any time it was paused.",
+        "Wall times (in the command list) are those of the job's process and include any time it was paused or shared",
+        "its core (the three RecurrentPPO jobs on HalfCheetah-v5 at 300k ran three at a time on the two cores).",
         "Code: commit(s) "
         + ", ".join(sorted({r.get("commit", "unrecorded") for e in runs.values() for a in e.values() for r in a}))
         + " of this repository (the runner records the commit it ran from).",
