@@ -47,10 +47,10 @@ VARIANTS = {
     # Constant learning rate and clip range instead of the memory-task yaml's lin_ schedules (same for both GRU methods).
     "ais_ppo_constant_lr": ("ais_ppo", ["learning_rate:0.001", "clip_range:0.2"]),
     "gru_ppo_constant_lr": ("gru_ppo", ["learning_rate:0.001", "clip_range:0.2"]),
-    # Without VecNormalize (the memory-task yaml entries normalise observations and rewards).
+    # Without VecNormalize (the memory-task yaml entries normalise observations and rewards, but ais_ppo's CartPoleNoVel).
     "ais_ppo_no_normalize": ("ais_ppo", ["normalize:False"]),
     "gru_ppo_no_normalize": ("gru_ppo", ["normalize:False"]),
-    # With VecNormalize on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not normalise).
+    # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and ais_ppo's CartPoleNoVel.
     "ais_ppo_normalize": ("ais_ppo", ["normalize:True"]),
     "gru_ppo_normalize": ("gru_ppo", ["normalize:True"]),
     **{name: (name, []) for name in CONFIG},

@@ -140,14 +140,12 @@ def test_fast_path_matches_step_by_step_reference(sequence_length):
         assert th.allclose(g_fast, g_ref, atol=1e-5)
 
 
-def test_length_sorted_windows_reduce_padding():
+def test_minibatches_mix_short_and_long_sequences():
+    # Short sequences are mostly episode ends; a minibatch of only those (as length-sorted grouping gives) biases the
+    # update, so every minibatch should hold a shuffled mix whose mean length is near the rollout's.
     rng = np.random.default_rng(2)
     layout = build_sequences((rng.random((512, 4)) < 0.05).astype(np.float32), sequence_length=32)
-
-    def padding(sort_window):
-        batches = minibatch_sequence_ids(layout, 256, np.random.default_rng(0), sort_window=sort_window)
-        return sum(padded_indices(layout, b)[1].size - layout.lengths[b].sum() for b in batches)
-
-    assert padding(4) < 0.5 * padding(1)
-    with pytest.raises(ValueError, match="sort_window"):
-        minibatch_sequence_ids(layout, 256, rng, sort_window=0)
+    for seed in range(5):
+        batches = minibatch_sequence_ids(layout, 256, np.random.default_rng(seed))
+        mean_lengths = [layout.lengths[b].mean() for b in batches[:-1]]  # the last minibatch may be small
+        assert min(mean_lengths) > 0.6 * layout.lengths.mean(), mean_lengths

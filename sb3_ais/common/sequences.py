@@ -73,31 +73,21 @@ def padded_indices(layout: SequenceLayout, sequence_ids: np.ndarray) -> tuple[np
     return indices, mask
 
 
-def minibatch_sequence_ids(
-    layout: SequenceLayout, batch_size: int, rng: np.random.Generator, sort_window: int = 4
-) -> list[np.ndarray]:
+def minibatch_sequence_ids(layout: SequenceLayout, batch_size: int, rng: np.random.Generator) -> list[np.ndarray]:
     """
     Shuffle the sequences and group them into minibatches of about ``batch_size`` steps each.
 
     A sequence is never split. Groups are formed by the running step count, so every minibatch but the last holds
-    at least ``batch_size - sequence_length + 1`` steps. Within each window of ``sort_window`` minibatches'
-    worth of shuffled sequences, sequences are ordered by length before grouping: minibatches then hold sequences of
-    similar length and little padding (short episodes, as in Hopper's early training, would otherwise waste GRU
-    work), while which sequences share a window stays random.
+    at least ``batch_size - sequence_length + 1`` steps. The order is a plain shuffle on purpose: grouping sequences
+    of similar length (less padding) puts the short ones, which are mostly episode ends, into the same minibatches,
+    and that biased minibatches enough to stop AISPPO learning CartPoleNoVel-v1 (benchmarks/RESULTS.md).
 
     :param layout: the rollout's sequence layout
     :param batch_size: target number of (valid) steps per minibatch
     :param rng: random generator (seeded by the algorithm)
-    :param sort_window: minibatches per length-sorting window (1: no sorting, pure shuffling)
     :return: list of arrays of sequence ids
     """
-    if sort_window < 1:
-        raise ValueError(f"sort_window must be >= 1, got {sort_window}")
     order = rng.permutation(layout.n_sequences)
-    steps_before = np.cumsum(layout.lengths[order]) - layout.lengths[order]
-    window = steps_before // (batch_size * sort_window)
-    # Sort by (window, length) with a stable sort, so ties keep their random order.
-    order = order[np.lexsort((layout.lengths[order], window))]
     steps_before = np.cumsum(layout.lengths[order]) - layout.lengths[order]
     group = steps_before // batch_size
     return [order[group == g] for g in range(int(group.max()) + 1)]
