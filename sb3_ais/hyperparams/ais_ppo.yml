@@ -36,8 +36,8 @@ Humanoid-v5:
   <<: *paper
 
 # Memory tasks (rl-zoo's velocity-masked envs). Not from the paper: chosen here for 1e5-step budgets.
-# CartPoleNoVel-v1 without VecNormalize: in benchmarks/RESULTS.md (3 seeds, 1e5 steps) AISPPO reached 500 on every
-# seed without it and about 165 with it (normalised reward and observation targets keep moving under the AIS loss).
+# CartPoleNoVel-v1 without VecNormalize: in benchmarks/RESULTS.md (3 seeds, 1e5 steps) AISPPO reached 500 / 343 / 500
+# without it and 162-221 with it (normalised reward and observation targets keep moving under the AIS loss).
 CartPoleNoVel-v1:
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e5
