@@ -46,8 +46,6 @@ benchmark-learning: $(STAMP)
 		--results benchmarks/results/learning_300k
 	$(PY) benchmarks/learning.py --algos ais_ppo_mmd_gaussian ais_ppo_mmd_laplace ais_ppo_kl_gaussian --envs Hopper-v5 \
 		--budget 100000 --eval-freq 10000 --eval-episodes 5
-	$(PY) benchmarks/learning.py --algos ais_ppo_normalize gru_ppo_normalize --envs Hopper-v5 HalfCheetah-v5 \
-		--budget 300000 --eval-freq 10000 --eval-episodes 5 --results benchmarks/results/learning_300k
 	$(PY) benchmarks/learning.py --algos ais_ppo_normalize gru_ppo_normalize --envs HalfCheetah-v5 \
 		--budget 100000 --eval-freq 10000 --eval-episodes 5
 	$(PY) benchmarks/learning.py --algos ais_ppo_normalize ais_ppo_undetached gru_ppo_no_normalize \

@@ -83,7 +83,7 @@ def test_readme_table_matches_committed_results():
             if cell == "not run":
                 assert algo not in by_algo, f"{env} {budget} {algo}: README says not run"
                 continue
-            # A cell starts with the rounded median ("**1257**", "−14", "165 (500 without VecNormalize)").
+            # A cell starts with the rounded median ("**1360**", "−14", "500 (165 with VecNormalize)").
             shown = float(cell.replace("**", "").replace("\u2212", "-").split(" ")[0])
             assert shown == round(float(np.median(report.final_returns(by_algo[algo])))), f"{env} {budget} {algo}"
 
