@@ -40,20 +40,22 @@ benchmark-throughput: $(STAMP)
 
 # The committed study: memory tasks and MuJoCo at 100k steps, MuJoCo at 300k, the ablations on Hopper, the
 # VecNormalize and gradient-path variants (resumable: finished jobs are skipped).
+# The same evaluation for every job.
+LEARNING_EVAL := --eval-freq 10000 --eval-episodes 5
 benchmark-learning: $(STAMP)
-	$(PY) benchmarks/learning.py --budget 100000 --eval-freq 10000 --eval-episodes 5
-	$(PY) benchmarks/learning.py --envs Hopper-v5 HalfCheetah-v5 --budget 300000 --eval-freq 10000 --eval-episodes 5 \
+	$(PY) benchmarks/learning.py --budget 100000 $(LEARNING_EVAL)
+	$(PY) benchmarks/learning.py --envs Hopper-v5 HalfCheetah-v5 --budget 300000 $(LEARNING_EVAL) \
 		--results benchmarks/results/learning_300k
 	$(PY) benchmarks/learning.py --algos ais_ppo_mmd_gaussian ais_ppo_mmd_laplace ais_ppo_kl_gaussian --envs Hopper-v5 \
-		--budget 100000 --eval-freq 10000 --eval-episodes 5
+		--budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_normalize gru_ppo_normalize --envs HalfCheetah-v5 \
-		--budget 100000 --eval-freq 10000 --eval-episodes 5
+		--budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_normalize ais_ppo_undetached gru_ppo_no_normalize \
-		--envs CartPoleNoVel-v1 --budget 100000 --eval-freq 10000 --eval-episodes 5
+		--envs CartPoleNoVel-v1 --budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_constant_lr gru_ppo_constant_lr --envs CartPoleNoVel-v1 --seeds 0 \
-		--budget 100000 --eval-freq 10000 --eval-episodes 5
+		--budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_no_normalize gru_ppo_no_normalize --envs PendulumNoVel-v1 \
-		--budget 100000 --eval-freq 10000 --eval-episodes 5
+		--budget 100000 $(LEARNING_EVAL)
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
