@@ -27,12 +27,59 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 RESULTS = HERE / "results" / "learning"
 CONFIG = {
     "ppo": HERE / "hyperparams" / "ppo.yml",
     "ppo_lstm": HERE / "hyperparams" / "ppo_lstm.yml",
     "gru_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "gru_ppo.yml",
     "ais_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo.yml",
+    "ais_ppo_paper": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo_paper.yml",
+}
+
+# The rl-zoo algorithm of each config file that is not named after its algorithm.
+ZOO_NAMES = {"ais_ppo_paper": "ais_ppo"}
+# The factor study on MuJoCo (issue "AISPPO learns MuJoCo at least as well as tuned PPO"): the paper's configuration
+# (ais_ppo_paper.yml) with one thing changed per variant, then combinations. Policy settings of tuned PPO
+# (benchmarks/hyperparams/ppo.yml): initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init.
+_PAPER_NET = "log_std_init=0.0, gru_hidden_size=256, net_arch=dict(pi=[32], vf=[32])"
+_PPO_NET = (
+    "log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, "
+    "net_arch=dict(pi=[256, 256], vf=[256, 256])"
+)
+# Tuned PPO's rollout, minibatch, discount and optimiser values per env (ppo.yml), with the paper's AIS schedule
+# kept per environment step: one AIS minibatch of 512 steps per epoch over the 512-step rollout, 12 epochs.
+_PPO_ROLLOUT = {
+    "HalfCheetah-v5": [
+        "n_steps:512", "batch_size:64", "n_epochs:20", "gamma:0.98", "gae_lambda:0.92", "learning_rate:2.0633e-05",
+        "ent_coef:0.000401762", "clip_range:0.1", "max_grad_norm:0.8", "vf_coef:0.58096",
+        "ais_batch_size:512", "ais_n_epochs:12",
+    ],
+    "Hopper-v5": [
+        "n_steps:512", "batch_size:32", "n_epochs:5", "gamma:0.999", "gae_lambda:0.99", "learning_rate:9.80828e-05",
+        "ent_coef:0.00229519", "clip_range:0.2", "max_grad_norm:0.7", "vf_coef:0.835671",
+        "ais_batch_size:512", "ais_n_epochs:12",
+    ],
+}  # fmt: skip
+FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
+    "paper_stored_states": ["sequence_start_states:'stored'"],
+    "paper_ais_clip": ["ais_max_grad_norm:0.5"],
+    "paper_normalize": ["normalize:True"],
+    "paper_normalize_obs": ["normalize:dict(norm_obs=True, norm_reward=False)"],
+    "paper_log_std_m1": [f"policy_kwargs:dict({_PAPER_NET.replace('log_std_init=0.0', 'log_std_init=-1.0')})"],
+    "paper_log_std_m2": [f"policy_kwargs:dict({_PAPER_NET.replace('log_std_init=0.0', 'log_std_init=-2.0')})"],
+    "paper_ppo_net": [f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})"],
+    "paper_ais_and_features": [f"policy_kwargs:dict({_PAPER_NET}, actor_critic_input='ais_and_features')"],
+    "paper_ppo_rollout": _PPO_ROLLOUT,
+    # Combinations: VecNormalize + tuned PPO's policy settings; then + its rollout values; then + (z, s) input.
+    "combo_norm_net": ["normalize:True", f"policy_kwargs:dict({_PPO_NET})"],
+    "combo_norm_net_rollout": {
+        env: ["normalize:True", f"policy_kwargs:dict({_PPO_NET})", *values] for env, values in _PPO_ROLLOUT.items()
+    },
+    "combo_norm_net_rollout_features": {
+        env: ["normalize:True", f"policy_kwargs:dict({_PPO_NET}, actor_critic_input='ais_and_features')", *values]
+        for env, values in _PPO_ROLLOUT.items()
+    },
 }
 # Ablations of the paper (MMD kernels; MMD vs KL): AISPPO with one parameter changed, overriding the yaml.
 VARIANTS = {
@@ -53,8 +100,19 @@ VARIANTS = {
     # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and ais_ppo's CartPoleNoVel.
     "ais_ppo_normalize": ("ais_ppo", ["normalize:True"]),
     "gru_ppo_normalize": ("gru_ppo", ["normalize:True"]),
+    **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }
+
+
+def overrides_for(algo: str, env: str) -> tuple[str, list[str]]:
+    """The rl-zoo algorithm and the ``-params`` overrides of a benchmark algorithm on an env."""
+    zoo_algo, overrides = VARIANTS[algo]
+    if isinstance(overrides, dict):
+        if env not in overrides:
+            raise ValueError(f"variant {algo!r} has no overrides for {env} (only {sorted(overrides)})")
+        overrides = overrides[env]
+    return zoo_algo, list(overrides)
 
 
 def result_path(algo: str, env: str, seed: int, results: Path = RESULTS) -> Path:
@@ -64,18 +122,20 @@ def result_path(algo: str, env: str, seed: int, results: Path = RESULTS) -> Path
 def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_episodes: int, results: Path) -> str:
     """Train one (algo, env, seed) job with rl-zoo and write its evaluation curve as JSON."""
     out = result_path(algo, env, seed, results)
-    zoo_algo, overrides = VARIANTS[algo]
+    zoo_algo, overrides = overrides_for(algo, env)
     with tempfile.TemporaryDirectory(prefix=f"{algo}_{env}_{seed}_") as log_folder:
         command = [
-            sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", zoo_algo, "--env", env, "-n", str(budget),
+            sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", ZOO_NAMES.get(zoo_algo, zoo_algo), "--env", env,
+            "-n", str(budget),
             "--seed", str(seed), "--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes),
             "--n-eval-envs", "1", "--num-threads", "1", "--device", "cpu", "-f", log_folder,
-            "--conf-file", str(CONFIG[zoo_algo]), "--verbose", "0",
+            "--conf-file", str(CONFIG[zoo_algo].relative_to(ROOT)), "--verbose", "0",
         ]  # fmt: skip
         if overrides:
             command += ["-params", *overrides]
         start = time.time()
-        completed = subprocess.run(command, capture_output=True, text=True)
+        # Run from the repository root (the one this script is in), so that its sb3_ais is the code that runs.
+        completed = subprocess.run(command, capture_output=True, text=True, cwd=ROOT)
         wall = time.time() - start
         if completed.returncode != 0:
             (results / f"{out.stem}.log").write_text(completed.stdout + completed.stderr)
@@ -84,7 +144,7 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         data = np.load(evaluations)
     record = {
         "algo": algo,
-        "zoo_algo": zoo_algo,
+        "zoo_algo": ZOO_NAMES.get(zoo_algo, zoo_algo),
         "overrides": overrides,
         "env": env,
         "seed": seed,
@@ -96,7 +156,8 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         "episode_lengths": data["ep_lengths"].tolist(),
         "wall_seconds": wall,
         "commit": _commit(),
-        "command": " ".join(command[1:]).replace(log_folder, "<tmp>"),
+        # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
+        "command": "python " + " ".join(command[1:]).replace(log_folder, "<tmp>"),
     }
     out.write_text(json.dumps(record))
     return f"done {out.name} in {wall:.0f}s, final mean return {np.mean(data['results'][-1]):.1f}"

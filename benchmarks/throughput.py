@@ -2,6 +2,7 @@
 Training throughput (env steps/s) of PPO, RecurrentPPO, GRU-PPO and AISPPO, measured side by side in one process.
 
 Configuration (the paper's): n_steps 2048, batch_size 512, n_epochs 12, recurrent width 256, one torch thread.
+``AISPPO-stored`` is AISPPO without the per-epoch re-encoding of the rollout (``sequence_start_states="stored"``).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
 drifts of the machine hit all of them alike. Reports min/median/max steps/s, the ratio to PPO of each repeat,
 the time split into rollout collection and update (and, for AISPPO, the update split into AIS and PPO work is
@@ -42,6 +43,9 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
         return GRUPPO("AISGRUPolicy", env, **kwargs)
     if name == "AISPPO":
         return AISPPO("AISGRUPolicy", env, **kwargs)
+    if name == "AISPPO-stored":
+        # Sequence-start states as stored during the rollout (no per-epoch re-encoding): the cost of the refresh.
+        return AISPPO("AISGRUPolicy", env, sequence_start_states="stored", **kwargs)
     raise ValueError(f"unknown algorithm {name!r}")
 
 
@@ -59,9 +63,10 @@ def _timed(owner: Any, attribute: str, phases: dict[str, float], key: str) -> No
     setattr(owner, attribute, timed)
 
 
-# Parts of the GRU methods' update, timed inside train(): the one GRU pass feeds both losses and one backward call
-# serves both optimisers (the PPO loss reads the detached AIS, so its share of the backward is the small actor-critic).
-UPDATE_PARTS = ("gru_forward_s", "ais_loss_s", "ppo_loss_s", "backward_s", "ais_step_s", "ppo_step_s")
+# Parts of the GRU methods' update, timed inside train(): rollout_encode is AISPPO's no-grad GRU pass over the whole
+# rollout at each epoch (z_t for PPO's minibatches, fresh sequence-start states); gru_forward the GRU passes with
+# gradient over the training sequences (GRU-PPO: feeding both losses).
+UPDATE_PARTS = ("rollout_encode_s", "gru_forward_s", "ais_loss_s", "ppo_loss_s", "backward_s", "ais_step_s", "ppo_step_s")
 
 
 def time_phases(model, updates: int) -> dict[str, float]:
@@ -74,7 +79,18 @@ def time_phases(model, updates: int) -> dict[str, float]:
     _timed(model, "train", phases, "train_s")
     backward = th.Tensor.backward
     if isinstance(model, AISPPO):
-        _timed(model, "_encode_minibatch", phases, "gru_forward_s")
+        _timed(model, "_encode_sequences", phases, "gru_forward_s")
+        # encode_rollout calls _encode_sequences: count its time once, as rollout_encode_s.
+        encode_rollout, phases["rollout_encode_s"] = model.encode_rollout, 0.0
+
+        def timed_encode_rollout():
+            start, inner = time.perf_counter(), phases["gru_forward_s"]
+            result = encode_rollout()
+            phases["gru_forward_s"] = inner
+            phases["rollout_encode_s"] += time.perf_counter() - start
+            return result
+
+        model.encode_rollout = timed_encode_rollout
         _timed(model, "ais_losses", phases, "ais_loss_s")
         _timed(model, "ppo_losses", phases, "ppo_loss_s")
         _timed(model.policy.optimizer, "step", phases, "ppo_step_s")
@@ -121,7 +137,12 @@ def peak_rss_of_one_update(name: str, env_id: str, threads: int) -> tuple[float,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=["HalfCheetah-v5", "Hopper-v5"])
-    parser.add_argument("--algos", nargs="+", default=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO"])
+    parser.add_argument(
+        "--algos",
+        nargs="+",
+        default=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO"],
+        choices=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-stored"],
+    )
     parser.add_argument("--n-envs", nargs="+", type=int, default=[1])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--updates", type=int, default=2, help="rollout+update cycles per measurement")

@@ -1,6 +1,6 @@
 """PPO with an approximate-information-state (AIS) history compressor trained by its own loss and optimiser."""
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 import torch as th
@@ -23,14 +23,26 @@ from sb3_ais.common.buffers import (
     AISRolloutBufferSamples,
     next_observations_from_step,
 )
-from sb3_ais.common.ipm import IPM_NAMES, TRANSITION_HEAD_FOR_IPM
+from sb3_ais.common.ipm import IPM_NAMES, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.sequences import scatter_to_sequences
 
 SelfAISPPO = TypeVar("SelfAISPPO", bound="AISPPO")
 
+SEQUENCE_START_STATES = ("recompute", "stored")
+
 # Policy keyword arguments that AISPPO derives from its own parameters.
 _ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components")
+
+
+class PPOSamples(NamedTuple):
+    """The fields PPO's loss reads (``AISRolloutBufferSamples`` has them too)."""
+
+    actions: th.Tensor
+    old_values: th.Tensor
+    old_log_prob: th.Tensor
+    advantages: th.Tensor
+    returns: th.Tensor
 
 
 class NonFiniteLossError(RuntimeError):
@@ -71,15 +83,27 @@ class AISPPO(PPO):
     :param normalize_advantage: Normalise the advantages per minibatch
     :param ent_coef: Entropy coefficient
     :param vf_coef: Value loss coefficient
-    :param max_grad_norm: Gradient clipping norm, applied to each optimiser's parameters
+    :param max_grad_norm: Gradient clipping norm of the PPO optimiser's parameters (actor and critic; the GRU too
+        when there is no AIS loss)
     :param use_sde: Use generalised State Dependent Exploration
     :param sde_sample_freq: gSDE noise resampling frequency (-1: only at rollout start)
     :param target_kl: Stop the update epochs early when the approximate KL exceeds 1.5 x target_kl
     :param ais_learning_rate: Learning rate of the AIS optimiser (GRU and predictors), float or schedule
+    :param ais_max_grad_norm: Gradient clipping norm of the AIS optimiser's parameters (None: no clipping, as the
+        paper)
+    :param ais_batch_size: Steps per AIS minibatch (whole sequences; None: ``batch_size``). With the AIS detached
+        from PPO (the default), the AIS and PPO updates run on their own minibatches: PPO's are single steps drawn
+        like SB3's PPO, reading z_t recomputed without gradient at the start of every epoch
+    :param ais_n_epochs: Passes of the AIS update over the rollout (None: ``n_epochs``)
+    :param sequence_start_states: Hidden state at the start of a training sequence that begins mid-episode:
+        ``"recompute"`` (the rollout is re-encoded by the current GRU at the start of every epoch, so the states are
+        those the current GRU produces; the paper trains from the trajectory start) or ``"stored"`` (the states
+        stored during the rollout, as sb3-contrib's RecurrentPPO; they go stale as the GRU moves)
     :param ais_lambda: λ in [0, 1], the weight of the reward loss in the AIS loss
     :param ais_ipm: Distance d between P̂ and the next state: ``"mmd_energy"`` (paper's default), ``"mmd_gaussian"``,
         ``"mmd_laplace"``, ``"kl_gaussian"`` or ``"kl_mixture"`` (KL surrogate of the Wasserstein distance)
-    :param ais_kernel_bandwidth: Bandwidth of the Gaussian and Laplace kernels
+    :param ais_kernel_bandwidth: Bandwidth of the Gaussian and Laplace kernels: a float, or ``"median"`` (the
+        median distance between the minibatch's next-state targets, recomputed for every minibatch)
     :param ais_mmd_samples: Samples of P̂ per step for the Gaussian and Laplace MMD estimates (>= 2)
     :param ais_mixture_components: Number of Gaussians of P̂ for ``"kl_mixture"``
     :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline (and lets PPO
@@ -123,9 +147,13 @@ class AISPPO(PPO):
         sde_sample_freq: int = -1,
         target_kl: float | None = None,
         ais_learning_rate: float | Schedule = 1.5e-3,
+        ais_max_grad_norm: float | None = None,
+        ais_batch_size: int | None = None,
+        ais_n_epochs: int | None = None,
+        sequence_start_states: str = "recompute",
         ais_lambda: float = 0.3,
         ais_ipm: str = "mmd_energy",
-        ais_kernel_bandwidth: float = 1.0,
+        ais_kernel_bandwidth: float | str = "median",
         ais_mmd_samples: int = 8,
         ais_mixture_components: int = 5,
         use_ais_loss: bool = True,
@@ -145,19 +173,44 @@ class AISPPO(PPO):
             raise ValueError(f"ais_lambda must be in [0, 1], got {ais_lambda}")
         if ais_ipm not in IPM_NAMES:
             raise ValueError(f"ais_ipm must be one of {IPM_NAMES}, got {ais_ipm!r}")
-        if not ais_kernel_bandwidth > 0:
-            raise ValueError(f"ais_kernel_bandwidth must be positive, got {ais_kernel_bandwidth}")
+        if ais_kernel_bandwidth != "median" and not (
+            isinstance(ais_kernel_bandwidth, (int, float)) and ais_kernel_bandwidth > 0
+        ):
+            raise ValueError(f"ais_kernel_bandwidth must be a positive float or 'median', got {ais_kernel_bandwidth!r}")
+        if ais_max_grad_norm is not None and not ais_max_grad_norm > 0:
+            raise ValueError(f"ais_max_grad_norm must be positive or None, got {ais_max_grad_norm}")
+        if sequence_start_states not in SEQUENCE_START_STATES:
+            raise ValueError(f"sequence_start_states must be one of {SEQUENCE_START_STATES}, got {sequence_start_states!r}")
+        if ais_n_epochs is not None and ais_n_epochs < 1:
+            raise ValueError(f"ais_n_epochs must be >= 1, got {ais_n_epochs}")
         if ais_mmd_samples < 2:
             raise ValueError(f"ais_mmd_samples must be >= 2 (unbiased MMD estimate), got {ais_mmd_samples}")
         if ais_mixture_components < 1:
             raise ValueError(f"ais_mixture_components must be >= 1, got {ais_mixture_components}")
         if sequence_length < 1:
             raise ValueError(f"sequence_length must be >= 1, got {sequence_length}")
-        if batch_size < sequence_length:
-            raise ValueError(
-                f"batch_size ({batch_size}) must be >= sequence_length ({sequence_length}): minibatches hold whole sequences"
-            )
         policy_kwargs = dict(policy_kwargs or {})
+        # PPO's minibatches are sequences (for backpropagation into the GRU) unless the AIS is detached from PPO.
+        ppo_reads_sequences = not policy_kwargs.get("detach_ais", use_ais_loss)
+        if ppo_reads_sequences and batch_size < sequence_length:
+            raise ValueError(
+                f"batch_size ({batch_size}) must be >= sequence_length ({sequence_length}): with PPO gradients "
+                "into the GRU, PPO's minibatches hold whole sequences"
+            )
+        if use_ais_loss and (ais_batch_size or batch_size) < sequence_length:
+            raise ValueError(
+                f"ais_batch_size ({ais_batch_size or batch_size}) must be >= sequence_length ({sequence_length}): "
+                "AIS minibatches hold whole sequences"
+            )
+        if (
+            ppo_reads_sequences
+            and use_ais_loss
+            and (ais_batch_size not in (None, batch_size) or ais_n_epochs not in (None, n_epochs))
+        ):
+            raise ValueError(
+                "with detach_ais=False both losses share one GRU pass per minibatch: ais_batch_size and ais_n_epochs "
+                "must be left at batch_size and n_epochs"
+            )
         owned = [key for key in _ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
         if owned and _init_setup_model:
             raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
@@ -168,6 +221,10 @@ class AISPPO(PPO):
             check_action_space(env.action_space)
 
         self.ais_learning_rate = ais_learning_rate
+        self.ais_max_grad_norm = ais_max_grad_norm
+        self.ais_batch_size = batch_size if ais_batch_size is None else ais_batch_size
+        self.ais_n_epochs = n_epochs if ais_n_epochs is None else ais_n_epochs
+        self.sequence_start_states = sequence_start_states
         self.ais_lambda = ais_lambda
         self.ais_ipm = ais_ipm
         self.ais_kernel_bandwidth = ais_kernel_bandwidth
@@ -205,8 +262,9 @@ class AISPPO(PPO):
         )
         if self.env is not None:
             self._check_observation_space()
-            if batch_size > self.n_steps * self.n_envs:
-                raise ValueError(f"batch_size ({batch_size}) must be <= n_steps * n_envs ({self.n_steps} * {self.n_envs})")
+            for name, size in (("batch_size", batch_size), ("ais_batch_size", self.ais_batch_size)):
+                if size > self.n_steps * self.n_envs:
+                    raise ValueError(f"{name} ({size}) must be <= n_steps * n_envs ({self.n_steps} * {self.n_envs})")
         if _init_setup_model:
             self._setup_model()
 
@@ -239,6 +297,8 @@ class AISPPO(PPO):
         )
         super()._setup_model()
         self.ais_lr_schedule = FloatSchedule(self.ais_learning_rate)
+        if self.policy.ais_optimizer is not None:
+            update_learning_rate(self.policy.ais_optimizer, self.ais_lr_schedule(1.0))
         self._last_gru_state = None
 
     def _excluded_save_params(self) -> list[str]:
@@ -317,6 +377,8 @@ class AISPPO(PPO):
             self.num_timesteps += env.num_envs
             callback.update_locals(locals())
             if not callback.on_step():
+                # SB3 keeps _last_obs at s_t when a callback stops the rollout; keep the state that goes with it.
+                self._last_gru_state = (hidden_before, previous_action)
                 return False
             self._update_info_buffer(infos, dones)
             n_steps += 1
@@ -330,8 +392,10 @@ class AISPPO(PPO):
                 # Bootstrap time-outs with V of the terminal observation, one GRU step past the last state.
                 with th.no_grad():
                     terminal_obs = obs_as_tensor(_select(next_obs, truncated), self.device)
-                    terminal_ais = self.policy.gru_step(terminal_obs, hidden[truncated], encoded_actions[truncated])
-                    terminal_values = self.policy.value(terminal_ais).flatten().cpu().numpy()
+                    terminal_ais, terminal_features = self.policy.gru_step_with_features(
+                        terminal_obs, hidden[truncated], encoded_actions[truncated]
+                    )
+                    terminal_values = self.policy.value(terminal_ais, terminal_features).flatten().cpu().numpy()
                 rewards = rewards.astype(np.float32, copy=True)
                 rewards[truncated] += self.gamma * terminal_values
 
@@ -347,29 +411,63 @@ class AISPPO(PPO):
             self._last_obs = new_obs  # type: ignore[assignment]
             self._last_episode_starts = dones
             previous_action = encoded_actions
+            self._last_gru_state = (hidden, previous_action)
 
         with th.no_grad():
-            last_ais = self.policy.gru_step(
+            last_ais, last_features = self.policy.gru_step_with_features(
                 obs_as_tensor(new_obs, self.device),  # type: ignore[arg-type]
                 hidden,
                 previous_action,
                 th.as_tensor(dones, dtype=th.float32, device=self.device),
             )
-            values = self.policy.value(last_ais)
-        self._last_gru_state = (hidden, previous_action)
+            values = self.policy.value(last_ais, last_features)
         rollout_buffer.compute_returns_and_advantage(last_values=values, dones=dones)
         callback.update_locals(locals())
         callback.on_rollout_end()
         return True
 
     # ----------------------------------------------------------------------------------------------------------------
-    # Update: one GRU pass per minibatch feeds both losses; each optimiser steps its own parameters
+    # Update. Detached AIS (the paper's Algorithm 1): per epoch, one no-grad GRU pass over the rollout gives z_t for
+    # PPO's step minibatches (and fresh sequence-start states); the AIS trains on its own sequence minibatches.
+    # Undetached (GRU-PPO): one GRU pass per sequence minibatch feeds both losses.
     # ----------------------------------------------------------------------------------------------------------------
-    def _encode_minibatch(self, batch: AISRolloutBufferSamples) -> th.Tensor:
+    def _encode_sequences(self, batch: AISRolloutBufferSamples) -> tuple[th.Tensor, th.Tensor]:
+        """AIS and features of every valid step of a batch of sequences (the GRU's one call for them)."""
         mask = batch.sequence_mask
-        features = scatter_to_sequences(self.policy.extract_features(batch.observations), mask)  # type: ignore[arg-type]
+        features = self.policy.extract_features(batch.observations)  # type: ignore[arg-type]
+        padded_features = scatter_to_sequences(features, mask)
         previous_actions = scatter_to_sequences(batch.previous_actions, mask)
-        return self.policy.encode_sequences(features, previous_actions, batch.initial_hidden)[mask]
+        return self.policy.encode_sequences(padded_features, previous_actions, batch.initial_hidden)[mask], features
+
+    def encode_rollout(self) -> tuple[th.Tensor, th.Tensor]:
+        """
+        z_t and features(s_t) of every rollout step with the current GRU, without gradient (flat, env-major order).
+
+        With ``sequence_start_states="recompute"`` the GRU runs over whole episode segments from the state stored at
+        the rollout's start (zero at episode starts), and the stored h_{t-1} of every later step is replaced by the
+        recomputed one, so the AIS minibatches start their sequences from states the current GRU produces. With
+        ``"stored"`` it runs over the training sequences from their stored start states.
+
+        :return: ``(ais, features)``, shapes ``(n_steps * n_envs, gru_hidden_size)`` and ``(.., features_dim)``
+        """
+        buffer = self.rollout_buffer
+        buffer.prepare_sequences(self.sequence_length)
+        layout = buffer.episode_segments if self.sequence_start_states == "recompute" else buffer.layout
+        assert layout is not None
+        with th.no_grad():
+            batch = buffer.sequence_samples(layout, np.arange(layout.n_sequences))
+            ais_in_order, features_in_order = self._encode_sequences(batch)
+            order = batch.flat_indices
+            ais = th.empty_like(ais_in_order).index_copy_(0, order, ais_in_order)
+            features = th.empty_like(features_in_order).index_copy_(0, order, features_in_order)
+        if self.sequence_start_states == "recompute":
+            # h_{t-1} of step t is z_{t-1} of the same env, except at a segment start (keep the stored state there).
+            hidden_before = th.empty_like(ais)
+            hidden_before[1:] = ais[:-1]
+            segment_starts = th.as_tensor(layout.starts, device=ais.device)
+            hidden_before[segment_starts] = th.as_tensor(buffer.hidden_before[layout.starts], device=ais.device)
+            buffer.set_hidden_before(hidden_before.cpu().numpy())
+        return ais, features
 
     def ais_losses(self, ais: th.Tensor, batch: AISRolloutBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
         """
@@ -381,23 +479,35 @@ class AISPPO(PPO):
         """
         encoded_actions = self.policy.action_encoder(batch.actions)
         reward_loss = F.mse_loss(self.policy.predict_reward(ais, encoded_actions), batch.ais_rewards)
+        next_state = self.policy.next_state_target(batch.next_observations)
+        bandwidth = (
+            median_heuristic_bandwidth(next_state)
+            if self.ais_kernel_bandwidth == "median" and next_state.shape[0] > 1
+            else (1.0 if self.ais_kernel_bandwidth == "median" else float(self.ais_kernel_bandwidth))
+        )
         transition_loss = self.policy.transition_loss(
             self.policy.next_state_distribution(ais, encoded_actions),
-            self.policy.next_state_target(batch.next_observations),
+            next_state,
             self.ais_ipm,
-            self.ais_kernel_bandwidth,
+            bandwidth,
             self.ais_mmd_samples,
         ).mean()
         return self.ais_lambda * reward_loss + (1.0 - self.ais_lambda) * transition_loss, reward_loss, transition_loss
 
     def ppo_losses(
-        self, ais: th.Tensor, batch: AISRolloutBufferSamples, clip_range: float, clip_range_vf: float | None
+        self,
+        ais: th.Tensor,
+        features: th.Tensor,
+        batch: PPOSamples,
+        clip_range: float,
+        clip_range_vf: float | None,
     ) -> tuple[th.Tensor, ...]:
         """
         PPO's clipped surrogate, value and entropy losses of a minibatch (as ``PPO.train``), on the AIS.
 
         :param ais: AIS z_t of the minibatch's steps
-        :param batch: the minibatch
+        :param features: features of s_t of the same steps
+        :param batch: the minibatch's PPO fields
         :param clip_range: policy clipping parameter
         :param clip_range_vf: value clipping parameter (None: no value clipping)
         :return: ``(loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio)``
@@ -407,7 +517,7 @@ class AISPPO(PPO):
             actions = actions.long().flatten()
         elif not actions.is_floating_point():
             actions = actions.float()  # MultiBinary actions are stored as integers; Bernoulli wants floats
-        values, log_prob, entropy = self.policy.evaluate_actions_on_ais(ais, actions)
+        values, log_prob, entropy = self.policy.evaluate_actions_on_ais(ais, actions, features)
         values = values.flatten()
         advantages = batch.advantages
         if self.normalize_advantage and len(advantages) > 1:
@@ -422,6 +532,26 @@ class AISPPO(PPO):
         loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
         return loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio.detach()
 
+    def _ppo_step_samples(self, indices: np.ndarray) -> "PPOSamples":
+        buffer = self.rollout_buffer
+        return PPOSamples(
+            actions=buffer.to_torch(buffer.actions[indices]),
+            old_values=buffer.to_torch(buffer.values[indices].flatten()),
+            old_log_prob=buffer.to_torch(buffer.log_probs[indices].flatten()),
+            advantages=buffer.to_torch(buffer.advantages[indices].flatten()),
+            returns=buffer.to_torch(buffer.returns[indices].flatten()),
+        )
+
+    def _check_finite(self, name: str, loss: th.Tensor, parts: dict[str, th.Tensor]) -> None:
+        if not th.isfinite(loss):
+            detail = ", ".join(f"{key} {value.item()}" for key, value in parts.items())
+            raise NonFiniteLossError(f"{name} loss is {loss.item()} ({detail}) at update {self._n_updates}")
+
+    def _step(self, optimizer: th.optim.Optimizer, parameters: list[th.nn.Parameter], max_norm: float | None) -> None:
+        if max_norm is not None:
+            th.nn.utils.clip_grad_norm_(parameters, max_norm)
+        optimizer.step()
+
     def train(self) -> None:
         """Update the AIS generator and the actor-critic with the current rollout buffer."""
         self.policy.set_training_mode(True)
@@ -435,62 +565,86 @@ class AISPPO(PPO):
         # Drawn from NumPy's global generator, so set_random_seed() makes the minibatch order reproducible.
         rng = np.random.default_rng(np.random.randint(2**31))
         ppo_parameters, ais_parameters = self.policy.ppo_parameters(), self.policy.ais_parameters()
+        buffer = self.rollout_buffer
+        buffer.prepare_sequences(self.sequence_length)
 
         stats: dict[str, list[float]] = {
             key: [] for key in ("entropy", "pg", "value", "kl", "clip", "ais", "ais_reward", "ais_transition")
         }
-        continue_training = True
+
+        def ppo_update(ais: th.Tensor, features: th.Tensor, samples: PPOSamples) -> tuple[th.Tensor, bool]:
+            loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio = self.ppo_losses(
+                ais, features, samples, clip_range, clip_range_vf
+            )
+            self._check_finite("PPO", loss, {"policy": policy_loss, "value": value_loss})
+            with th.no_grad():
+                approx_kl_div = float(th.mean((th.exp(log_ratio) - 1) - log_ratio))
+            stats["pg"].append(policy_loss.item())
+            stats["value"].append(value_loss.item())
+            stats["entropy"].append(entropy_loss.item())
+            stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+            stats["kl"].append(approx_kl_div)
+            stop = self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl
+            if stop and self.verbose >= 1:
+                print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
+            return loss, stop
+
+        def ais_loss_of(ais: th.Tensor, batch: AISRolloutBufferSamples) -> th.Tensor:
+            ais_loss, reward_loss, transition_loss = self.ais_losses(ais, batch)
+            self._check_finite("AIS", ais_loss, {"reward": reward_loss, "transition": transition_loss})
+            stats["ais"].append(ais_loss.item())
+            stats["ais_reward"].append(reward_loss.item())
+            stats["ais_transition"].append(transition_loss.item())
+            return ais_loss
+
+        ppo_running = True
         loss = th.zeros(())
-        for epoch in range(self.n_epochs):
-            for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
-                ais = self._encode_minibatch(batch)
-                loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio = self.ppo_losses(
-                    ais, batch, clip_range, clip_range_vf
-                )
-                if not th.isfinite(loss):
-                    raise NonFiniteLossError(
-                        f"PPO loss is {loss.item()} (policy {policy_loss.item()}, value {value_loss.item()}) "
-                        f"at update {self._n_updates}"
-                    )
-
-                total_loss = loss
-                if self.use_ais_loss:
-                    ais_loss, reward_loss, transition_loss = self.ais_losses(ais, batch)
-                    if not th.isfinite(ais_loss):
-                        raise NonFiniteLossError(
-                            f"AIS loss is {ais_loss.item()} (reward {reward_loss.item()}, transition "
-                            f"{transition_loss.item()}) at update {self._n_updates}"
+        for epoch in range(max(self.n_epochs, self.ais_n_epochs if self.use_ais_loss else 0)):
+            ppo_epoch = ppo_running and epoch < self.n_epochs
+            ais_epoch = self.use_ais_loss and epoch < self.ais_n_epochs
+            if self.policy.detach_ais:
+                if ppo_epoch or (ais_epoch and self.sequence_start_states == "recompute" and epoch > 0):
+                    rollout_ais, rollout_features = self.encode_rollout()
+                if ppo_epoch:
+                    for indices in buffer.step_minibatches(self.batch_size, rng):
+                        index_tensor = th.as_tensor(indices, device=self.device)
+                        loss, stop = ppo_update(
+                            rollout_ais[index_tensor], rollout_features[index_tensor], self._ppo_step_samples(indices)
                         )
-                    total_loss = loss + ais_loss
-                    stats["ais"].append(ais_loss.item())
-                    stats["ais_reward"].append(reward_loss.item())
-                    stats["ais_transition"].append(transition_loss.item())
-
-                with th.no_grad():
-                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().numpy()
-                stats["pg"].append(policy_loss.item())
-                stats["value"].append(value_loss.item())
-                stats["entropy"].append(entropy_loss.item())
-                stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
-                stats["kl"].append(float(approx_kl_div))
-                if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
-                    continue_training = False
-                    if self.verbose >= 1:
-                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
-                    break
-
-                # Parameter sets are disjoint, so one backward pass gives each optimiser its own gradients.
-                self.policy.optimizer.zero_grad()
-                if self.policy.ais_optimizer is not None:
-                    self.policy.ais_optimizer.zero_grad()
-                total_loss.backward()
-                th.nn.utils.clip_grad_norm_(ppo_parameters, self.max_grad_norm)
-                self.policy.optimizer.step()
-                if self.policy.ais_optimizer is not None:
-                    th.nn.utils.clip_grad_norm_(ais_parameters, self.max_grad_norm)
-                    self.policy.ais_optimizer.step()
+                        if stop:
+                            ppo_running = False
+                            break
+                        self.policy.optimizer.zero_grad()
+                        loss.backward()
+                        self._step(self.policy.optimizer, ppo_parameters, self.max_grad_norm)
+                if ais_epoch:
+                    assert self.policy.ais_optimizer is not None
+                    for batch in buffer.sequence_minibatches(self.ais_batch_size, self.sequence_length, rng):
+                        ais_loss = ais_loss_of(self._encode_sequences(batch)[0], batch)
+                        self.policy.ais_optimizer.zero_grad()
+                        ais_loss.backward()
+                        self._step(self.policy.ais_optimizer, ais_parameters, self.ais_max_grad_norm)
+            else:
+                if epoch > 0 and self.sequence_start_states == "recompute":
+                    self.encode_rollout()
+                for batch in buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
+                    ais, features = self._encode_sequences(batch)
+                    loss, stop = ppo_update(ais, features, batch)  # type: ignore[arg-type]
+                    if stop:
+                        ppo_running = False
+                        break
+                    total_loss = loss + ais_loss_of(ais, batch) if self.use_ais_loss else loss
+                    # Parameter sets are disjoint, so one backward pass gives each optimiser its own gradients.
+                    self.policy.optimizer.zero_grad()
+                    if self.policy.ais_optimizer is not None:
+                        self.policy.ais_optimizer.zero_grad()
+                    total_loss.backward()
+                    self._step(self.policy.optimizer, ppo_parameters, self.max_grad_norm)
+                    if self.policy.ais_optimizer is not None:
+                        self._step(self.policy.ais_optimizer, ais_parameters, self.ais_max_grad_norm)
             self._n_updates += 1
-            if not continue_training:
+            # target_kl stops PPO's epochs; a detached AIS goes on with its own.
+            if not ppo_running and not (self.policy.detach_ais and epoch + 1 < self.ais_n_epochs and self.use_ais_loss):
                 break
 
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())

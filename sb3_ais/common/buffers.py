@@ -21,8 +21,9 @@ from sb3_ais.common.sequences import SequenceLayout, build_sequences, minibatch_
 
 class AISRolloutBufferSamples(NamedTuple):
     """
-    One minibatch: per-step fields for the valid steps of its sequences (in sequence-major order), plus the
-    sequence mask that scatters them into ``(n_sequences, sequence_length)`` for the GRU.
+    One minibatch: per-step fields for the valid steps of its sequences (in sequence-major order), the sequence
+    mask that scatters them into ``(n_sequences, sequence_length)`` for the GRU, and where each step lies in the
+    flat (env-major) rollout.
     """
 
     observations: th.Tensor | TensorDict
@@ -36,6 +37,7 @@ class AISRolloutBufferSamples(NamedTuple):
     previous_actions: th.Tensor
     initial_hidden: th.Tensor
     sequence_mask: th.Tensor
+    flat_indices: th.Tensor
 
 
 class _AISStorage:
@@ -76,6 +78,7 @@ class _AISStorage:
         self.previous_actions = np.zeros((self.buffer_size, self.n_envs, action_dim), dtype=np.float32)
         self.ais_rewards = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         self.layout: SequenceLayout | None = None
+        self.episode_segments: SequenceLayout | None = None
 
     def add_ais_fields(
         self, hidden_before: np.ndarray, previous_actions: np.ndarray, ais_rewards: np.ndarray, next_obs: np.ndarray | dict
@@ -100,6 +103,61 @@ class _AISStorage:
         for name in ("hidden_before", "previous_actions", "ais_rewards"):
             self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])  # type: ignore[attr-defined]
 
+    def prepare_sequences(self, sequence_length: int) -> None:
+        """
+        Cut the full rollout into training sequences and into episode segments, then flatten every field env-major.
+
+        Idempotent within a rollout: the first call does the work.
+
+        :param sequence_length: longest training sequence (truncated backpropagation length)
+        """
+        assert self.full, "the rollout buffer must be full before sampling"
+        if self.generator_ready:
+            return
+        # Both layouts are cut on the (n_steps, n_envs) episode starts, before flattening env-major. Episode segments
+        # are sequences that only end at episode starts (or at the rollout's ends): the GRU runs over them to recompute
+        # the hidden state at every step with the current parameters.
+        self.layout = build_sequences(self.episode_starts, sequence_length)
+        self.episode_segments = build_sequences(self.episode_starts, self.buffer_size)
+        self._flatten_all()
+        self.generator_ready = True
+
+    def set_hidden_before(self, hidden_before: np.ndarray) -> None:
+        """
+        Replace the stored h_{t-1} of every step (flat, env-major), e.g. by states recomputed with the current GRU.
+
+        :param hidden_before: shape ``(n_steps * n_envs, hidden_size)``
+        """
+        assert self.generator_ready, "call prepare_sequences() first"
+        if hidden_before.shape != self.hidden_before.shape:
+            raise ValueError(f"hidden_before has shape {hidden_before.shape}, expected {self.hidden_before.shape}")
+        self.hidden_before = hidden_before.astype(np.float32, copy=False)
+
+    def sequence_samples(self, layout: SequenceLayout, sequence_ids: np.ndarray) -> AISRolloutBufferSamples:
+        """
+        The fields of the given sequences of ``layout`` (after ``prepare_sequences``).
+
+        :param layout: ``self.layout`` or ``self.episode_segments``
+        :param sequence_ids: which sequences
+        :return: the samples, valid steps in sequence-major order
+        """
+        indices, mask = padded_indices(layout, sequence_ids)
+        flat = indices[mask]
+        return AISRolloutBufferSamples(
+            observations=self._gather_obs(self.observations, flat),
+            actions=self.to_torch(self.actions[flat]),  # type: ignore[attr-defined]
+            old_values=self.to_torch(self.values[flat].flatten()),  # type: ignore[attr-defined]
+            old_log_prob=self.to_torch(self.log_probs[flat].flatten()),  # type: ignore[attr-defined]
+            advantages=self.to_torch(self.advantages[flat].flatten()),  # type: ignore[attr-defined]
+            returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
+            next_observations=self._gather_obs(self.next_observations, flat),  # type: ignore[attr-defined]
+            ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
+            previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
+            initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
+            sequence_mask=th.as_tensor(mask, device=self.device),
+            flat_indices=th.as_tensor(flat, device=self.device),
+        )
+
     def sequence_minibatches(
         self, batch_size: int, sequence_length: int, rng: np.random.Generator
     ) -> Generator[AISRolloutBufferSamples, None, None]:
@@ -110,29 +168,21 @@ class _AISStorage:
         :param sequence_length: longest sequence (truncated backpropagation length)
         :param rng: random generator
         """
-        assert self.full, "the rollout buffer must be full before sampling"
-        if not self.generator_ready:
-            # Sequences are cut on the (n_steps, n_envs) layout, before flattening env-major.
-            self.layout = build_sequences(self.episode_starts, sequence_length)
-            self._flatten_all()
-            self.generator_ready = True
+        self.prepare_sequences(sequence_length)
         assert self.layout is not None
         for sequence_ids in minibatch_sequence_ids(self.layout, batch_size, rng):
-            indices, mask = padded_indices(self.layout, sequence_ids)
-            flat = indices[mask]
-            yield AISRolloutBufferSamples(
-                observations=self._gather_obs(self.observations, flat),
-                actions=self.to_torch(self.actions[flat]),  # type: ignore[attr-defined]
-                old_values=self.to_torch(self.values[flat].flatten()),  # type: ignore[attr-defined]
-                old_log_prob=self.to_torch(self.log_probs[flat].flatten()),  # type: ignore[attr-defined]
-                advantages=self.to_torch(self.advantages[flat].flatten()),  # type: ignore[attr-defined]
-                returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
-                next_observations=self._gather_obs(self.next_observations, flat),  # type: ignore[attr-defined]
-                ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
-                previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
-                initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
-                sequence_mask=th.as_tensor(mask, device=self.device),
-            )
+            yield self.sequence_samples(self.layout, sequence_ids)
+
+    def step_minibatches(self, batch_size: int, rng: np.random.Generator) -> Generator[np.ndarray, None, None]:
+        """
+        Flat (env-major) step indices in shuffled minibatches of ``batch_size``, as SB3's PPO samples its rollout.
+
+        :param batch_size: steps per minibatch (the last one may be smaller)
+        :param rng: random generator
+        """
+        order = rng.permutation(self.buffer_size * self.n_envs)
+        for begin in range(0, len(order), batch_size):
+            yield order[begin : begin + batch_size]
 
     def _flatten_all(self) -> None:
         raise NotImplementedError

@@ -38,6 +38,42 @@ def energy_mmd_surrogate(mean: th.Tensor, next_state: th.Tensor) -> th.Tensor:
     return ((mean - 2.0 * next_state) * mean).sum(dim=-1)
 
 
+def energy_mmd_squared(mean: th.Tensor, next_state: th.Tensor) -> th.Tensor:
+    """
+    The energy-distance MMD loss as AISPPO minimises and logs it: ``‖m - x‖²``.
+
+    It equals the paper's surrogate ``(m - 2 x)ᵀ m`` (``energy_mmd_surrogate``) plus ``‖x‖²``, which does not depend
+    on the parameters: the gradient is the same, and the value is a squared distance (zero for a perfect predictor)
+    instead of a number that goes negative.
+
+    :param mean: predicted next-state mean m, shape ``(batch, dim)``
+    :param next_state: observed next state x, shape ``(batch, dim)``
+    :return: per-step squared distance, shape ``(batch,)``
+    """
+    return ((mean - next_state) ** 2).sum(dim=-1)
+
+
+def median_heuristic_bandwidth(points: th.Tensor, max_points: int = 256) -> float:
+    """
+    Kernel bandwidth by the median heuristic (Gretton et al., "A kernel two-sample test", 2012):
+    ``σ = median_{i<j} ‖x_i - x_j‖`` over (up to ``max_points`` of) the given points.
+
+    A fixed σ = 1 on raw MuJoCo observations (‖x - y‖² of order 10) makes Gaussian kernel values of order 1e-3,
+    a nearly flat kernel; the median puts the typical distance at the kernel's scale whatever the units.
+
+    :param points: points, shape ``(n, dim)``, n >= 2 (e.g. a minibatch's next-state targets)
+    :param max_points: use the first ``max_points`` points only (the cost is quadratic)
+    :return: σ > 0 (1.0 if all points coincide)
+    """
+    if points.shape[0] < 2:
+        raise ValueError(f"the median heuristic needs at least 2 points, got {points.shape[0]}")
+    with th.no_grad():
+        subset = points[:max_points].reshape(min(points.shape[0], max_points), -1).float()
+        distances = th.pdist(subset)
+        median = float(distances.median()) if distances.numel() else 0.0
+    return median if median > 0 else 1.0
+
+
 def gaussian_kernel(x: th.Tensor, y: th.Tensor, bandwidth: float) -> th.Tensor:
     """
     Gaussian (RBF) kernel ``k(x, y) = exp(-‖x - y‖² / (2 σ²))`` on the last dimension, broadcasting the rest.

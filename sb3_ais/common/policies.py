@@ -34,13 +34,16 @@ from torch import nn
 from sb3_ais.common.actions import ActionEncoder
 from sb3_ais.common.ipm import (
     KERNELS,
-    energy_mmd_surrogate,
+    energy_mmd_squared,
     gaussian_mixture_nll,
     gaussian_nll,
     kernel_mmd_squared,
 )
 
 TRANSITION_HEADS = ("mean", "gaussian", "mixture")
+# What the actor and critic read: the AIS alone (the paper's "replacing" the feature layers) or the AIS next to the
+# current observation's features (the paper's "augmenting").
+ACTOR_CRITIC_INPUTS = ("ais", "ais_and_features")
 # Keeps predicted standard deviations in a range where the NLL and reparameterised samples stay finite.
 LOG_STD_MIN, LOG_STD_MAX = -10.0, 2.0
 
@@ -87,6 +90,8 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     :param transition_head: Form of P̂: ``"mean"`` (energy MMD), ``"gaussian"`` (diagonal Gaussian) or
         ``"mixture"`` (mixture of diagonal Gaussians); set by the algorithm from its ``ais_ipm``
     :param n_mixture_components: Number of mixture components when ``transition_head="mixture"``
+    :param actor_critic_input: What the actor and critic read: ``"ais"`` (z_t, the paper's architecture) or
+        ``"ais_and_features"`` ([z_t, features(s_t)], the paper's "augmenting"; features are detached like z_t)
     """
 
     def __init__(
@@ -114,7 +119,10 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         use_ais_loss: bool = True,
         transition_head: str = "mean",
         n_mixture_components: int = 5,
+        actor_critic_input: str = "ais",
     ):
+        if actor_critic_input not in ACTOR_CRITIC_INPUTS:
+            raise ValueError(f"actor_critic_input must be one of {ACTOR_CRITIC_INPUTS}, got {actor_critic_input!r}")
         if gru_hidden_size < 1:
             raise ValueError(f"gru_hidden_size must be >= 1, got {gru_hidden_size}")
         if transition_head not in TRANSITION_HEADS:
@@ -138,6 +146,7 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         self.use_ais_loss = use_ais_loss
         self.transition_head = transition_head
         self.n_mixture_components = n_mixture_components
+        self.actor_critic_input = actor_critic_input
         super().__init__(
             observation_space,
             action_space,
@@ -162,9 +171,10 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     # Construction
     # ----------------------------------------------------------------------------------------------------------------
     def _build_mlp_extractor(self) -> None:
-        # Actor and critic read the AIS z_t, not the raw features.
+        # Actor and critic read the AIS z_t (and, if asked, the current features), not the raw features alone.
+        input_dim = self.gru_hidden_size + (self.features_dim if self.actor_critic_input == "ais_and_features" else 0)
         self.mlp_extractor = MlpExtractor(
-            self.gru_hidden_size, net_arch=self.net_arch, activation_fn=self.activation_fn, device=self.device
+            input_dim, net_arch=self.net_arch, activation_fn=self.activation_fn, device=self.device
         )
 
     def _build(self, lr_schedule: Schedule) -> None:
@@ -183,7 +193,7 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
         self.ais_optimizer: th.optim.Optimizer | None = None
         if self.use_ais_loss:
-            # The learning rate is set by the algorithm from its ais_learning_rate schedule before every update.
+            # Built at the PPO rate; the algorithm sets it from its ais_learning_rate schedule right after construction.
             self.ais_optimizer = self.optimizer_class(self.ais_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
 
     def _next_state_head_size(self) -> int:
@@ -227,6 +237,7 @@ class AISActorCriticPolicy(ActorCriticPolicy):
                 use_ais_loss=self.use_ais_loss,
                 transition_head=self.transition_head,
                 n_mixture_components=self.n_mixture_components,
+                actor_critic_input=self.actor_critic_input,
             )
         )
         return data
@@ -263,13 +274,29 @@ class AISActorCriticPolicy(ActorCriticPolicy):
             (None: no env starts an episode)
         :return: the AIS z_t = h_t, shape ``(n_envs, gru_hidden_size)``
         """
+        return self.gru_step_with_features(obs, hidden, previous_action, episode_starts)[0]
+
+    def gru_step_with_features(
+        self,
+        obs: PyTorchObs,
+        hidden: th.Tensor,
+        previous_action: th.Tensor,
+        episode_starts: th.Tensor | None = None,
+    ) -> tuple[th.Tensor, th.Tensor]:
+        """
+        ``gru_step`` that also returns the features of s_t (what ``actor_critic_input="ais_and_features"`` reads).
+
+        :return: ``(ais, features)``
+        """
         if episode_starts is not None:
             keep = (1.0 - episode_starts.float()).unsqueeze(-1)
             hidden, previous_action = hidden * keep, previous_action * keep
-        gru_input = th.cat([self.extract_features(obs), previous_action], dim=1)
+        features = self.extract_features(obs)
+        gru_input = th.cat([features, previous_action], dim=1)
         # The fused cell with nn.GRU's own weights: half the per-call overhead of nn.GRU on a length-1 sequence.
         gru = self.gru
-        return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
+        ais = th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
+        return ais, features
 
     def encode_sequences(self, features: th.Tensor, previous_actions: th.Tensor, initial_hidden: th.Tensor) -> th.Tensor:
         """
@@ -289,22 +316,31 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     # ----------------------------------------------------------------------------------------------------------------
     # Actor and critic on the AIS
     # ----------------------------------------------------------------------------------------------------------------
-    def _ais_for_ppo(self, ais: th.Tensor) -> th.Tensor:
-        return ais.detach() if self.detach_ais else ais
+    def _actor_critic_input(self, ais: th.Tensor, features: th.Tensor | None) -> th.Tensor:
+        ais = ais.detach() if self.detach_ais else ais
+        if self.actor_critic_input == "ais":
+            return ais
+        if features is None:
+            raise ValueError("actor_critic_input='ais_and_features': pass the features of s_t (gru_step_with_features)")
+        # Features are detached like z_t: the features extractor is the AIS's (trained by the AIS loss).
+        return th.cat([ais, features.detach() if self.detach_ais else features], dim=1)
 
-    def action_distribution(self, ais: th.Tensor) -> Distribution:
+    def action_distribution(self, ais: th.Tensor, features: th.Tensor | None = None) -> Distribution:
         """
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :param features: features of s_t, shape ``(batch, features_dim)`` (needed when
+            ``actor_critic_input="ais_and_features"``)
         :return: the action distribution π(· | z_t)
         """
-        return self._get_action_dist_from_latent(self.mlp_extractor.forward_actor(self._ais_for_ppo(ais)))
+        return self._get_action_dist_from_latent(self.mlp_extractor.forward_actor(self._actor_critic_input(ais, features)))
 
-    def value(self, ais: th.Tensor) -> th.Tensor:
+    def value(self, ais: th.Tensor, features: th.Tensor | None = None) -> th.Tensor:
         """
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
+        :param features: features of s_t (needed when ``actor_critic_input="ais_and_features"``)
         :return: V(z_t), shape ``(batch, 1)``
         """
-        return self.value_net(self.mlp_extractor.forward_critic(self._ais_for_ppo(ais)))
+        return self.value_net(self.mlp_extractor.forward_critic(self._actor_critic_input(ais, features)))
 
     def forward(  # type: ignore[override]
         self,
@@ -324,23 +360,26 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         :param deterministic: take the mode of the action distribution
         :return: ``(actions, values, log_probs, new_hidden)``
         """
-        ais = self.gru_step(obs, hidden, previous_action, episode_starts)
-        distribution = self.action_distribution(ais)
+        ais, features = self.gru_step_with_features(obs, hidden, previous_action, episode_starts)
+        distribution = self.action_distribution(ais, features)
         actions = distribution.get_actions(deterministic=deterministic)
         log_prob = distribution.log_prob(actions)
         # As SB3's ActorCriticPolicy: actions in the shape of the action space (distributions work on flat ones).
-        return actions.reshape((-1, *self.action_space.shape)), self.value(ais), log_prob, ais  # type: ignore[misc]
+        return actions.reshape((-1, *self.action_space.shape)), self.value(ais, features), log_prob, ais  # type: ignore[misc]
 
-    def evaluate_actions_on_ais(self, ais: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+    def evaluate_actions_on_ais(
+        self, ais: th.Tensor, actions: th.Tensor, features: th.Tensor | None = None
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
         """
         Values, log-likelihoods and entropy of given actions, from already computed AIS.
 
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
         :param actions: actions a_t
+        :param features: features of s_t (needed when ``actor_critic_input="ais_and_features"``)
         :return: ``(values, log_prob, entropy)``
         """
-        distribution = self.action_distribution(ais)
-        return self.value(ais), distribution.log_prob(actions), distribution.entropy()
+        distribution = self.action_distribution(ais, features)
+        return self.value(ais, features), distribution.log_prob(actions), distribution.entropy()
 
     def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
         raise NotImplementedError(
@@ -407,7 +446,8 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         n_mmd_samples: int = 8,
     ) -> th.Tensor:
         """
-        Per-step d(P̂, s_{t+1})² surrogate for the chosen IPM (see ``sb3_ais.common.ipm``).
+        Per-step d(P̂, s_{t+1})² (or its surrogate) for the chosen IPM (see ``sb3_ais.common.ipm``); for
+        ``mmd_energy`` the squared distance ``‖m - s_{t+1}‖²`` (the paper's surrogate plus a constant).
 
         :param distribution: output of ``next_state_distribution``
         :param next_state: targets from ``next_state_target``
@@ -417,7 +457,7 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         :return: per-step loss, shape ``(batch,)``
         """
         if ipm == "mmd_energy":
-            return energy_mmd_surrogate(distribution["mean"], next_state)
+            return energy_mmd_squared(distribution["mean"], next_state)
         if ipm in KERNELS:
             mean, std = distribution["mean"], distribution["log_std"].exp()
             noise = th.randn(mean.shape[0], n_mmd_samples, mean.shape[1], device=mean.device)
@@ -481,8 +521,10 @@ class AISActorCriticPolicy(ActorCriticPolicy):
                 )
         starts = np.zeros(n_envs) if episode_start is None else np.asarray(episode_start, dtype=np.float32).reshape(n_envs)
         with th.no_grad():
-            ais = self.gru_step(obs_tensor, hidden, previous_action, th.as_tensor(starts, device=self.device))
-            actions = self.action_distribution(ais).get_actions(deterministic=deterministic)
+            ais, features = self.gru_step_with_features(
+                obs_tensor, hidden, previous_action, th.as_tensor(starts, device=self.device)
+            )
+            actions = self.action_distribution(ais, features).get_actions(deterministic=deterministic)
             new_state = GRUState(ais.cpu().numpy(), self.action_encoder(actions).cpu().numpy())
         actions_np = self.env_actions(actions.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]
         if not vectorized_env:

@@ -55,8 +55,10 @@ def estimate_ais_constants(
     reward_errors, transition_errors = [], []
     with th.no_grad():
         for _ in range(n_steps):
-            ais = policy.gru_step(obs_as_tensor(obs, policy.device), hidden, previous_action, th.as_tensor(starts).float())
-            actions = policy.action_distribution(ais).get_actions(deterministic=deterministic)
+            ais, features = policy.gru_step_with_features(
+                obs_as_tensor(obs, policy.device), hidden, previous_action, th.as_tensor(starts).float()
+            )
+            actions = policy.action_distribution(ais, features).get_actions(deterministic=deterministic)
             encoded = policy.action_encoder(actions)
             predicted_reward = policy.predict_reward(ais, encoded).cpu().numpy()
             distribution = policy.next_state_distribution(ais, encoded)
