@@ -4,7 +4,9 @@ import pytest
 import torch as th
 
 from sb3_ais.common.ipm import (
+    energy_mmd_squared,
     energy_mmd_surrogate,
+    median_heuristic_bandwidth,
     gaussian_kernel,
     gaussian_mixture_nll,
     gaussian_nll,
@@ -29,6 +31,32 @@ def test_energy_surrogate_value():
     target = th.tensor([[0.5, -1.0]])
     # (m - 2x)ᵀ m = (1 - 1) * 1 + (2 + 2) * 2 = 8
     assert energy_mmd_surrogate(mean, target).item() == pytest.approx(8.0)
+
+
+def test_energy_squared_distance_is_the_surrogate_plus_a_constant_and_never_negative():
+    th.manual_seed(0)
+    mean, target = th.randn(6, 4), th.randn(6, 4) * 3
+    squared = energy_mmd_squared(mean, target)
+    assert th.allclose(squared, energy_mmd_surrogate(mean, target) + (target**2).sum(dim=1), atol=1e-5)
+    assert (squared >= 0).all() and (energy_mmd_surrogate(mean, target) < 0).any()
+    assert energy_mmd_squared(target, target).abs().max() == 0
+
+
+def test_median_heuristic_is_the_median_pairwise_distance_and_scales_with_the_data():
+    points = th.tensor([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])  # distances 3, 4, 5
+    assert median_heuristic_bandwidth(points) == pytest.approx(4.0)
+    th.manual_seed(0)
+    cloud = th.randn(50, 3)
+    assert median_heuristic_bandwidth(10 * cloud) == pytest.approx(10 * median_heuristic_bandwidth(cloud), rel=1e-5)
+    # With the median bandwidth the kernel MMD no longer depends on the data's units.
+    samples, target = th.randn(5, 4, 3), th.randn(5, 3)
+    mmd = [
+        kernel_mmd_squared(k * samples, k * target, gaussian_kernel, median_heuristic_bandwidth(k * target))
+        for k in (1.0, 100.0)
+    ]
+    assert th.allclose(mmd[0], mmd[1], atol=1e-5)
+    with pytest.raises(ValueError, match="at least 2 points"):
+        median_heuristic_bandwidth(th.zeros(1, 3))
 
 
 def _brute_force_mmd(samples, target, kernel):

@@ -22,3 +22,6 @@ def test_ais_losses_logged_to_csv_and_tensorboard(tmp_path):
     ):
         assert rows[-1][key] != "", key
     assert any(p.name.startswith("events.out.tfevents") for p in (tmp_path / "csv").iterdir())
+    # mmd_energy logs the squared distance ‖m - s'‖², not the paper's surrogate (which goes negative).
+    logged = [float(row["train/ais_transition_loss"]) for row in rows if row["train/ais_transition_loss"] != ""]
+    assert logged and all(value >= 0 for value in logged)

@@ -48,6 +48,16 @@ def test_hyperparameter_files_cover_the_paper_tasks(algo):
     assert ("ais_lambda" in entries["Hopper-v5"]) == (algo == "ais_ppo")
 
 
+@pytest.mark.parametrize("pair", [("ais_ppo", "gru_ppo"), ("ais_ppo_paper", "gru_ppo_paper")])
+def test_gru_ppo_entries_differ_from_ais_ppo_only_by_the_ais_loss(pair):
+    # The baseline on the same code path gets the same preprocessing and PPO settings; only ais_* keys differ.
+    ais, gru = (yaml.safe_load((HYPERPARAMS_DIR / f"{name}.yml").read_text()) for name in pair)
+    assert set(ais) == set(gru)
+    for env in ais:
+        ppo_part = {key: value for key, value in ais[env].items() if not key.startswith("ais_")}
+        assert ppo_part == gru[env], env
+
+
 def test_usage_error_without_command():
     result = subprocess.run([sys.executable, "-m", "sb3_ais.zoo"], capture_output=True, text=True, check=False)
     assert result.returncode == 2 and "train" in result.stderr

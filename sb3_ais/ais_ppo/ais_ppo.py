@@ -57,6 +57,63 @@ def _check_positive_rate(name: str, value: float | Schedule) -> None:
         raise ValueError(f"{name} must be positive, got {initial} (initial value)")
 
 
+def _check_ais_parameters(
+    ais_lambda: float,
+    ais_ipm: str,
+    ais_kernel_bandwidth: float | str,
+    ais_max_grad_norm: float | None,
+    ais_mmd_samples: int,
+    ais_mixture_components: int,
+) -> None:
+    if not 0.0 <= ais_lambda <= 1.0:
+        raise ValueError(f"ais_lambda must be in [0, 1], got {ais_lambda}")
+    if ais_ipm not in IPM_NAMES:
+        raise ValueError(f"ais_ipm must be one of {IPM_NAMES}, got {ais_ipm!r}")
+    if ais_kernel_bandwidth != "median" and not (isinstance(ais_kernel_bandwidth, (int, float)) and ais_kernel_bandwidth > 0):
+        raise ValueError(f"ais_kernel_bandwidth must be a positive float or 'median', got {ais_kernel_bandwidth!r}")
+    if ais_max_grad_norm is not None and not ais_max_grad_norm > 0:
+        raise ValueError(f"ais_max_grad_norm must be positive or None, got {ais_max_grad_norm}")
+    if ais_mmd_samples < 2:
+        raise ValueError(f"ais_mmd_samples must be >= 2 (unbiased MMD estimate), got {ais_mmd_samples}")
+    if ais_mixture_components < 1:
+        raise ValueError(f"ais_mixture_components must be >= 1, got {ais_mixture_components}")
+
+
+def _check_minibatch_parameters(
+    batch_size: int,
+    n_epochs: int,
+    ais_batch_size: int | None,
+    ais_n_epochs: int | None,
+    sequence_length: int,
+    sequence_start_states: str,
+    use_ais_loss: bool,
+    detach_ais: bool,
+) -> None:
+    if sequence_length < 1:
+        raise ValueError(f"sequence_length must be >= 1, got {sequence_length}")
+    if sequence_start_states not in SEQUENCE_START_STATES:
+        raise ValueError(f"sequence_start_states must be one of {SEQUENCE_START_STATES}, got {sequence_start_states!r}")
+    if ais_n_epochs is not None and ais_n_epochs < 1:
+        raise ValueError(f"ais_n_epochs must be >= 1, got {ais_n_epochs}")
+    # PPO's minibatches are sequences (for backpropagation into the GRU) unless the AIS is detached from PPO.
+    if not detach_ais and batch_size < sequence_length:
+        raise ValueError(
+            f"batch_size ({batch_size}) must be >= sequence_length ({sequence_length}): with PPO gradients "
+            "into the GRU, PPO's minibatches hold whole sequences"
+        )
+    if use_ais_loss and (ais_batch_size or batch_size) < sequence_length:
+        raise ValueError(
+            f"ais_batch_size ({ais_batch_size or batch_size}) must be >= sequence_length ({sequence_length}): "
+            "AIS minibatches hold whole sequences"
+        )
+    separate = ais_batch_size not in (None, batch_size) or ais_n_epochs not in (None, n_epochs)
+    if not detach_ais and use_ais_loss and separate:
+        raise ValueError(
+            "with detach_ais=False both losses share one GRU pass per minibatch: ais_batch_size and ais_n_epochs "
+            "must be left at batch_size and n_epochs"
+        )
+
+
 class AISPPO(PPO):
     """
     PPO on an approximate information state (Patil, Mahajan, Precup: "On learning history based policies for
@@ -169,48 +226,14 @@ class AISPPO(PPO):
         # Checks that need no environment come first, so a wrong value fails before any env is built.
         _check_positive_rate("learning_rate", learning_rate)
         _check_positive_rate("ais_learning_rate", ais_learning_rate)
-        if not 0.0 <= ais_lambda <= 1.0:
-            raise ValueError(f"ais_lambda must be in [0, 1], got {ais_lambda}")
-        if ais_ipm not in IPM_NAMES:
-            raise ValueError(f"ais_ipm must be one of {IPM_NAMES}, got {ais_ipm!r}")
-        if ais_kernel_bandwidth != "median" and not (
-            isinstance(ais_kernel_bandwidth, (int, float)) and ais_kernel_bandwidth > 0
-        ):
-            raise ValueError(f"ais_kernel_bandwidth must be a positive float or 'median', got {ais_kernel_bandwidth!r}")
-        if ais_max_grad_norm is not None and not ais_max_grad_norm > 0:
-            raise ValueError(f"ais_max_grad_norm must be positive or None, got {ais_max_grad_norm}")
-        if sequence_start_states not in SEQUENCE_START_STATES:
-            raise ValueError(f"sequence_start_states must be one of {SEQUENCE_START_STATES}, got {sequence_start_states!r}")
-        if ais_n_epochs is not None and ais_n_epochs < 1:
-            raise ValueError(f"ais_n_epochs must be >= 1, got {ais_n_epochs}")
-        if ais_mmd_samples < 2:
-            raise ValueError(f"ais_mmd_samples must be >= 2 (unbiased MMD estimate), got {ais_mmd_samples}")
-        if ais_mixture_components < 1:
-            raise ValueError(f"ais_mixture_components must be >= 1, got {ais_mixture_components}")
-        if sequence_length < 1:
-            raise ValueError(f"sequence_length must be >= 1, got {sequence_length}")
+        _check_ais_parameters(
+            ais_lambda, ais_ipm, ais_kernel_bandwidth, ais_max_grad_norm, ais_mmd_samples, ais_mixture_components
+        )
         policy_kwargs = dict(policy_kwargs or {})
-        # PPO's minibatches are sequences (for backpropagation into the GRU) unless the AIS is detached from PPO.
-        ppo_reads_sequences = not policy_kwargs.get("detach_ais", use_ais_loss)
-        if ppo_reads_sequences and batch_size < sequence_length:
-            raise ValueError(
-                f"batch_size ({batch_size}) must be >= sequence_length ({sequence_length}): with PPO gradients "
-                "into the GRU, PPO's minibatches hold whole sequences"
-            )
-        if use_ais_loss and (ais_batch_size or batch_size) < sequence_length:
-            raise ValueError(
-                f"ais_batch_size ({ais_batch_size or batch_size}) must be >= sequence_length ({sequence_length}): "
-                "AIS minibatches hold whole sequences"
-            )
-        if (
-            ppo_reads_sequences
-            and use_ais_loss
-            and (ais_batch_size not in (None, batch_size) or ais_n_epochs not in (None, n_epochs))
-        ):
-            raise ValueError(
-                "with detach_ais=False both losses share one GRU pass per minibatch: ais_batch_size and ais_n_epochs "
-                "must be left at batch_size and n_epochs"
-            )
+        _check_minibatch_parameters(
+            batch_size, n_epochs, ais_batch_size, ais_n_epochs, sequence_length, sequence_start_states, use_ais_loss,
+            detach_ais=policy_kwargs.get("detach_ais", use_ais_loss),
+        )  # fmt: skip
         owned = [key for key in _ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
         if owned and _init_setup_model:
             raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
@@ -303,7 +326,8 @@ class AISPPO(PPO):
 
     def _excluded_save_params(self) -> list[str]:
         # The recurrent state belongs to the current episodes of the current env, like _last_obs's history.
-        return [*super()._excluded_save_params(), "_last_gru_state"]
+        # (_train_stats and _last_loss are the current update's statistics.)
+        return [*super()._excluded_save_params(), "_last_gru_state", "_train_stats", "_last_loss"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
@@ -552,6 +576,97 @@ class AISPPO(PPO):
             th.nn.utils.clip_grad_norm_(parameters, max_norm)
         optimizer.step()
 
+    def _ppo_minibatch_loss(
+        self, ais: th.Tensor, features: th.Tensor, samples: PPOSamples, clip_range: float, clip_range_vf: float | None
+    ) -> tuple[th.Tensor, bool]:
+        """PPO loss of one minibatch, with its statistics recorded; True if target_kl stops PPO's epochs."""
+        loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio = self.ppo_losses(
+            ais, features, samples, clip_range, clip_range_vf
+        )
+        self._check_finite("PPO", loss, {"policy": policy_loss, "value": value_loss})
+        with th.no_grad():
+            approx_kl_div = float(th.mean((th.exp(log_ratio) - 1) - log_ratio))
+        stats = self._train_stats
+        stats["pg"].append(policy_loss.item())
+        stats["value"].append(value_loss.item())
+        stats["entropy"].append(entropy_loss.item())
+        stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+        stats["kl"].append(approx_kl_div)
+        stop = self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl
+        if stop and self.verbose >= 1:
+            print(f"Early stopping due to reaching max kl: {approx_kl_div:.2f}")
+        return loss, stop
+
+    def _ais_minibatch_loss(self, ais: th.Tensor, batch: AISRolloutBufferSamples) -> th.Tensor:
+        """AIS loss of one minibatch, with its statistics recorded."""
+        ais_loss, reward_loss, transition_loss = self.ais_losses(ais, batch)
+        self._check_finite("AIS", ais_loss, {"reward": reward_loss, "transition": transition_loss})
+        self._train_stats["ais"].append(ais_loss.item())
+        self._train_stats["ais_reward"].append(reward_loss.item())
+        self._train_stats["ais_transition"].append(transition_loss.item())
+        return ais_loss
+
+    def _detached_epoch(
+        self, rng: np.random.Generator, train_ppo: bool, train_ais: bool, clip_range: float, clip_range_vf: float | None
+    ) -> bool:
+        """
+        One epoch with the AIS detached from PPO: PPO's step minibatches read z_t from one no-grad pass over the
+        rollout (which also refreshes the sequence-start states); the AIS trains on its own sequence minibatches.
+
+        :return: False if target_kl stopped PPO
+        """
+        buffer, ppo_running = self.rollout_buffer, True
+        if train_ppo or (train_ais and self.sequence_start_states == "recompute"):
+            rollout_ais, rollout_features = self.encode_rollout()
+        if train_ppo:
+            for indices in buffer.step_minibatches(self.batch_size, rng):
+                index_tensor = th.as_tensor(indices, device=self.device)
+                loss, stop = self._ppo_minibatch_loss(
+                    rollout_ais[index_tensor], rollout_features[index_tensor], self._ppo_step_samples(indices),
+                    clip_range, clip_range_vf,
+                )  # fmt: skip
+                if stop:
+                    ppo_running = False
+                    break
+                self.policy.optimizer.zero_grad()
+                loss.backward()
+                self._step(self.policy.optimizer, self.policy.ppo_parameters(), self.max_grad_norm)
+                self._last_loss = loss.detach()
+        if train_ais:
+            assert self.policy.ais_optimizer is not None
+            for batch in buffer.sequence_minibatches(self.ais_batch_size, self.sequence_length, rng):
+                ais_loss = self._ais_minibatch_loss(self._encode_sequences(batch)[0], batch)
+                self.policy.ais_optimizer.zero_grad()
+                ais_loss.backward()
+                self._step(self.policy.ais_optimizer, self.policy.ais_parameters(), self.ais_max_grad_norm)
+        return ppo_running
+
+    def _coupled_epoch(self, rng: np.random.Generator, epoch: int, clip_range: float, clip_range_vf: float | None) -> bool:
+        """
+        One epoch with PPO gradients into the GRU (GRU-PPO, or ``detach_ais=False``): one GRU pass per sequence
+        minibatch feeds both losses, and one backward pass gives each optimiser its own (disjoint) gradients.
+
+        :return: False if target_kl stopped PPO
+        """
+        if epoch > 0 and self.sequence_start_states == "recompute":
+            self.encode_rollout()
+        ais_optimizer = self.policy.ais_optimizer
+        for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
+            ais, features = self._encode_sequences(batch)
+            loss, stop = self._ppo_minibatch_loss(ais, features, batch, clip_range, clip_range_vf)  # type: ignore[arg-type]
+            if stop:
+                return False
+            total_loss = loss + self._ais_minibatch_loss(ais, batch) if self.use_ais_loss else loss
+            self.policy.optimizer.zero_grad()
+            if ais_optimizer is not None:
+                ais_optimizer.zero_grad()
+            total_loss.backward()
+            self._step(self.policy.optimizer, self.policy.ppo_parameters(), self.max_grad_norm)
+            if ais_optimizer is not None:
+                self._step(ais_optimizer, self.policy.ais_parameters(), self.ais_max_grad_norm)
+            self._last_loss = loss.detach()
+        return True
+
     def train(self) -> None:
         """Update the AIS generator and the actor-critic with the current rollout buffer."""
         self.policy.set_training_mode(True)
@@ -564,96 +679,36 @@ class AISPPO(PPO):
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)  # type: ignore[operator]
         # Drawn from NumPy's global generator, so set_random_seed() makes the minibatch order reproducible.
         rng = np.random.default_rng(np.random.randint(2**31))
-        ppo_parameters, ais_parameters = self.policy.ppo_parameters(), self.policy.ais_parameters()
-        buffer = self.rollout_buffer
-        buffer.prepare_sequences(self.sequence_length)
-
-        stats: dict[str, list[float]] = {
+        self.rollout_buffer.prepare_sequences(self.sequence_length)
+        self._train_stats = {
             key: [] for key in ("entropy", "pg", "value", "kl", "clip", "ais", "ais_reward", "ais_transition")
         }
-
-        def ppo_update(ais: th.Tensor, features: th.Tensor, samples: PPOSamples) -> tuple[th.Tensor, bool]:
-            loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio = self.ppo_losses(
-                ais, features, samples, clip_range, clip_range_vf
-            )
-            self._check_finite("PPO", loss, {"policy": policy_loss, "value": value_loss})
-            with th.no_grad():
-                approx_kl_div = float(th.mean((th.exp(log_ratio) - 1) - log_ratio))
-            stats["pg"].append(policy_loss.item())
-            stats["value"].append(value_loss.item())
-            stats["entropy"].append(entropy_loss.item())
-            stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
-            stats["kl"].append(approx_kl_div)
-            stop = self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl
-            if stop and self.verbose >= 1:
-                print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
-            return loss, stop
-
-        def ais_loss_of(ais: th.Tensor, batch: AISRolloutBufferSamples) -> th.Tensor:
-            ais_loss, reward_loss, transition_loss = self.ais_losses(ais, batch)
-            self._check_finite("AIS", ais_loss, {"reward": reward_loss, "transition": transition_loss})
-            stats["ais"].append(ais_loss.item())
-            stats["ais_reward"].append(reward_loss.item())
-            stats["ais_transition"].append(transition_loss.item())
-            return ais_loss
+        self._last_loss = th.zeros(())
 
         ppo_running = True
-        loss = th.zeros(())
-        for epoch in range(max(self.n_epochs, self.ais_n_epochs if self.use_ais_loss else 0)):
-            ppo_epoch = ppo_running and epoch < self.n_epochs
-            ais_epoch = self.use_ais_loss and epoch < self.ais_n_epochs
+        ais_epochs = self.ais_n_epochs if self.use_ais_loss else 0
+        for epoch in range(max(self.n_epochs, ais_epochs)):
             if self.policy.detach_ais:
-                if ppo_epoch or (ais_epoch and self.sequence_start_states == "recompute" and epoch > 0):
-                    rollout_ais, rollout_features = self.encode_rollout()
-                if ppo_epoch:
-                    for indices in buffer.step_minibatches(self.batch_size, rng):
-                        index_tensor = th.as_tensor(indices, device=self.device)
-                        loss, stop = ppo_update(
-                            rollout_ais[index_tensor], rollout_features[index_tensor], self._ppo_step_samples(indices)
-                        )
-                        if stop:
-                            ppo_running = False
-                            break
-                        self.policy.optimizer.zero_grad()
-                        loss.backward()
-                        self._step(self.policy.optimizer, ppo_parameters, self.max_grad_norm)
-                if ais_epoch:
-                    assert self.policy.ais_optimizer is not None
-                    for batch in buffer.sequence_minibatches(self.ais_batch_size, self.sequence_length, rng):
-                        ais_loss = ais_loss_of(self._encode_sequences(batch)[0], batch)
-                        self.policy.ais_optimizer.zero_grad()
-                        ais_loss.backward()
-                        self._step(self.policy.ais_optimizer, ais_parameters, self.ais_max_grad_norm)
-            else:
-                if epoch > 0 and self.sequence_start_states == "recompute":
-                    self.encode_rollout()
-                for batch in buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
-                    ais, features = self._encode_sequences(batch)
-                    loss, stop = ppo_update(ais, features, batch)  # type: ignore[arg-type]
-                    if stop:
-                        ppo_running = False
-                        break
-                    total_loss = loss + ais_loss_of(ais, batch) if self.use_ais_loss else loss
-                    # Parameter sets are disjoint, so one backward pass gives each optimiser its own gradients.
-                    self.policy.optimizer.zero_grad()
-                    if self.policy.ais_optimizer is not None:
-                        self.policy.ais_optimizer.zero_grad()
-                    total_loss.backward()
-                    self._step(self.policy.optimizer, ppo_parameters, self.max_grad_norm)
-                    if self.policy.ais_optimizer is not None:
-                        self._step(self.policy.ais_optimizer, ais_parameters, self.ais_max_grad_norm)
+                # target_kl stops PPO's epochs; a detached AIS goes on with its own.
+                ppo_running = self._detached_epoch(
+                    rng, ppo_running and epoch < self.n_epochs, epoch < ais_epochs, clip_range, clip_range_vf
+                )
+            elif epoch < self.n_epochs:
+                ppo_running = self._coupled_epoch(rng, epoch, clip_range, clip_range_vf)
             self._n_updates += 1
-            # target_kl stops PPO's epochs; a detached AIS goes on with its own.
-            if not ppo_running and not (self.policy.detach_ais and epoch + 1 < self.ais_n_epochs and self.use_ais_loss):
+            if not ppo_running and not (self.policy.detach_ais and epoch + 1 < ais_epochs):
                 break
+        self._record_train_stats(clip_range, clip_range_vf)
 
+    def _record_train_stats(self, clip_range: float, clip_range_vf: float | None) -> None:
+        stats = self._train_stats
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
         self.logger.record("train/entropy_loss", np.mean(stats["entropy"]))
         self.logger.record("train/policy_gradient_loss", np.mean(stats["pg"]))
         self.logger.record("train/value_loss", np.mean(stats["value"]))
         self.logger.record("train/approx_kl", np.mean(stats["kl"]))
         self.logger.record("train/clip_fraction", np.mean(stats["clip"]))
-        self.logger.record("train/loss", loss.item())
+        self.logger.record("train/loss", self._last_loss.item())
         self.logger.record("train/explained_variance", explained_var)
         if self.use_ais_loss:
             self.logger.record("train/ais_loss", np.mean(stats["ais"]))

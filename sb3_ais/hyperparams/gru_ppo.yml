@@ -34,10 +34,11 @@ Humanoid-v5:
   <<: *paper
 
 # Memory tasks (rl-zoo's velocity-masked envs). Not from the paper: chosen here for 1e5-step budgets.
+# Without VecNormalize, as ais_ppo.yml: the baseline gets the same preprocessing as AISPPO.
 CartPoleNoVel-v1:
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e5
-  normalize: true
+  normalize: false
   n_envs: 8
   n_steps: 128
   batch_size: 256

@@ -1,0 +1,88 @@
+# GRU-PPO baseline (the paper's "state-based RNN baseline"): AISPPO's settings with the AIS loss off.
+# python -m sb3_ais.zoo train --algo gru_ppo --env ENV
+# MuJoCo entries: the paper's table "Hyperparameters" (Patil, Mahajan, Precup): Adam, gamma 0.99, log_std_init 0.0,
+# 12 PPO epochs, clip 0.2, no entropy bonus, batch 512, rollout 2048; GRU 256 trained by PPO with step size 3.5e-4
+# (the paper tuned its RNN baseline over 1e-4..4e-4 and kept 3.5e-4); actor with one hidden layer of 32. Observations are not normalised (the paper does not
+# pre-process the environments).
+default: &paper
+  policy: 'AISGRUPolicy'
+  n_timesteps: !!float 1e6
+  n_envs: 1
+  n_steps: 2048
+  batch_size: 512
+  n_epochs: 12
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  learning_rate: !!float 3.5e-4
+  sequence_length: 32
+  policy_kwargs: "dict(log_std_init=0.0, gru_hidden_size=256, net_arch=dict(pi=[32], vf=[32]))"
+
+HalfCheetah-v5:
+  <<: *paper
+Hopper-v5:
+  <<: *paper
+Walker2d-v5:
+  <<: *paper
+Ant-v5:
+  <<: *paper
+Swimmer-v5:
+  <<: *paper
+# The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
+Humanoid-v5:
+  <<: *paper
+
+# Memory tasks (rl-zoo's velocity-masked envs). Not from the paper: chosen here for 1e5-step budgets.
+# Without VecNormalize, as ais_ppo.yml: the baseline gets the same preprocessing as AISPPO.
+CartPoleNoVel-v1:
+  policy: 'AISGRUPolicy'
+  n_timesteps: !!float 1e5
+  normalize: false
+  n_envs: 8
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.8
+  clip_range: lin_0.2
+  ent_coef: 0.0
+  learning_rate: lin_0.001
+  sequence_length: 32
+  policy_kwargs: "dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]))"
+
+PendulumNoVel-v1:
+  policy: 'AISGRUPolicy'
+  n_timesteps: !!float 1e5
+  normalize: true
+  n_envs: 4
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  learning_rate: !!float 1e-3
+  use_sde: true
+  sde_sample_freq: 4
+  sequence_length: 32
+  policy_kwargs: "dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]))"
+
+MountainCarContinuousNoVel-v0:
+  policy: 'AISGRUPolicy'
+  n_timesteps: !!float 3e5
+  normalize: true
+  n_envs: 1
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9999
+  gae_lambda: 0.9
+  clip_range: 0.1
+  ent_coef: 0.0
+  learning_rate: !!float 7.77e-05
+  use_sde: true
+  sde_sample_freq: 8
+  sequence_length: 32
+  policy_kwargs: "dict(log_std_init=0.0, gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]))"

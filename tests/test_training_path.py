@@ -1,0 +1,171 @@
+"""The update's training path: fresh sequence-start states, the two optimisers' clipping, rates and minibatches."""
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_ais import AISPPO
+from tests.conftest import FAST
+
+
+def _step_by_step_states(model: AISPPO) -> tuple[th.Tensor, th.Tensor]:
+    """h_{t-1} and z_t of every rollout step (one env), recomputed one step at a time with the current GRU."""
+    buffer = model.rollout_buffer
+    obs, previous_actions = th.as_tensor(buffer.observations), th.as_tensor(buffer.previous_actions)
+    hidden = th.as_tensor(buffer.hidden_before[:1])  # the state the rollout started from
+    befores, outputs = [], []
+    with th.no_grad():
+        for t in range(len(obs)):
+            if t > 0 and buffer.episode_starts[t]:
+                hidden = th.zeros_like(hidden)
+            befores.append(hidden)
+            hidden = model.policy.gru_step(obs[t : t + 1], hidden, previous_actions[t : t + 1])
+            outputs.append(hidden)
+    return th.cat(befores), th.cat(outputs)
+
+
+def test_recomputed_sequence_start_states_match_step_by_step_recomputation():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).learn(FAST["n_steps"])
+    # learn() ran one update, so the GRU has moved since the rollout; the states the rollout stored are stale.
+    stale = model.rollout_buffer.hidden_before.copy()
+    ais, _ = model.encode_rollout()
+    reference_before, reference_ais = _step_by_step_states(model)
+    assert th.allclose(ais, reference_ais, atol=1e-5)
+    assert np.allclose(model.rollout_buffer.hidden_before, reference_before.numpy(), atol=1e-5)
+    assert not np.allclose(stale, reference_before.numpy(), atol=1e-3)
+
+
+def test_stored_sequence_start_states_are_left_as_the_rollout_stored_them():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, sequence_start_states="stored", **FAST)
+    captured = {}
+
+    class Capture(BaseCallback):
+        def _on_rollout_end(self) -> None:
+            captured["hidden_before"] = self.model.rollout_buffer.hidden_before.copy()
+
+        def _on_step(self) -> bool:
+            return True
+
+    model.learn(FAST["n_steps"], callback=Capture())
+    stored = captured["hidden_before"][:, 0]  # (n_steps, n_envs=1, hidden) before flattening
+    assert np.array_equal(model.rollout_buffer.hidden_before, stored)
+
+
+@pytest.mark.parametrize("actor_critic_input", ["ais", "ais_and_features"])
+def test_first_epoch_reproduces_the_rollout_log_probs_and_values(actor_critic_input):
+    model = AISPPO(
+        "AISGRUPolicy",
+        "Pendulum-v1",
+        seed=0,
+        **{**FAST, "policy_kwargs": dict(gru_hidden_size=16, actor_critic_input=actor_critic_input)},
+    )
+    model._setup_learn(FAST["n_steps"])
+
+    class Nothing(BaseCallback):
+        def _on_step(self) -> bool:
+            return True
+
+    callback = Nothing()
+    callback.init_callback(model)
+    assert model.collect_rollouts(model.env, callback, model.rollout_buffer, FAST["n_steps"])
+    ais, features = model.encode_rollout()  # what PPO's first epoch reads
+    buffer = model.rollout_buffer
+    with th.no_grad():
+        values, log_prob, _ = model.policy.evaluate_actions_on_ais(ais, th.as_tensor(buffer.actions), features)
+    assert np.allclose(log_prob.numpy(), buffer.log_probs.flatten(), atol=1e-4)  # PPO ratio 1
+    assert np.allclose(values.flatten().numpy(), buffer.values.flatten(), atol=1e-4)
+
+
+def test_ais_gradients_are_not_clipped_by_default_and_clipped_when_asked(monkeypatch):
+    calls: list[tuple[int, float]] = []
+    clip = th.nn.utils.clip_grad_norm_
+
+    def recording_clip(parameters, max_norm, *args, **kwargs):
+        parameters = list(parameters)
+        calls.append((len(parameters), max_norm))
+        return clip(parameters, max_norm, *args, **kwargs)
+
+    monkeypatch.setattr(th.nn.utils, "clip_grad_norm_", recording_clip)
+    for ais_max_grad_norm in (None, 3.0):
+        calls.clear()
+        model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_max_grad_norm=ais_max_grad_norm, **FAST)
+        n_ais = len(model.policy.ais_parameters())
+        model.learn(FAST["n_steps"])
+        ais_clips = [norm for n_params, norm in calls if n_params == n_ais]
+        ppo_clips = [norm for n_params, norm in calls if n_params == len(model.policy.ppo_parameters())]
+        assert ppo_clips and set(ppo_clips) == {model.max_grad_norm}
+        assert ais_clips == ([] if ais_max_grad_norm is None else [3.0] * len(ais_clips)) and (
+            ais_max_grad_norm is None or ais_clips
+        )
+
+
+def test_ais_learning_rate_is_set_at_construction_and_after_loading(tmp_path):
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", learning_rate=3e-4, ais_learning_rate=2e-3, **FAST)
+    assert model.policy.ais_optimizer.param_groups[0]["lr"] == pytest.approx(2e-3)
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3e-4)
+    model.save(tmp_path / "model")
+    loaded = AISPPO.load(tmp_path / "model")
+    assert loaded.policy.ais_optimizer.param_groups[0]["lr"] == pytest.approx(2e-3)
+
+
+def test_ais_and_ppo_run_on_their_own_minibatches_and_epochs():
+    steps = {"ppo": 0, "ais": 0}
+    model = AISPPO(
+        "AISGRUPolicy",
+        "Pendulum-v1",
+        seed=0,
+        n_steps=64,
+        batch_size=16,
+        n_epochs=3,
+        ais_batch_size=64,
+        ais_n_epochs=5,
+        sequence_length=8,
+        policy_kwargs=dict(gru_hidden_size=16),
+    )
+    for name, optimizer in (("ppo", model.policy.optimizer), ("ais", model.policy.ais_optimizer)):
+        step = optimizer.step
+
+        def counted(*args, _step=step, _name=name, **kwargs):
+            steps[_name] += 1
+            return _step(*args, **kwargs)
+
+        optimizer.step = counted
+    model.learn(64)
+    assert steps["ppo"] == 3 * (64 // 16)  # plain step minibatches, as SB3's PPO
+    assert steps["ais"] == 5 * 1  # one minibatch of whole sequences holding the 64 steps, 5 epochs
+
+
+def test_undetached_ais_rejects_separate_ais_minibatches():
+    with pytest.raises(ValueError, match="ais_batch_size and ais_n_epochs"):
+        AISPPO(
+            "AISGRUPolicy",
+            "Pendulum-v1",
+            ais_n_epochs=3,
+            **{**FAST, "policy_kwargs": dict(gru_hidden_size=16, detach_ais=False)},
+        )
+
+
+def test_callback_stopping_the_rollout_keeps_the_state_in_step_with_the_last_observation():
+    class StopAfter(BaseCallback):
+        def __init__(self, n: int):
+            super().__init__()
+            self.n, self.new_hidden = n, []
+
+        def _on_step(self) -> bool:
+            self.new_hidden.append(self.locals["hidden"].clone())
+            return len(self.new_hidden) < self.n
+
+    env = make_vec_env("Pendulum-v1", n_envs=1, seed=0)
+    model = AISPPO("AISGRUPolicy", env, seed=0, **FAST)
+    callback = StopAfter(5)
+    model.learn(FAST["n_steps"], callback=callback)
+    # SB3 leaves _last_obs at the observation of the 5th step (its step ran, its transition was dropped), so the
+    # state to continue from is the one before that step: z after the 4th step, with the 4th action.
+    hidden, previous_action = model._last_gru_state
+    assert th.allclose(hidden, callback.new_hidden[3])
+    assert previous_action.abs().sum() > 0
+    with th.no_grad():
+        recomputed = model.policy.gru_step(th.as_tensor(model._last_obs), hidden, previous_action)
+    assert th.allclose(recomputed, callback.new_hidden[4], atol=1e-6)
