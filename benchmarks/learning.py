@@ -63,6 +63,7 @@ _PPO_ROLLOUT = {
 }  # fmt: skip
 FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
     "paper_stored_states": ["sequence_start_states:'stored'"],
+    "paper_exact_states": ["sequence_start_states:'exact'"],
     "paper_ais_clip": ["ais_max_grad_norm:0.5"],
     "paper_normalize": ["normalize:True"],
     "paper_normalize_obs": ["normalize:dict(norm_obs=True, norm_reward=False)"],

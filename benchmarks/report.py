@@ -43,6 +43,27 @@ LABELS = {
     "gru_ppo_normalize": "GRU-PPO (VecNormalize)",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
+FACTOR_FOLDER = HERE / "results" / "factors_300k"
+# The factor study's rows (benchmarks/learning.py FACTORS), in the order of the table; the first two and the last come
+# from the 300k study for reference.
+FACTOR_LABELS = {
+    "ppo": "tuned PPO (MLP; reference, from the 300k study)",
+    "ais_ppo@b45cb84": "paper's configuration, code before the fixes (stored states, AIS clipped at 0.5, PPO on sequences)",
+    "ais_ppo_paper": "paper's configuration (this code: chained states, AIS unclipped, PPO on step minibatches)",
+    "paper_stored_states": "paper + stored sequence-start states",
+    "paper_exact_states": "paper + exact sequence-start states (whole episodes re-encoded every epoch)",
+    "paper_ais_clip": "paper + AIS gradients clipped at 0.5",
+    "paper_normalize": "paper + VecNormalize (observations and rewards)",
+    "paper_normalize_obs": "paper + VecNormalize (observations only)",
+    "paper_log_std_m1": "paper + initial log-std −1",
+    "paper_log_std_m2": "paper + initial log-std −2",
+    "paper_ppo_net": "paper + 256-256 ReLU actor and critic, no orthogonal init",
+    "paper_ais_and_features": "paper + actor and critic read (z_t, s_t)",
+    "paper_ppo_rollout": "paper + tuned PPO's n_steps, batch, epochs, γ, GAE λ, lr, entropy, vf coef (AIS: 512 × 12)",
+    "combo_norm_net": "VecNormalize + tuned PPO's policy settings (log-std −2, 256-256 ReLU, no ortho init)",
+    "combo_norm_net_rollout": "VecNormalize + PPO policy settings + PPO rollout values",
+    "combo_norm_net_rollout_features": "VecNormalize + PPO policy settings + PPO rollout values + (z_t, s_t) input",
+}
 MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
     "ppo": "tab:gray",
@@ -170,11 +191,60 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
     return rows
 
 
+def factor_section(folder: Path, reference_folder: Path) -> list[str]:
+    """
+    The factor study's table: one row per configuration, per env the median and IQR of the final return at 300k.
+
+    :param folder: the factor study's job files
+    :param reference_folder: the 300k study (tuned PPO and AISPPO before the fixes, for reference)
+    :return: Markdown lines (empty if no factor job has finished)
+    """
+    records: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
+    for path in sorted(folder.glob("*.json")):
+        record = json.loads(path.read_text())
+        records[record["algo"]][record["env"]].append(record)
+    if not records:
+        return []
+    for path in sorted(reference_folder.glob("*.json")):
+        record = json.loads(path.read_text())
+        if record["algo"] == "ppo" or (record["algo"] == "ais_ppo" and record.get("commit") == "b45cb84"):
+            name = "ppo" if record["algo"] == "ppo" else "ais_ppo@b45cb84"
+            records[name][record["env"]].append(record)
+    envs = sorted({env for by_env in records.values() for env in by_env})
+    lines = [
+        "| configuration | " + " | ".join(f"{env}: median (IQR) [seeds]" for env in envs) + " |",
+        "|---|" + "---|" * len(envs),
+    ]
+    for name, label in FACTOR_LABELS.items():
+        if name not in records:
+            continue
+        cells = []
+        for env in envs:
+            runs = sorted(records[name].get(env, []), key=lambda r: r["seed"])
+            if not runs:
+                cells.append("not run")
+                continue
+            finals = final_returns(runs)
+            q1, q3 = np.percentile(finals, [25, 75])
+            seeds = ", ".join(f"{f:.0f}" for f in finals)
+            cells.append(f"{np.median(finals):.0f} ({q1:.0f} – {q3:.0f}) [{seeds}]")
+        lines.append(f"| `{name}`: {label} | " + " | ".join(cells) + " |")
+    commands = [
+        f"- `{r['command']}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
+        for name in FACTOR_LABELS
+        if name in records and name not in ("ppo", "ais_ppo@b45cb84")
+        for env in envs
+        for r in sorted(records[name].get(env, []), key=lambda r: r["seed"])
+    ]
+    return [*lines, "", "Commands of the factor jobs:", "", *commands, ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", type=Path, nargs="+", default=list(RESULT_FOLDERS))
     parser.add_argument("--figures", type=Path, default=HERE / "figures")
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
+    parser.add_argument("--factors", type=Path, default=FACTOR_FOLDER, help="job files of the factor study")
     args = parser.parse_args()
     runs, notes = load(args.results)
     runs = {study: by_algo for study, by_algo in runs.items() if by_algo}
@@ -234,6 +304,19 @@ def main() -> None:
         *table,
         "",
         *(["Left out:", "", *[f"- {note}" for note in notes], ""] if notes else []),
+        *(
+            [
+                "## Factor study: what limits AISPPO on MuJoCo (300k steps)",
+                "",
+                "Final return per seed in brackets (seed 0 first); one thing changed from the paper's configuration per",
+                "row, then combinations. Same evaluation as above (5 episodes every 10k steps). The reading is in",
+                "the README's Results section.",
+                "",
+                *factor_section(args.factors, HERE / "results" / "learning_300k"),
+            ]
+            if args.factors.exists()
+            else []
+        ),
         "## Ablations and variants (AISPPO's main configuration repeated for reference)",
         "",
         *variant_table,

@@ -2,7 +2,8 @@
 Training throughput (env steps/s) of PPO, RecurrentPPO, GRU-PPO and AISPPO, measured side by side in one process.
 
 Configuration (the paper's): n_steps 2048, batch_size 512, n_epochs 12, recurrent width 256, one torch thread.
-``AISPPO-stored`` is AISPPO without the per-epoch re-encoding of the rollout (``sequence_start_states="stored"``).
+``AISPPO-stored`` and ``AISPPO-exact`` are AISPPO with ``sequence_start_states="stored"`` / ``"exact"`` (the default is
+``"chained"``): the cost of refreshing the sequence-start states.
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
 drifts of the machine hit all of them alike. Reports min/median/max steps/s, the ratio to PPO of each repeat,
 the time split into rollout collection and update (and, for AISPPO, the update split into AIS and PPO work is
@@ -43,9 +44,9 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
         return GRUPPO("AISGRUPolicy", env, **kwargs)
     if name == "AISPPO":
         return AISPPO("AISGRUPolicy", env, **kwargs)
-    if name == "AISPPO-stored":
-        # Sequence-start states as stored during the rollout (no per-epoch re-encoding): the cost of the refresh.
-        return AISPPO("AISGRUPolicy", env, sequence_start_states="stored", **kwargs)
+    if name in ("AISPPO-stored", "AISPPO-exact"):
+        # The other sequence-start state strategies (AISPPO's default is "chained"): the cost of the refresh.
+        return AISPPO("AISGRUPolicy", env, sequence_start_states=name.split("-")[1], **kwargs)
     raise ValueError(f"unknown algorithm {name!r}")
 
 
@@ -141,7 +142,7 @@ def main() -> None:
         "--algos",
         nargs="+",
         default=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO"],
-        choices=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-stored"],
+        choices=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact"],
     )
     parser.add_argument("--n-envs", nargs="+", type=int, default=[1])
     parser.add_argument("--repeats", type=int, default=3)

@@ -26,8 +26,8 @@ def _step_by_step_states(model: AISPPO) -> tuple[th.Tensor, th.Tensor]:
     return th.cat(befores), th.cat(outputs)
 
 
-def test_recomputed_sequence_start_states_match_step_by_step_recomputation():
-    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).learn(FAST["n_steps"])
+def test_exact_sequence_start_states_match_step_by_step_recomputation():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, sequence_start_states="exact", **FAST).learn(FAST["n_steps"])
     # learn() ran one update, so the GRU has moved since the rollout; the states the rollout stored are stale.
     stale = model.rollout_buffer.hidden_before.copy()
     ais, _ = model.encode_rollout()
@@ -35,6 +35,19 @@ def test_recomputed_sequence_start_states_match_step_by_step_recomputation():
     assert th.allclose(ais, reference_ais, atol=1e-5)
     assert np.allclose(model.rollout_buffer.hidden_before, reference_before.numpy(), atol=1e-5)
     assert not np.allclose(stale, reference_before.numpy(), atol=1e-3)
+
+
+def test_chained_sequence_start_states_converge_to_the_exact_ones():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).learn(FAST["n_steps"])
+    reference_before, reference_ais = _step_by_step_states(model)
+    n_sequences = model.rollout_buffer.layout.n_sequences  # 64 steps in sequences of 8 (Pendulum never resets here)
+    errors = []
+    for _ in range(n_sequences):
+        ais, _ = model.encode_rollout()
+        errors.append(np.abs(model.rollout_buffer.hidden_before - reference_before.numpy()).max())
+    # Each pass makes one more sequence exact: the stale states of the rollout are gone after n_sequences passes.
+    assert errors[0] > 1e-3 and errors[-1] < 1e-5
+    assert th.allclose(ais, reference_ais, atol=1e-5)
 
 
 def test_stored_sequence_start_states_are_left_as_the_rollout_stored_them():

@@ -29,7 +29,7 @@ from sb3_ais.common.sequences import scatter_to_sequences
 
 SelfAISPPO = TypeVar("SelfAISPPO", bound="AISPPO")
 
-SEQUENCE_START_STATES = ("recompute", "stored")
+SEQUENCE_START_STATES = ("chained", "exact", "stored")
 
 # Policy keyword arguments that AISPPO derives from its own parameters.
 _ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components")
@@ -150,12 +150,16 @@ class AISPPO(PPO):
         paper)
     :param ais_batch_size: Steps per AIS minibatch (whole sequences; None: ``batch_size``). With the AIS detached
         from PPO (the default), the AIS and PPO updates run on their own minibatches: PPO's are single steps drawn
-        like SB3's PPO, reading z_t recomputed without gradient at the start of every epoch
+        like SB3's PPO, reading z_t recomputed by the current GRU without gradient at the start of every epoch
     :param ais_n_epochs: Passes of the AIS update over the rollout (None: ``n_epochs``)
-    :param sequence_start_states: Hidden state at the start of a training sequence that begins mid-episode:
-        ``"recompute"`` (the rollout is re-encoded by the current GRU at the start of every epoch, so the states are
-        those the current GRU produces; the paper trains from the trajectory start) or ``"stored"`` (the states
-        stored during the rollout, as sb3-contrib's RecurrentPPO; they go stale as the GRU moves)
+    :param sequence_start_states: Hidden state at the start of a training sequence that begins mid-episode. At the
+        start of every epoch one no-grad GRU pass over the rollout recomputes z_t for PPO and, except for
+        ``"stored"``, replaces the start states: ``"chained"`` runs over the training sequences in parallel, each from
+        its current start state, and hands each sequence's last state to the next sequence of its episode (states
+        trail the current GRU by at most the epochs since the rollout; GRU depth ``sequence_length``); ``"exact"``
+        runs over whole episode segments (the states the current GRU produces, as the paper's training from the
+        trajectory start; GRU depth up to ``n_steps``, much slower on a CPU); ``"stored"`` keeps the states of the
+        rollout for all epochs (sb3-contrib's RecurrentPPO; they go stale as the AIS optimiser moves the GRU)
     :param ais_lambda: λ in [0, 1], the weight of the reward loss in the AIS loss
     :param ais_ipm: Distance d between P̂ and the next state: ``"mmd_energy"`` (paper's default), ``"mmd_gaussian"``,
         ``"mmd_laplace"``, ``"kl_gaussian"`` or ``"kl_mixture"`` (KL surrogate of the Wasserstein distance)
@@ -207,7 +211,7 @@ class AISPPO(PPO):
         ais_max_grad_norm: float | None = None,
         ais_batch_size: int | None = None,
         ais_n_epochs: int | None = None,
-        sequence_start_states: str = "recompute",
+        sequence_start_states: str = "chained",
         ais_lambda: float = 0.3,
         ais_ipm: str = "mmd_energy",
         ais_kernel_bandwidth: float | str = "median",
@@ -467,16 +471,17 @@ class AISPPO(PPO):
         """
         z_t and features(s_t) of every rollout step with the current GRU, without gradient (flat, env-major order).
 
-        With ``sequence_start_states="recompute"`` the GRU runs over whole episode segments from the state stored at
-        the rollout's start (zero at episode starts), and the stored h_{t-1} of every later step is replaced by the
-        recomputed one, so the AIS minibatches start their sequences from states the current GRU produces. With
-        ``"stored"`` it runs over the training sequences from their stored start states.
+        ``sequence_start_states="exact"``: the GRU runs over whole episode segments from the state stored at the
+        rollout's start (zero at episode starts), and the stored h_{t-1} of every later step is replaced by the
+        recomputed one. ``"chained"``: it runs over the training sequences from their current start states, and each
+        sequence's last state becomes the start state of the next sequence of its episode. ``"stored"``: it runs over
+        the training sequences from the states stored during the rollout, which are left as they are.
 
         :return: ``(ais, features)``, shapes ``(n_steps * n_envs, gru_hidden_size)`` and ``(.., features_dim)``
         """
         buffer = self.rollout_buffer
         buffer.prepare_sequences(self.sequence_length)
-        layout = buffer.episode_segments if self.sequence_start_states == "recompute" else buffer.layout
+        layout = buffer.episode_segments if self.sequence_start_states == "exact" else buffer.layout
         assert layout is not None
         with th.no_grad():
             batch = buffer.sequence_samples(layout, np.arange(layout.n_sequences))
@@ -484,12 +489,14 @@ class AISPPO(PPO):
             order = batch.flat_indices
             ais = th.empty_like(ais_in_order).index_copy_(0, order, ais_in_order)
             features = th.empty_like(features_in_order).index_copy_(0, order, features_in_order)
-        if self.sequence_start_states == "recompute":
-            # h_{t-1} of step t is z_{t-1} of the same env, except at a segment start (keep the stored state there).
+        if self.sequence_start_states != "stored":
+            # h_{t-1} of step t is z_{t-1} of the same env, except where an episode segment starts (an episode start,
+            # zero, or the rollout's first step, the state carried from the previous rollout): keep those.
             hidden_before = th.empty_like(ais)
             hidden_before[1:] = ais[:-1]
-            segment_starts = th.as_tensor(layout.starts, device=ais.device)
-            hidden_before[segment_starts] = th.as_tensor(buffer.hidden_before[layout.starts], device=ais.device)
+            assert buffer.episode_segments is not None
+            kept = buffer.episode_segments.starts
+            hidden_before[th.as_tensor(kept, device=ais.device)] = th.as_tensor(buffer.hidden_before[kept], device=ais.device)
             buffer.set_hidden_before(hidden_before.cpu().numpy())
         return ais, features
 
@@ -616,7 +623,7 @@ class AISPPO(PPO):
         :return: False if target_kl stopped PPO
         """
         buffer, ppo_running = self.rollout_buffer, True
-        if train_ppo or (train_ais and self.sequence_start_states == "recompute"):
+        if train_ppo or (train_ais and self.sequence_start_states != "stored"):
             rollout_ais, rollout_features = self.encode_rollout()
         if train_ppo:
             for indices in buffer.step_minibatches(self.batch_size, rng):
@@ -648,7 +655,7 @@ class AISPPO(PPO):
 
         :return: False if target_kl stopped PPO
         """
-        if epoch > 0 and self.sequence_start_states == "recompute":
+        if epoch > 0 and self.sequence_start_states != "stored":
             self.encode_rollout()
         ais_optimizer = self.policy.ais_optimizer
         for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
