@@ -74,6 +74,7 @@ FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
     "paper_ppo_rollout": _PPO_ROLLOUT,
     # Combinations: VecNormalize + tuned PPO's policy settings; then + its rollout values; then + (z, s) input.
     "combo_norm_net": ["normalize:True", f"policy_kwargs:dict({_PPO_NET})"],
+    "combo_norm_net_features": ["normalize:True", f"policy_kwargs:dict({_PPO_NET}, actor_critic_input='ais_and_features')"],
     "combo_norm_net_rollout": {
         env: ["normalize:True", f"policy_kwargs:dict({_PPO_NET})", *values] for env, values in _PPO_ROLLOUT.items()
     },

@@ -61,6 +61,7 @@ FACTOR_LABELS = {
     "paper_ais_and_features": "paper + actor and critic read (z_t, s_t)",
     "paper_ppo_rollout": "paper + tuned PPO's n_steps, batch, epochs, γ, GAE λ, lr, entropy, vf coef (AIS: 512 × 12)",
     "combo_norm_net": "VecNormalize + tuned PPO's policy settings (log-std −2, 256-256 ReLU, no ortho init)",
+    "combo_norm_net_features": "VecNormalize + PPO policy settings + (z_t, s_t) input",
     "combo_norm_net_rollout": "VecNormalize + PPO policy settings + PPO rollout values",
     "combo_norm_net_rollout_features": "VecNormalize + PPO policy settings + PPO rollout values + (z_t, s_t) input",
 }
