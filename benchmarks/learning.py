@@ -35,10 +35,11 @@ CONFIG = {
     "gru_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "gru_ppo.yml",
     "ais_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo.yml",
     "ais_ppo_paper": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo_paper.yml",
+    "gru_ppo_paper": HERE.parent / "sb3_ais" / "hyperparams" / "gru_ppo_paper.yml",
 }
 
 # The rl-zoo algorithm of each config file that is not named after its algorithm.
-ZOO_NAMES = {"ais_ppo_paper": "ais_ppo"}
+ZOO_NAMES = {"ais_ppo_paper": "ais_ppo", "gru_ppo_paper": "gru_ppo"}
 # The factor study on MuJoCo (issue "AISPPO learns MuJoCo at least as well as tuned PPO"): the paper's configuration
 # (ais_ppo_paper.yml) with one thing changed per variant, then combinations. Policy settings of tuned PPO
 # (benchmarks/hyperparams/ppo.yml): initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init.
@@ -83,11 +84,11 @@ FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
         for env, values in _PPO_ROLLOUT.items()
     },
 }
-# Ablations of the paper (MMD kernels; MMD vs KL): AISPPO with one parameter changed, overriding the yaml.
+# Ablations of the paper (MMD kernels; MMD vs KL): AISPPO in the paper's configuration with one parameter changed.
 VARIANTS = {
-    "ais_ppo_mmd_gaussian": ("ais_ppo", ["ais_ipm:'mmd_gaussian'"]),
-    "ais_ppo_mmd_laplace": ("ais_ppo", ["ais_ipm:'mmd_laplace'"]),
-    "ais_ppo_kl_gaussian": ("ais_ppo", ["ais_ipm:'kl_gaussian'"]),
+    "ais_ppo_mmd_gaussian": ("ais_ppo_paper", ["ais_ipm:'mmd_gaussian'"]),
+    "ais_ppo_mmd_laplace": ("ais_ppo_paper", ["ais_ipm:'mmd_laplace'"]),
+    "ais_ppo_kl_gaussian": ("ais_ppo_paper", ["ais_ipm:'kl_gaussian'"]),
     # PPO gradients reach the GRU too (AIS loss kept). The policy_kwargs are those of the memory-task yaml entries.
     "ais_ppo_undetached": (
         "ais_ppo",
@@ -99,9 +100,9 @@ VARIANTS = {
     # Without VecNormalize (the memory-task yaml entries normalise observations and rewards, but ais_ppo's CartPoleNoVel).
     "ais_ppo_no_normalize": ("ais_ppo", ["normalize:False"]),
     "gru_ppo_no_normalize": ("gru_ppo", ["normalize:False"]),
-    # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and ais_ppo's CartPoleNoVel.
-    "ais_ppo_normalize": ("ais_ppo", ["normalize:True"]),
-    "gru_ppo_normalize": ("gru_ppo", ["normalize:True"]),
+    # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and on CartPoleNoVel.
+    "ais_ppo_normalize": ("ais_ppo_paper", ["normalize:True"]),
+    "gru_ppo_normalize": ("gru_ppo_paper", ["normalize:True"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }

@@ -22,6 +22,12 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(ais_mixture_components=0), "ais_mixture_components"),
         (dict(sequence_length=0), "sequence_length"),
         (dict(batch_size=4, sequence_length=8), "batch_size"),
+        (dict(ais_batch_size=4, sequence_length=8), "ais_batch_size"),
+        (dict(ais_kernel_bandwidth="mean"), "ais_kernel_bandwidth"),
+        (dict(ais_max_grad_norm=0.0), "ais_max_grad_norm"),
+        (dict(ais_n_epochs=0), "ais_n_epochs"),
+        (dict(sequence_start_states="fresh"), "sequence_start_states"),
+        (dict(policy_kwargs=dict(actor_critic_input="observation")), "actor_critic_input"),
         (dict(batch_size=128, n_steps=64), "batch_size"),
         (dict(policy_kwargs=dict(transition_head="mean")), "set by AISPPO"),
         (dict(policy_kwargs=dict(gru_hidden_size=0)), "gru_hidden_size"),
@@ -64,3 +70,11 @@ def test_nan_in_ais_loss_only():
     model.ais_losses = poisoned
     with pytest.raises(NonFiniteLossError, match="AIS loss is nan"):
         model.learn(FAST["n_steps"])
+
+
+def test_sequence_length_follows_a_small_batch_size_unless_given():
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16)
+    assert model.sequence_length == 16
+    assert AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, ais_batch_size=64).sequence_length == 32
+    with pytest.raises(ValueError, match="sequence_length"):
+        AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, sequence_length=32)

@@ -32,6 +32,25 @@ def test_action_spaces(name):
     _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
 
 
+@pytest.mark.parametrize(
+    "observation_space",
+    [
+        spaces.Box(-1, 1, (2, 3), np.float32),
+        spaces.Discrete(5),
+        spaces.MultiDiscrete([2, 2]),
+        spaces.MultiBinary(4),
+    ],
+    ids=["box_2d", "discrete", "multidiscrete", "multibinary"],
+)
+def test_observation_spaces(observation_space):
+    # MultiDiscrete observations used to crash at construction (features size a NumPy integer).
+    env = make_vec_env(lambda: SpaceEnv(observation_space, spaces.Discrete(2)), n_envs=1)
+    model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
+    assert model.policy.next_state_head[-1].out_features == model.policy.features_dim
+    action, state = model.predict(env.reset(), deterministic=True)
+    assert action.shape == (1,) and state.hidden.shape == (1, 16)
+
+
 def test_discrete_observations():
     env = make_vec_env(lambda: SpaceEnv(spaces.Discrete(5), spaces.Discrete(2)), n_envs=1)
     model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))

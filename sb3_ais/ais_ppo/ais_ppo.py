@@ -103,8 +103,8 @@ def _check_minibatch_parameters(
         )
     if use_ais_loss and (ais_batch_size or batch_size) < sequence_length:
         raise ValueError(
-            f"ais_batch_size ({ais_batch_size or batch_size}) must be >= sequence_length ({sequence_length}): "
-            "AIS minibatches hold whole sequences"
+            f"the AIS minibatch size ({ais_batch_size or batch_size}: ais_batch_size, by default batch_size) must be "
+            f">= sequence_length ({sequence_length}): AIS minibatches hold whole sequences"
         )
     separate = ais_batch_size not in (None, batch_size) or ais_n_epochs not in (None, n_epochs)
     if not detach_ais and use_ais_loss and separate:
@@ -170,7 +170,7 @@ class AISPPO(PPO):
     :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline (and lets PPO
         gradients into the GRU unless ``policy_kwargs["detach_ais"]`` says otherwise)
     :param sequence_length: Longest training sequence (truncated backpropagation through time); sequences also
-        end at episode starts
+        end at episode starts. None: 32, or the size of the minibatches of sequences if that is smaller
     :param stats_window_size: Window size for the rollout logging
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
     :param policy_kwargs: Additional arguments for the policy (e.g. ``gru_hidden_size``, ``detach_ais``)
@@ -218,7 +218,7 @@ class AISPPO(PPO):
         ais_mmd_samples: int = 8,
         ais_mixture_components: int = 5,
         use_ais_loss: bool = True,
-        sequence_length: int = 32,
+        sequence_length: int | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -234,6 +234,9 @@ class AISPPO(PPO):
             ais_lambda, ais_ipm, ais_kernel_bandwidth, ais_max_grad_norm, ais_mmd_samples, ais_mixture_components
         )
         policy_kwargs = dict(policy_kwargs or {})
+        if sequence_length is None:
+            detached = policy_kwargs.get("detach_ais", use_ais_loss)
+            sequence_length = min(32, (ais_batch_size or batch_size) if detached else batch_size)
         _check_minibatch_parameters(
             batch_size, n_epochs, ais_batch_size, ais_n_epochs, sequence_length, sequence_start_states, use_ais_loss,
             detach_ais=policy_kwargs.get("detach_ais", use_ais_loss),

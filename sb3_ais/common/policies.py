@@ -178,6 +178,8 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         )
 
     def _build(self, lr_schedule: Schedule) -> None:
+        # SB3's extractors give a NumPy integer for MultiDiscrete observations; nn.GRU wants a Python int.
+        self.features_dim = int(self.features_dim)
         self.action_encoder = ActionEncoder(self.action_space, clamp_box=not self.squash_output)
         self.gru = nn.GRU(self.features_dim + self.action_encoder.dim, self.gru_hidden_size, batch_first=True)
         predictor_input = self.gru_hidden_size + self.action_encoder.dim

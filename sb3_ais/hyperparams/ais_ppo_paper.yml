@@ -1,3 +1,7 @@
+# The paper's exact configuration, one flag away from the shipped defaults:
+#   python -m sb3_ais.zoo train --algo ais_ppo --env Hopper-v5 --conf-file sb3_ais/hyperparams/ais_ppo_paper.yml
+# (the shipped ais_ppo.yml MuJoCo entries are the best configuration of the factor study in
+# benchmarks/RESULTS.md). The memory-task entries are the same as in ais_ppo.yml.
 # AISPPO hyperparameters for rl-zoo (python -m sb3_ais.zoo train --algo ais_ppo --env ENV).
 # MuJoCo entries: the paper's table "Hyperparameters" (Patil, Mahajan, Precup): Adam, gamma 0.99, log_std_init 0.0,
 # 12 PPO epochs, clip 0.2, no entropy bonus, batch 512, rollout 2048; GRU 256 with step size 1.5e-3 and lambda 0.3;

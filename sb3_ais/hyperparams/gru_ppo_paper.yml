@@ -1,3 +1,7 @@
+# The paper's exact configuration, one flag away from the shipped defaults:
+#   python -m sb3_ais.zoo train --algo gru_ppo --env Hopper-v5 --conf-file sb3_ais/hyperparams/gru_ppo_paper.yml
+# (the shipped gru_ppo.yml MuJoCo entries are the best configuration of the factor study in
+# benchmarks/RESULTS.md). The memory-task entries are the same as in gru_ppo.yml.
 # GRU-PPO baseline (the paper's "state-based RNN baseline"): AISPPO's settings with the AIS loss off.
 # python -m sb3_ais.zoo train --algo gru_ppo --env ENV
 # MuJoCo entries: the paper's table "Hyperparameters" (Patil, Mahajan, Precup): Adam, gamma 0.99, log_std_init 0.0,
