@@ -21,7 +21,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_ais.ais_ppo.ais_ppo import AISPPO
 from sb3_ais.common.buffers import next_observations_from_step
-from sb3_ais.common.ipm import KERNELS, kernel_mmd_squared
+from sb3_ais.common.ipm import KERNELS, kernel_mmd_squared, median_heuristic_bandwidth
 from sb3_ais.theory.bounds import ais_bound
 
 
@@ -52,11 +52,11 @@ def estimate_ais_constants(
     obs = env.reset()
     hidden, previous_action = policy.initial_state(env.num_envs)
     starts = np.ones(env.num_envs, dtype=bool)
-    reward_errors, transition_errors = [], []
+    reward_errors, distributions, targets = [], [], []
     with th.no_grad():
         for _ in range(n_steps):
             ais, features = policy.gru_step_with_features(
-                obs_as_tensor(obs, policy.device), hidden, previous_action, th.as_tensor(starts).float()
+                obs_as_tensor(obs, policy.device), hidden, previous_action, th.as_tensor(starts, device=policy.device).float()
             )
             actions = policy.action_distribution(ais, features).get_actions(deterministic=deterministic)
             encoded = policy.action_encoder(actions)
@@ -66,12 +66,17 @@ def estimate_ais_constants(
             new_obs, rewards, dones, infos = env.step(policy.env_actions(shaped))
             target = policy.next_state_target(obs_as_tensor(next_observations_from_step(new_obs, dones, infos), policy.device))
             reward_errors.append(np.abs(rewards - predicted_reward))
-            transition_errors.append(_transition_error(policy, distribution, target, model.ais_ipm, model, n_mmd_samples))
+            distributions.append(distribution)
+            targets.append(target)
             obs, starts, hidden, previous_action = new_obs, dones, ais, encoded
     result: dict[str, float] = {}
     _summarise(result, "epsilon", np.concatenate(reward_errors), quantiles)
+    # Transition errors once over the whole rollout, so that a "median" kernel bandwidth is that of all its targets.
+    distribution = {key: th.cat([d[key] for d in distributions]) for key in distributions[0]}
+    with th.no_grad():
+        transition_errors = _transition_error(policy, distribution, th.cat(targets), model.ais_ipm, model, n_mmd_samples)
     name = "transition_nll" if model.ais_ipm.startswith("kl") else "delta"
-    _summarise(result, name, np.concatenate(transition_errors), quantiles)
+    _summarise(result, name, transition_errors, quantiles)
     return result
 
 
@@ -82,8 +87,11 @@ def _transition_error(
         return th.linalg.vector_norm(distribution["mean"] - target, dim=1).cpu().numpy()
     if ipm in KERNELS:
         mean, std = distribution["mean"], distribution["log_std"].exp()
-        samples = mean.unsqueeze(1) + std.unsqueeze(1) * th.randn(mean.shape[0], n_samples, mean.shape[1])
-        squared = kernel_mmd_squared(samples, target, KERNELS[ipm], model.ais_kernel_bandwidth)
+        samples = mean.unsqueeze(1) + std.unsqueeze(1) * th.randn(mean.shape[0], n_samples, mean.shape[1], device=mean.device)
+        bandwidth = model.ais_kernel_bandwidth
+        if bandwidth == "median":  # as in training, the median distance between the targets
+            bandwidth = median_heuristic_bandwidth(target) if target.shape[0] > 1 else 1.0
+        squared = kernel_mmd_squared(samples, target, KERNELS[ipm], float(bandwidth))
         return squared.clamp(min=0).sqrt().cpu().numpy()
     return policy.transition_loss(distribution, target, ipm).cpu().numpy()
 

@@ -57,11 +57,14 @@ def _history_tree(model: AISPPO, depth: int) -> list[dict[str, np.ndarray]]:
     """Level t holds the 6^t histories of length t: true state, AIS, r̂(z, ·), P̂(· | z, ·)."""
     policy = model.policy
     next_state = _NEXT_STATE
-    eye_actions = th.eye(N_ACTIONS)
+    device = policy.device  # every tensor made here lives where the model does (CPU or CUDA)
+    eye_actions = th.eye(N_ACTIONS, device=device)
     levels = []
     states = np.array([START_STATE])
     with th.no_grad():
-        ais = policy.gru_step(th.zeros(1, dtype=th.long), *policy.initial_state(1))  # y_0 = 0, no previous action
+        ais = policy.gru_step(
+            th.zeros(1, dtype=th.long, device=device), *policy.initial_state(1)
+        )  # y_0 = 0, no previous action
         for t in range(depth + 1):
             n = len(states)
             repeated = ais.repeat_interleave(N_ACTIONS, dim=0)
@@ -71,16 +74,16 @@ def _history_tree(model: AISPPO, depth: int) -> list[dict[str, np.ndarray]]:
             level = {
                 "states": states,
                 "ais": ais,
-                "predicted_reward": predicted_reward.numpy(),
-                "predicted_next": _project_to_simplex(mean.numpy()),
-                "greedy_actor": policy.action_distribution(ais).get_actions(deterministic=True).numpy(),
+                "predicted_reward": predicted_reward.cpu().numpy(),
+                "predicted_next": _project_to_simplex(mean.cpu().numpy()),
+                "greedy_actor": policy.action_distribution(ais).get_actions(deterministic=True).cpu().numpy(),
             }
             levels.append(level)
             if t == depth:
                 break
             # Children ordered (node, action, observation).
             child_states = next_state[:, states, :].transpose(1, 0, 2).reshape(-1)
-            child_obs = th.arange(N_OBS).repeat(n * N_ACTIONS)
+            child_obs = th.arange(N_OBS, device=device).repeat(n * N_ACTIONS)
             parent_ais = ais.repeat_interleave(N_ACTIONS * N_OBS, dim=0)
             parent_actions = eye_actions.repeat_interleave(N_OBS, dim=0).repeat(n, 1)
             ais = policy.gru_step(child_obs, parent_ais, parent_actions)
