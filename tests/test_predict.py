@@ -38,8 +38,24 @@ def test_predict_rejects_bad_state():
 
 def test_evaluate_policy_and_eval_callback(tmp_path):
     model = AISPPO("AISGRUPolicy", "CartPole-v1", seed=0, **FAST)
-    mean, std = evaluate_policy(model, model.get_env(), n_eval_episodes=3)
-    assert mean > 0 and std >= 0
+    # evaluate_policy passes the recurrent state along: its returns equal a hand-written loop with predict().
+    returns, _ = evaluate_policy(
+        model,
+        make_vec_env("CartPole-v1", n_envs=1, seed=3),
+        n_eval_episodes=3,
+        deterministic=True,
+        return_episode_rewards=True,
+    )
+    env = make_vec_env("CartPole-v1", n_envs=1, seed=3)
+    obs, state, starts, manual, total = env.reset(), None, np.ones(1, dtype=bool), [], 0.0
+    while len(manual) < 3:
+        action, state = model.predict(obs, state=state, episode_start=starts, deterministic=True)
+        obs, reward, starts, _ = env.step(action)
+        total += float(reward[0])
+        if starts[0]:
+            manual.append(total)
+            total = 0.0
+    assert returns == manual
     eval_env = make_vec_env("CartPole-v1", n_envs=2)
     callback = EvalCallback(eval_env, n_eval_episodes=2, eval_freq=FAST["n_steps"], log_path=str(tmp_path))
     model.learn(2 * FAST["n_steps"], callback=callback)

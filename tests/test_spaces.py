@@ -111,3 +111,20 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
     model.learn(FAST["n_steps"])
     assert model.policy.ais_optimizer.param_groups[0]["lr"] == pytest.approx(1.5e-3)
     assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3.5e-4)
+    # The PPO loss alone, on both training paths' inputs, leaves no gradient in the GRU or the features extractor.
+    batch = next(model.rollout_buffer.sequence_minibatches(model.batch_size, model.sequence_length, np.random.default_rng(0)))
+    model.policy.zero_grad(set_to_none=True)
+    ais, features = model._encode_sequences(batch)
+    loss = model.ppo_losses(ais, features, batch, 0.2, None)[0]
+    loss.backward()
+    assert all(p.grad is None for p in model.policy.gru.parameters())
+    assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in model.policy.mlp_extractor.parameters())
+    # ...whereas with detach_ais=False the same loss reaches the GRU.
+    undetached = AISPPO(
+        "AISGRUPolicy", "Pendulum-v1", seed=0, **{**FAST, "policy_kwargs": dict(gru_hidden_size=16, detach_ais=False)}
+    )
+    undetached.learn(FAST["n_steps"])
+    undetached.policy.zero_grad(set_to_none=True)
+    ais, features = undetached._encode_sequences(batch)
+    undetached.ppo_losses(ais, features, batch, 0.2, None)[0].backward()
+    assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in undetached.policy.gru.parameters())
