@@ -15,6 +15,7 @@ from sb3_ais.envs.four_state import (
     FEATURE_CODEBOOKS,
     MEMORY_CODEBOOKS,
     OPTIMAL_POLICY,
+    START_STATE,
     FourStateEnv,
     feature,
     rewards,
@@ -158,3 +159,22 @@ def test_diagnostics_callback_logs_epsilon_delta_and_bound(tmp_path):
     assert float(row["ais/epsilon"]) >= 0 and float(row["ais/delta"]) >= 0 and float(row["ais/bound"]) > 0
     with pytest.raises(ValueError, match="eval_freq"):
         AISDiagnosticsCallback(gym.make("Pendulum-v1"), eval_freq=0)
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.9, 0.99])
+def test_a_markovian_one_bit_abstraction_is_optimal_from_state_0(gamma):
+    # The paper says no memoryless policy on a 1-bit abstraction avoids state 3; for Markovian abstractions S -> {0, 1}
+    # that is false from the start state 0: phi(s) = 1[s = 2] with mu(0) = a0, mu(1) = a1 never leaves {0, 1, 2}.
+    phi = np.array([0, 0, 1, 0])
+    mu = np.array([0, 1])
+    policy = mu[phi]
+    values, _ = value_iteration(P, R, gamma)
+    assert evaluate_policy(P, R, gamma, policy)[START_STATE] == pytest.approx(values[START_STATE], abs=1e-9)
+    reachable, frontier = {START_STATE}, [START_STATE]
+    while frontier:
+        state = frontier.pop()
+        for successor in np.flatnonzero(P[policy[state], state]):
+            if successor not in reachable:
+                reachable.add(int(successor))
+                frontier.append(int(successor))
+    assert reachable == {0, 1, 2}

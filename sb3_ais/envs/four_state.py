@@ -1,6 +1,8 @@
 """
-The paper's section-2 example: a 4-state, 3-action MDP where every memoryless policy on a 1-bit feature visits the
-bad state 3, while a history-based feature and controller act optimally.
+The paper's section-2 example: a 4-state, 3-action MDP where every memoryless policy on the paper's 1-bit history
+feature Z visits the bad state 3 (best: -1.9451 at gamma 0.5, K 10), while a history-based controller acts optimally.
+The paper states this for every Markovian 1-bit abstraction S -> {0, 1}; that is not so from start state 0:
+phi(s) = 1[s = 2] with mu(0) = a0, mu(1) = a1 never reaches state 3 and is optimal there (docs/theory.md).
 
 Transitions (the paper's figure), from state s:
     action 0: stay or move to s+1 (mod 4), 1/2 each
