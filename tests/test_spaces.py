@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
@@ -63,6 +64,27 @@ def test_cnn_policy_predicts_next_image_features():
     kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
     model = _learn(AISPPO("CnnAISGRUPolicy", env, seed=0, **kwargs))
     assert model.policy.next_state_head[-1].out_features == 32
+
+
+def test_image_next_state_target_cannot_collapse_with_the_extractor():
+    image = spaces.Box(0, 255, (36, 36, 3), np.uint8)
+    env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
+    kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
+    model = AISPPO("CnnAISGRUPolicy", env, seed=0, **kwargs)
+    policy = model.policy
+    frozen = {id(p) for p in policy.target_features_extractor.parameters()}
+    optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
+    assert frozen and frozen.isdisjoint(optimised)
+    # A constant feature map (all extractor weights zero) would predict its own target perfectly; the frozen one not.
+    with th.no_grad():
+        for parameter in policy.features_extractor.parameters():
+            parameter.zero_()
+    next_images = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(4)]))  # channel-first (SB3)
+    assert th.allclose(policy.extract_features(next_images), policy.extract_features(next_images[:1]).expand(4, -1))
+    targets = policy.next_state_target(next_images)
+    assert targets.std(dim=0).max() > 0  # the targets still tell the images apart
+    model.learn(FAST["n_steps"])
+    assert model.logger.name_to_value["train/ais_transition_loss"] > 0
 
 
 def test_multi_input_policy():

@@ -8,10 +8,14 @@ Data flow at step t (paper, Section "Reinforcement learning with history-based f
     actor π(a_t | z_t), critic V(z_t)            on z_t, detached by default (Algorithm 1)
     r̂(z_t, a_t), P̂(s_{t+1} | z_t, a_t)          the AIS predictors, trained by the AIS loss
 
-The next-state head predicts ``features(s_{t+1})`` (detached): for vector observations the features extractor is
-``FlattenExtractor`` so this is the observation itself; for images and Dict observations it is the extracted
-feature vector of the next observation.
+The next-state head predicts a feature vector of s_{t+1}: for vector observations the features extractor is
+``FlattenExtractor`` (no parameters) so this is the observation itself; for images and Dict observations with a
+trainable extractor it is the output of a *frozen copy* of the extractor taken at construction. The extractor itself
+is trained by the AIS loss, so a target read from it could collapse with it (a constant feature map predicts
+itself perfectly); the frozen copy is a fixed projection of the next observation that cannot.
 """
+
+import copy
 
 from typing import Any, NamedTuple
 
@@ -20,6 +24,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.torch_layers import (
     BaseFeaturesExtractor,
     CombinedExtractor,
@@ -191,6 +196,11 @@ class AISActorCriticPolicy(ActorCriticPolicy):
                 *create_mlp(predictor_input, self._next_state_head_size(), self.predictor_net_arch, self.activation_fn)
             )
         super()._build(lr_schedule)
+        # The next-state target for trainable extractors (images, Dict): a frozen copy (after SB3's initialisation),
+        # so that it cannot collapse with the extractor the AIS loss trains.
+        self.target_features_extractor: nn.Module | None = None
+        if self.use_ais_loss and any(True for _ in self.features_extractor.parameters()):
+            self.target_features_extractor = copy.deepcopy(self.features_extractor).requires_grad_(False)
         # Two optimisers on disjoint parameters (paper: the AIS generator runs on a faster time scale).
         self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
         self.ais_optimizer: th.optim.Optimizer | None = None
@@ -227,7 +237,7 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         :return: list of parameters
         """
         ais_ids = {id(p) for p in self.ais_parameters()}
-        return [p for p in self.parameters() if id(p) not in ais_ids]
+        return [p for p in self.parameters() if id(p) not in ais_ids and p.requires_grad]  # not the frozen target
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
@@ -399,14 +409,17 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     # ----------------------------------------------------------------------------------------------------------------
     def next_state_target(self, next_obs: PyTorchObs) -> th.Tensor:
         """
-        What the next-state head predicts: the (detached) features of s_{t+1}; for vector observations the
-        flattened observation itself.
+        What the next-state head predicts: for vector observations the flattened s_{t+1} itself; with a trainable
+        features extractor (images, Dict) the output of its frozen copy on s_{t+1}.
 
         :param next_obs: next observations s_{t+1}
         :return: targets, shape ``(batch, features_dim)``
         """
         with th.no_grad():
-            return self.extract_features(next_obs)
+            if self.target_features_extractor is None:
+                return self.extract_features(next_obs)
+            preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
+            return self.target_features_extractor(preprocessed)
 
     def predict_reward(self, ais: th.Tensor, encoded_actions: th.Tensor) -> th.Tensor:
         """
@@ -536,8 +549,8 @@ class AISActorCriticPolicy(ActorCriticPolicy):
 
 class AISActorCriticCnnPolicy(AISActorCriticPolicy):
     """
-    AIS policy for image observations: NatureCNN features go into the GRU, and the next-state head predicts the
-    (detached) NatureCNN features of the next image. Parameters as ``AISActorCriticPolicy``.
+    AIS policy for image observations: NatureCNN features go into the GRU, and the next-state head predicts a frozen
+    copy of the NatureCNN (taken at construction) applied to the next image. Parameters as ``AISActorCriticPolicy``.
     """
 
     def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN, **kwargs: Any):
@@ -547,7 +560,8 @@ class AISActorCriticCnnPolicy(AISActorCriticPolicy):
 class AISMultiInputActorCriticPolicy(AISActorCriticPolicy):
     """
     AIS policy for Dict observations: CombinedExtractor features go into the GRU, and the next-state head predicts
-    the (detached) combined features of the next observation. Parameters as ``AISActorCriticPolicy``.
+    the combined features of the next observation (from a frozen copy of the extractor if it has parameters).
+    Parameters as ``AISActorCriticPolicy``.
     """
 
     def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any):
