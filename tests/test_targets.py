@@ -19,7 +19,8 @@ def _buffer_after_one_rollout(env, **kwargs):
 def test_next_state_target_is_terminal_observation_not_reset():
     env = make_vec_env(lambda: CounterEnv(length=3), n_envs=2)
     _, buffer = _buffer_after_one_rollout(env)
-    obs, next_obs = buffer.observations.reshape(-1), buffer.next_observations.reshape(-1)
+    obs = buffer.observations.reshape(-1)
+    next_obs = buffer.next_observations_of(np.arange(len(obs))).reshape(-1)
     # Counter: s_{t+1} = s_t + 1 always, including at the terminal step (3, never the reset observation 0).
     np.testing.assert_array_equal(next_obs, obs + 1)
     assert (next_obs == 3).sum() > 0
@@ -32,9 +33,10 @@ def test_next_state_target_is_normalised_like_observations():
     model.learn(FAST["n_steps"], reset_num_timesteps=False)
     buffer = model.rollout_buffer
     raw_obs = env.unnormalize_obs(buffer.observations.reshape(-1, 1)).reshape(-1)
-    raw_next = env.unnormalize_obs(buffer.next_observations.reshape(-1, 1)).reshape(-1)
+    next_obs = buffer.next_observations_of(np.arange(len(raw_obs)))
+    raw_next = env.unnormalize_obs(next_obs.reshape(-1, 1)).reshape(-1)
     np.testing.assert_allclose(raw_next, raw_obs + 1, atol=1e-4)
-    assert not np.allclose(buffer.next_observations, raw_next.reshape(buffer.next_observations.shape))
+    assert not np.allclose(next_obs, raw_next.reshape(next_obs.shape))
 
 
 def test_ais_reward_is_raw_reward_and_truncation_bootstrap_only_in_ppo_rewards():

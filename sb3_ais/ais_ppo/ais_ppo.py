@@ -21,6 +21,7 @@ from sb3_ais.common.buffers import (
     AISDictRolloutBuffer,
     AISRolloutBuffer,
     AISRolloutBufferSamples,
+    SequenceInputs,
     next_observations_from_step,
 )
 from sb3_ais.common.ipm import IPM_NAMES, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
@@ -430,7 +431,9 @@ class AISPPO(PPO):
                 rewards = rewards.astype(np.float32, copy=True)
                 rewards[truncated] += self.gamma * terminal_values
 
-            rollout_buffer.add_ais_fields(hidden_before.cpu().numpy(), previous_action.cpu().numpy(), ais_rewards, next_obs)
+            rollout_buffer.add_ais_fields(
+                hidden_before.cpu().numpy(), previous_action.cpu().numpy(), ais_rewards, next_obs, dones
+            )
             rollout_buffer.add(
                 self._last_obs,  # type: ignore[arg-type]
                 actions_np,
@@ -462,7 +465,7 @@ class AISPPO(PPO):
     # PPO's step minibatches (and fresh sequence-start states); the AIS trains on its own sequence minibatches.
     # Undetached (GRU-PPO): one GRU pass per sequence minibatch feeds both losses.
     # ----------------------------------------------------------------------------------------------------------------
-    def _encode_sequences(self, batch: AISRolloutBufferSamples) -> tuple[th.Tensor, th.Tensor]:
+    def _encode_sequences(self, batch: AISRolloutBufferSamples | SequenceInputs) -> tuple[th.Tensor, th.Tensor]:
         """AIS and features of every valid step of a batch of sequences (the GRU's one call for them)."""
         mask = batch.sequence_mask
         features = self.policy.extract_features(batch.observations)  # type: ignore[arg-type]
@@ -487,7 +490,7 @@ class AISPPO(PPO):
         layout = buffer.episode_segments if self.sequence_start_states == "exact" else buffer.layout
         assert layout is not None
         with th.no_grad():
-            batch = buffer.sequence_samples(layout, np.arange(layout.n_sequences))
+            batch = buffer.sequence_inputs(layout, np.arange(layout.n_sequences))
             ais_in_order, features_in_order = self._encode_sequences(batch)
             order = batch.flat_indices
             ais = th.empty_like(ais_in_order).index_copy_(0, order, ais_in_order)

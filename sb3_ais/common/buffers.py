@@ -2,9 +2,11 @@
 Rollout buffers that also keep what the GRU and the AIS loss need, and hand out minibatches of whole sequences.
 
 Beside SB3's fields each step stores: the hidden state h_{t-1} before the step (used where a sequence starts
-mid-episode), the encoded previous action a_{t-1}, the true next observation s_{t+1} (the terminal observation
-at an episode end, never the reset observation), and the reward as the environment gave it (SB3 adds the
-bootstrapped value of truncated episodes to ``rewards``; the AIS must predict the reward itself).
+mid-episode), the encoded previous action a_{t-1}, and the reward as the environment gave it (SB3 adds the
+bootstrapped value of truncated episodes to ``rewards``; the AIS must predict the reward itself). The true next
+observation s_{t+1} is the next step's observation except at an episode end (the terminal observation, never the
+reset one) and after the rollout's last step, so only those are stored: a second copy of every observation would
+double the buffer for images.
 """
 
 from collections.abc import Generator
@@ -34,6 +36,16 @@ class AISRolloutBufferSamples(NamedTuple):
     returns: th.Tensor
     next_observations: th.Tensor | TensorDict
     ais_rewards: th.Tensor
+    previous_actions: th.Tensor
+    initial_hidden: th.Tensor
+    sequence_mask: th.Tensor
+    flat_indices: th.Tensor
+
+
+class SequenceInputs(NamedTuple):
+    """What the GRU reads for a set of sequences (no loss targets): see ``AISRolloutBufferSamples``."""
+
+    observations: th.Tensor | TensorDict
     previous_actions: th.Tensor
     initial_hidden: th.Tensor
     sequence_mask: th.Tensor
@@ -77,11 +89,22 @@ class _AISStorage:
         self.hidden_before = np.zeros((self.buffer_size, self.n_envs, hidden_size), dtype=np.float32)
         self.previous_actions = np.zeros((self.buffer_size, self.n_envs, action_dim), dtype=np.float32)
         self.ais_rewards = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
+        # s_{t+1} where it is not the next step's observation: terminal observations (flat index (pos, env) of the
+        # step that ended the episode -> observation) and the observations after the rollout's last step.
+        self.terminal_observations: dict[tuple[int, int], np.ndarray | dict[str, np.ndarray]] = {}
+        self.final_observations: np.ndarray | dict[str, np.ndarray] | None = None
+        self._next_index: np.ndarray | None = None
+        self._next_extra: np.ndarray | dict[str, np.ndarray] | None = None
         self.layout: SequenceLayout | None = None
         self.episode_segments: SequenceLayout | None = None
 
     def add_ais_fields(
-        self, hidden_before: np.ndarray, previous_actions: np.ndarray, ais_rewards: np.ndarray, next_obs: np.ndarray | dict
+        self,
+        hidden_before: np.ndarray,
+        previous_actions: np.ndarray,
+        ais_rewards: np.ndarray,
+        next_obs: np.ndarray | dict,
+        dones: np.ndarray,
     ) -> None:
         """
         Store the AIS fields of the step about to be added with ``add()`` (call it first).
@@ -90,14 +113,40 @@ class _AISStorage:
         :param previous_actions: encoded a_{t-1} after the reset, shape ``(n_envs, action_dim)``
         :param ais_rewards: r_t as given by the (possibly normalised) environment, shape ``(n_envs,)``
         :param next_obs: true next observation s_{t+1} (terminal observation where the episode ended)
+        :param dones: where the episode ended at this step, shape ``(n_envs,)``
         """
         self.hidden_before[self.pos] = hidden_before
         self.previous_actions[self.pos] = previous_actions
         self.ais_rewards[self.pos] = ais_rewards
-        self._store_next_obs(next_obs)
+        for env in np.flatnonzero(dones):
+            self.terminal_observations[(self.pos, int(env))] = _rows(next_obs, env)
+        # Kept for the last step only: afterwards the next observation is the next step's.
+        self.final_observations = _copy(next_obs)
 
-    def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
-        raise NotImplementedError
+    def _prepare_next_observations(self) -> None:
+        """Map every flat step to where its s_{t+1} lies: the next row of ``observations`` or an extra stored one."""
+        assert self.final_observations is not None
+        n_steps, n_envs = self.buffer_size, self.n_envs
+        # Env-major flat index of (t, e) is e * n_steps + t; its next step is the following index.
+        next_index = np.arange(n_steps * n_envs) + 1
+        extras = [(env * n_steps + n_steps - 1, _rows(self.final_observations, env)) for env in range(n_envs)]
+        extras += [(env * n_steps + pos, obs) for (pos, env), obs in self.terminal_observations.items()]
+        for k, (flat, _) in enumerate(extras):  # terminal observations come last and win over the final ones
+            next_index[flat] = -(k + 1)
+        self._next_index = next_index
+        self._next_extra = _stack([obs for _, obs in extras])
+
+    def next_observations_of(self, flat: np.ndarray) -> np.ndarray | dict[str, np.ndarray]:
+        """
+        The true s_{t+1} of the given flat (env-major) steps, after ``prepare_sequences``.
+
+        :param flat: flat step indices
+        :return: next observations, as the observations are stored
+        """
+        assert self._next_index is not None and self._next_extra is not None, "call prepare_sequences() first"
+        index = self._next_index[flat]
+        stored = index < 0
+        return _merge(self.observations, np.where(stored, 0, index), self._next_extra, -index[stored] - 1, stored)
 
     def _flatten_ais_fields(self) -> None:
         for name in ("hidden_before", "previous_actions", "ais_rewards"):
@@ -120,6 +169,7 @@ class _AISStorage:
         self.layout = build_sequences(self.episode_starts, sequence_length)
         self.episode_segments = build_sequences(self.episode_starts, self.buffer_size)
         self._flatten_all()
+        self._prepare_next_observations()
         self.generator_ready = True
 
     def set_hidden_before(self, hidden_before: np.ndarray) -> None:
@@ -150,8 +200,25 @@ class _AISStorage:
             old_log_prob=self.to_torch(self.log_probs[flat].flatten()),  # type: ignore[attr-defined]
             advantages=self.to_torch(self.advantages[flat].flatten()),  # type: ignore[attr-defined]
             returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
-            next_observations=self._gather_obs(self.next_observations, flat),  # type: ignore[attr-defined]
+            next_observations=self._to_torch_obs(self.next_observations_of(flat)),
             ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
+            previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
+            initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
+            sequence_mask=th.as_tensor(mask, device=self.device),
+            flat_indices=th.as_tensor(flat, device=self.device),
+        )
+
+    def sequence_inputs(self, layout: SequenceLayout, sequence_ids: np.ndarray) -> SequenceInputs:
+        """
+        Only what the GRU reads for the given sequences (for the no-grad pass over the whole rollout).
+
+        :param layout: ``self.layout`` or ``self.episode_segments``
+        :param sequence_ids: which sequences
+        """
+        indices, mask = padded_indices(layout, sequence_ids)
+        flat = indices[mask]
+        return SequenceInputs(
+            observations=self._gather_obs(self.observations, flat),
             previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
             initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
             sequence_mask=th.as_tensor(mask, device=self.device),
@@ -192,6 +259,11 @@ class _AISStorage:
             return {key: self.to_torch(obs[flat]) for key, obs in observations.items()}  # type: ignore[attr-defined]
         return self.to_torch(observations[flat])  # type: ignore[attr-defined]
 
+    def _to_torch_obs(self, observations: np.ndarray | dict[str, np.ndarray]) -> th.Tensor | TensorDict:
+        if isinstance(observations, dict):
+            return {key: self.to_torch(obs) for key, obs in observations.items()}  # type: ignore[attr-defined]
+        return self.to_torch(observations)  # type: ignore[attr-defined]
+
 
 class AISRolloutBuffer(_AISStorage, RolloutBuffer):
     """
@@ -210,14 +282,10 @@ class AISRolloutBuffer(_AISStorage, RolloutBuffer):
 
     def reset(self) -> None:
         super().reset()
-        self.next_observations = np.zeros_like(self.observations)
         self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 
-    def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
-        self.next_observations[self.pos] = np.asarray(next_obs).reshape(self.next_observations.shape[1:])
-
     def _flatten_all(self) -> None:
-        for name in ("observations", "next_observations", "actions", "values", "log_probs", "advantages", "returns"):
+        for name in ("observations", "actions", "values", "log_probs", "advantages", "returns"):
             self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
         self._flatten_ais_fields()
 
@@ -229,21 +297,48 @@ class AISDictRolloutBuffer(_AISStorage, DictRolloutBuffer):
 
     def reset(self) -> None:
         super().reset()
-        self.next_observations = {key: np.zeros_like(obs) for key, obs in self.observations.items()}
         self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 
-    def _store_next_obs(self, next_obs: np.ndarray | dict) -> None:
-        assert isinstance(next_obs, dict)
-        for key, value in next_obs.items():
-            self.next_observations[key][self.pos] = np.asarray(value).reshape(self.next_observations[key].shape[1:])
-
     def _flatten_all(self) -> None:
-        for store in (self.observations, self.next_observations):
-            for key in store:
-                store[key] = self.swap_and_flatten(store[key])
+        for key in self.observations:
+            self.observations[key] = self.swap_and_flatten(self.observations[key])
         for name in ("actions", "values", "log_probs", "advantages", "returns"):
             self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
         self._flatten_ais_fields()
+
+
+def _rows(obs: np.ndarray | dict[str, np.ndarray], index: int) -> np.ndarray | dict[str, np.ndarray]:
+    if isinstance(obs, dict):
+        return {key: np.array(value[index]) for key, value in obs.items()}
+    return np.array(obs[index])
+
+
+def _copy(obs: np.ndarray | dict[str, np.ndarray]) -> np.ndarray | dict[str, np.ndarray]:
+    if isinstance(obs, dict):
+        return {key: np.array(value) for key, value in obs.items()}
+    return np.array(obs)
+
+
+def _stack(rows: list) -> np.ndarray | dict[str, np.ndarray]:
+    if isinstance(rows[0], dict):
+        return {key: np.stack([row[key] for row in rows]) for key in rows[0]}
+    return np.stack(rows)
+
+
+def _merge(
+    observations: np.ndarray | dict[str, np.ndarray],
+    rows: np.ndarray,
+    extra: np.ndarray | dict[str, np.ndarray],
+    extra_rows: np.ndarray,
+    use_extra: np.ndarray,
+) -> np.ndarray | dict[str, np.ndarray]:
+    """``observations[rows]`` with the entries where ``use_extra`` taken from ``extra[extra_rows]`` instead."""
+    if isinstance(observations, dict):
+        assert isinstance(extra, dict)
+        return {key: _merge(observations[key], rows, extra[key], extra_rows, use_extra) for key in observations}  # type: ignore[misc]
+    result = observations[rows]
+    result[use_extra] = np.asarray(extra)[extra_rows].reshape(result[use_extra].shape)
+    return result
 
 
 def next_observations_from_step(
