@@ -28,7 +28,7 @@ def test_default_config_is_added_only_for_our_algorithms():
     assert with_default_config(["--algo", "ppo"]) == ["--algo", "ppo"]
 
 
-@pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo"])
+@pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo", "ais_ppo_paper", "gru_ppo_paper"])
 def test_hyperparameter_files_cover_the_paper_tasks(algo):
     entries = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
     for env in (
@@ -44,8 +44,12 @@ def test_hyperparameter_files_cover_the_paper_tasks(algo):
         "default",
     ):
         assert env in entries, env
-    assert entries["Hopper-v5"]["n_steps"] == 2048 and entries["Hopper-v5"]["n_epochs"] == 12
-    assert ("ais_lambda" in entries["Hopper-v5"]) == (algo == "ais_ppo")
+    hopper = entries["Hopper-v5"]
+    if algo.endswith("_paper"):  # the paper's table, without normalisation
+        assert hopper["n_steps"] == 2048 and hopper["n_epochs"] == 12 and "normalize" not in hopper
+    else:  # the factor study's best configuration
+        assert hopper["normalize"] and "log_std_init=-2" in hopper["policy_kwargs"]
+    assert ("ais_lambda" in hopper) == algo.startswith("ais_ppo")
 
 
 @pytest.mark.parametrize("pair", [("ais_ppo", "gru_ppo"), ("ais_ppo_paper", "gru_ppo_paper")])

@@ -1,11 +1,14 @@
 # AISPPO hyperparameters for rl-zoo (python -m sb3_ais.zoo train --algo ais_ppo --env ENV).
-# MuJoCo entries: the paper's table "Hyperparameters" (Patil, Mahajan, Precup): Adam, gamma 0.99, log_std_init 0.0,
-# 12 PPO epochs, clip 0.2, no entropy bonus, batch 512, rollout 2048; GRU 256 with step size 1.5e-3 and lambda 0.3;
-# actor with one hidden layer of 32 and step size 3.5e-4. Observations are not normalised (the paper does not
-# pre-process the environments).
-default: &paper
+# MuJoCo entries: the best configuration of the factor study (benchmarks/RESULTS.md, "Factor study"): the paper's GRU
+# and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
+# tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
+# tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
+# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs. The paper's exact configuration is
+# ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
+default: &mujoco
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e6
+  normalize: true
   n_envs: 1
   n_steps: 2048
   batch_size: 512
@@ -19,21 +22,33 @@ default: &paper
   ais_lambda: 0.3
   ais_ipm: 'mmd_energy'
   sequence_length: 32
-  policy_kwargs: "dict(log_std_init=0.0, gru_hidden_size=256, net_arch=dict(pi=[32], vf=[32]))"
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
 
 HalfCheetah-v5:
-  <<: *paper
-Hopper-v5:
-  <<: *paper
+  <<: *mujoco
 Walker2d-v5:
-  <<: *paper
+  <<: *mujoco
 Ant-v5:
-  <<: *paper
+  <<: *mujoco
 Swimmer-v5:
-  <<: *paper
+  <<: *mujoco
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
 Humanoid-v5:
-  <<: *paper
+  <<: *mujoco
+Hopper-v5:
+  <<: *mujoco
+  n_steps: 512
+  batch_size: 32
+  n_epochs: 5
+  gamma: 0.999
+  gae_lambda: 0.99
+  learning_rate: !!float 9.80828e-05
+  ent_coef: 0.00229519
+  max_grad_norm: 0.7
+  vf_coef: 0.835671
+  ais_batch_size: 512
+  ais_n_epochs: 12
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), actor_critic_input='ais_and_features')"
 
 # Memory tasks (rl-zoo's velocity-masked envs). Not from the paper: chosen here for 1e5-step budgets.
 # CartPoleNoVel-v1 without VecNormalize: in benchmarks/RESULTS.md (3 seeds, 1e5 steps) AISPPO reached 500 / 343 / 500
