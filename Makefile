@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -56,6 +56,19 @@ benchmark-learning: $(STAMP)
 		--budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_no_normalize gru_ppo_no_normalize --envs PendulumNoVel-v1 \
 		--budget 100000 $(LEARNING_EVAL)
+
+# The factor study on MuJoCo at 300k steps (benchmarks/RESULTS.md, "Factor study"): the jobs committed in
+# benchmarks/results/factors_300k, resumable like the learning study.
+FACTORS := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/factors_300k
+benchmark-factors: $(STAMP)
+	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 --seeds 0 1 2 $(FACTORS)
+	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 --seeds 0 1 2 $(FACTORS)
+	$(PY) benchmarks/learning.py --algos ais_ppo_paper combo_norm_net --envs Hopper-v5 HalfCheetah-v5 --seeds 0 1 \
+		$(FACTORS)
+	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout --envs Hopper-v5 --seeds 0 $(FACTORS)
+	$(PY) benchmarks/learning.py --algos combo_norm_net_features --envs HalfCheetah-v5 --seeds 0 $(FACTORS)
+	$(PY) benchmarks/learning.py --algos paper_stored_states paper_ais_clip --envs Hopper-v5 HalfCheetah-v5 --seeds 0 \
+		$(FACTORS)
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

@@ -30,7 +30,9 @@ LABELS = {
     "ppo": "PPO (MLP)",
     "ppo_lstm": "RecurrentPPO (LSTM)",
     "gru_ppo": "GRU-PPO",
-    "ais_ppo": "AISPPO (MMD energy)",
+    "ais_ppo": "AISPPO (shipped defaults)",
+    "gru_ppo_paper": "GRU-PPO (paper's configuration)",
+    "ais_ppo_paper": "AISPPO (paper's configuration)",
     "ais_ppo_mmd_gaussian": "AISPPO (MMD Gaussian)",
     "ais_ppo_mmd_laplace": "AISPPO (MMD Laplace)",
     "ais_ppo_kl_gaussian": "AISPPO (KL, Gaussian)",
@@ -48,7 +50,7 @@ FACTOR_FOLDER = HERE / "results" / "factors_300k"
 # from the 300k study for reference.
 FACTOR_LABELS = {
     "ppo": "tuned PPO (MLP; reference, from the 300k study)",
-    "ais_ppo@b45cb84": "paper's configuration, code before the fixes (stored states, AIS clipped at 0.5, PPO on sequences)",
+    "ais_ppo_paper@b45cb84": "paper's configuration, code before the fixes (stored states, AIS clipped, PPO on sequences)",
     "ais_ppo_paper": "paper's configuration (this code: chained states, AIS unclipped, PPO on step minibatches)",
     "paper_stored_states": "paper + stored sequence-start states",
     "paper_exact_states": "paper + exact sequence-start states (whole episodes re-encoded every epoch)",
@@ -65,12 +67,18 @@ FACTOR_LABELS = {
     "combo_norm_net_rollout": "VecNormalize + PPO policy settings + PPO rollout values",
     "combo_norm_net_rollout_features": "VecNormalize + PPO policy settings + PPO rollout values + (z_t, s_t) input",
 }
-MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
+# The rows of the main table. On MuJoCo the GRU methods ran in the paper's configuration (ais_ppo_paper.yml) before the
+# factor study chose the shipped defaults (ais_ppo.yml); the memory tasks have one configuration (no _paper rows).
+MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo", "gru_ppo_paper", "ais_ppo_paper")
+# A study notes these as "not run" when they are missing.
+CORE_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
     "ppo": "tab:gray",
     "ppo_lstm": "tab:blue",
     "gru_ppo": "tab:orange",
     "ais_ppo": "tab:red",
+    "gru_ppo_paper": "navajowhite",
+    "ais_ppo_paper": "lightcoral",
     "ais_ppo_mmd_gaussian": "tab:green",
     "ais_ppo_mmd_laplace": "tab:purple",
     "ais_ppo_kl_gaussian": "tab:brown",
@@ -104,7 +112,7 @@ def load(folders: list[Path]) -> tuple[dict[Study, dict[str, list[dict]]], list[
     notes = []
     for (env, budget), by_algo in runs.items():
         main = [algo for algo in by_algo if algo in MAIN_ALGOS]
-        notes += [f"{env} at {budget} steps / {LABELS[algo]}: not run" for algo in MAIN_ALGOS if algo not in main]
+        notes += [f"{env} at {budget} steps / {LABELS[algo]}: not run" for algo in CORE_ALGOS if algo not in main]
         common = set.intersection(*({r["seed"] for r in by_algo[algo]} for algo in main)) if main else set()
         for algo in list(by_algo):
             kept = [r for r in by_algo[algo] if r["seed"] in common]
@@ -208,8 +216,8 @@ def factor_section(folder: Path, reference_folder: Path) -> list[str]:
         return []
     for path in sorted(reference_folder.glob("*.json")):
         record = json.loads(path.read_text())
-        if record["algo"] == "ppo" or (record["algo"] == "ais_ppo" and record.get("commit") == "b45cb84"):
-            name = "ppo" if record["algo"] == "ppo" else "ais_ppo@b45cb84"
+        if record["algo"] == "ppo" or (record["algo"] == "ais_ppo_paper" and record.get("commit") == "b45cb84"):
+            name = "ppo" if record["algo"] == "ppo" else "ais_ppo_paper@b45cb84"
             records[name][record["env"]].append(record)
     envs = sorted({env for by_env in records.values() for env in by_env})
     lines = [
@@ -233,7 +241,7 @@ def factor_section(folder: Path, reference_folder: Path) -> list[str]:
     commands = [
         f"- `{r['command']}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
         for name in FACTOR_LABELS
-        if name in records and name not in ("ppo", "ais_ppo@b45cb84")
+        if name in records and name not in ("ppo", "ais_ppo_paper@b45cb84")
         for env in envs
         for r in sorted(records[name].get(env, []), key=lambda r: r["seed"])
     ]
@@ -271,8 +279,9 @@ def main() -> None:
     variant_figures = []
     for study in studies:
         main_runs = {algo: records for algo, records in runs[study].items() if algo in MAIN_ALGOS}
-        # Variants are shown against AISPPO's main configuration.
-        variant_runs = {algo: records for algo, records in runs[study].items() if algo not in MAIN_ALGOS or algo == "ais_ppo"}
+        # Variants are shown against AISPPO's main configuration (the paper's, where the variants changed that).
+        reference = "ais_ppo_paper" if "ais_ppo_paper" in runs[study] else "ais_ppo"
+        variant_runs = {algo: records for algo, records in runs[study].items() if algo not in MAIN_ALGOS or algo == reference}
         if study in overview:
             plot_env(axes.flat[overview.index(study)], study, main_runs)
         _save_single(args.figures / f"learning_{_name(study)}.png", study, main_runs)
