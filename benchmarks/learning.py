@@ -17,6 +17,7 @@ import argparse
 import itertools
 import json
 import os
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -160,7 +161,7 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         "wall_seconds": wall,
         "commit": _commit(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
-        "command": "python " + " ".join(command[1:]).replace(log_folder, "<tmp>"),
+        "command": "python " + shlex.join(command[1:]).replace(log_folder, "<tmp>"),
     }
     out.write_text(json.dumps(record))
     return f"done {out.name} in {wall:.0f}s, final mean return {np.mean(data['results'][-1]):.1f}"

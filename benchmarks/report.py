@@ -15,6 +15,7 @@ plus the commands that produced them.
 import argparse
 import json
 import platform
+import shlex
 from collections import defaultdict
 from pathlib import Path
 
@@ -200,6 +201,14 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
     return rows
 
 
+def display_command(record: dict) -> str:
+    """The job's command as a reader pastes it into a shell: the ``-params`` overrides quoted."""
+    command = record["command"]
+    if not record.get("overrides") or " -params " not in command:
+        return command
+    return command.split(" -params ")[0] + " -params " + " ".join(shlex.quote(o) for o in record["overrides"])
+
+
 def factor_section(folder: Path, reference_folder: Path) -> list[str]:
     """
     The factor study's table: one row per configuration, per env the median and IQR of the final return at 300k.
@@ -239,7 +248,7 @@ def factor_section(folder: Path, reference_folder: Path) -> list[str]:
             cells.append(f"{np.median(finals):.0f} ({q1:.0f} – {q3:.0f}) [{seeds}]")
         lines.append(f"| `{name}`: {label} | " + " | ".join(cells) + " |")
     commands = [
-        f"- `{r['command']}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
+        f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
         for name in FACTOR_LABELS
         if name in records and name not in ("ppo", "ais_ppo_paper@b45cb84")
         for env in envs
@@ -290,7 +299,11 @@ def main() -> None:
             _save_single(args.figures / f"variants_{_name(study)}.png", study, variant_runs)
             variant_table += final_table(study[0], variant_runs)
             variant_figures.append(f"![{study[0]}, {study[1]} steps](figures/variants_{_name(study)}.png)")
-        commands += [f"- `{r['command']}` ({r['wall_seconds']:.0f} s)" for algo in runs[study] for r in runs[study][algo]]
+        commands += [
+            f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
+            for algo in runs[study]
+            for r in runs[study][algo]
+        ]
     fig.tight_layout()
     fig.savefig(args.figures / "learning_overview.png", dpi=110)
 
