@@ -15,6 +15,7 @@ plus the commands that produced them.
 import argparse
 import json
 import platform
+import re
 import shlex
 from collections import defaultdict
 from pathlib import Path
@@ -202,8 +203,13 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
 
 
 def display_command(record: dict) -> str:
-    """The job's command as a reader pastes it into a shell: the ``-params`` overrides quoted."""
-    command = record["command"]
+    """
+    The job's command as a reader runs it from the repository root (at the job's commit): ``python -m ...``, config
+    files relative to the root (older jobs recorded the snapshot directory they ran from), ``-params`` quoted.
+    """
+    command = re.sub(r"--conf-file \S*?/(sb3_ais|benchmarks)/hyperparams/", r"--conf-file \1/hyperparams/", record["command"])
+    if command.startswith("-m "):
+        command = "python " + command
     if not record.get("overrides") or " -params " not in command:
         return command
     return command.split(" -params ")[0] + " -params " + " ".join(shlex.quote(o) for o in record["overrides"])
