@@ -125,6 +125,10 @@ def test_gru_ppo_baseline_has_no_ais_head_and_trains_gru_with_ppo():
     assert any(not np.allclose(b, p.detach()) for b, p in zip(before, model.policy.gru.parameters()))
 
 
+def gru_ids_of(model):
+    return {id(p) for p in model.policy.gru.parameters()}
+
+
 def test_ppo_gradient_does_not_reach_gru_by_default():
     model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
     gru_ids = {id(p) for p in model.policy.gru.parameters()}
@@ -150,3 +154,7 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
     ais, features = undetached._encode_sequences(batch)
     undetached.ppo_losses(ais, features, batch, 0.2, None)[0].backward()
     assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in undetached.policy.gru.parameters())
+    # ...and is stepped by the AIS optimiser (the GRU is its parameter), not by PPO's.
+    ais_ids = {id(p) for group in undetached.policy.ais_optimizer.param_groups for p in group["params"]}
+    ppo_ids = {id(p) for group in undetached.policy.optimizer.param_groups for p in group["params"]}
+    assert gru_ids_of(undetached) <= ais_ids and gru_ids_of(undetached).isdisjoint(ppo_ids)

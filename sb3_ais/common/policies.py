@@ -90,7 +90,8 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     :param gru_hidden_size: Size of the GRU hidden state, i.e. of the AIS z_t (paper: 256)
     :param predictor_net_arch: Hidden layers of the reward and next-state predictors
     :param detach_ais: Stop the PPO loss from reaching the GRU (paper's Algorithm 1). False: PPO gradients flow
-        into the GRU too (the GRU-PPO baseline)
+        into the GRU too (the GRU-PPO baseline); with the AIS loss on, the GRU stays an AIS parameter, so those
+        gradients are stepped by the AIS optimiser at the AIS learning rate
     :param use_ais_loss: Build the AIS predictors and train the GRU with the AIS loss (set by the algorithm)
     :param transition_head: Form of P̂: ``"mean"`` (energy MMD), ``"gaussian"`` (diagonal Gaussian) or
         ``"mixture"`` (mixture of diagonal Gaussians); set by the algorithm from its ``ais_ipm``
