@@ -73,15 +73,22 @@ def test_readme_table_matches_committed_results():
     readme = (ROOT / "README.md").read_text()
     table = readme.split("Median over the 3 seeds of the final evaluation return:")[1].split("\n\n")[1]
     header, _, *rows = table.splitlines()
-    algos = {"PPO (MLP)": "ppo", "RecurrentPPO": "ppo_lstm", "GRU-PPO": "gru_ppo", "AISPPO": "ais_ppo"}
+    algos = {
+        "PPO (MLP)": "ppo",
+        "RecurrentPPO": "ppo_lstm",
+        "GRU-PPO": "gru_ppo",
+        "AISPPO": "ais_ppo",
+        "GRU-PPO, paper's config": "gru_ppo_paper",
+        "AISPPO, paper's config": "ais_ppo_paper",
+    }
     columns = [algos[name.strip()] for name in header.strip("|").split("|")[2:]]
     assert len(rows) >= 6
     for row in rows:
         env, budget, *cells = (cell.strip() for cell in row.strip("|").split("|"))
         by_algo = runs[(env.split(" ")[0], int(budget.rstrip("k")) * 1000)]
         for algo, cell in zip(columns, cells):
-            if cell == "not run":
-                assert algo not in by_algo, f"{env} {budget} {algo}: README says not run"
+            if cell in ("not run", "—"):  # "—": no such configuration (the paper's on a memory task)
+                assert algo not in by_algo, f"{env} {budget} {algo}: README says {cell}"
                 continue
             # A cell starts with the rounded median ("**1360**", "−14", "500 (165 with VecNormalize)").
             shown = float(cell.replace("**", "").replace("\u2212", "-").split(" ")[0])
@@ -123,3 +130,29 @@ def test_throughput_times_the_parts_of_the_update():
     assert all(part > 0 for part in parts)
     assert sum(parts) <= phases["train_s"] <= phases["total_s"]
     assert "gru_forward_s" not in throughput.time_phases(throughput.make_model("PPO", "Pendulum-v1", 4, 0), updates=1)
+
+
+def test_shipped_mujoco_defaults_are_the_factor_study_configurations_they_cite():
+    # ais_ppo.yml's MuJoCo entries must be what the factor study ran (the paper's file plus the variant's overrides),
+    # so that the study's rows are the shipped defaults' results.
+    import yaml
+    from torch import nn
+
+    learning = _load_script("learning")
+    hyperparams = ROOT / "sb3_ais" / "hyperparams"
+    shipped = yaml.safe_load((hyperparams / "ais_ppo.yml").read_text())
+    paper = yaml.safe_load((hyperparams / "ais_ppo_paper.yml").read_text())
+
+    def resolved(entry: dict) -> dict:
+        entry = dict(entry)
+        if isinstance(entry.get("policy_kwargs"), str):
+            entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
+        return entry
+
+    for env, variant in (("HalfCheetah-v5", "combo_norm_net"), ("Hopper-v5", "combo_norm_net_rollout_features")):
+        _, overrides = learning.overrides_for(variant, env)
+        ran = dict(paper[env])
+        for override in overrides:  # rl-zoo's -params: key:python-expression
+            key, value = override.split(":", 1)
+            ran[key] = eval(value, {"dict": dict, "nn": nn})
+        assert resolved(shipped[env]) == resolved(ran), env
