@@ -109,6 +109,11 @@ VARIANTS = {
 }
 
 
+# The factor-study variant that ais_ppo.yml's entry ships, per MuJoCo env (tests check that the two are the same
+# configuration): its jobs in results/factors_300k are the shipped defaults' results.
+SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm_net_rollout_features"}
+
+
 def overrides_for(algo: str, env: str) -> tuple[str, list[str]]:
     """The rl-zoo algorithm and the ``-params`` overrides of a benchmark algorithm on an env."""
     zoo_algo, overrides = VARIANTS[algo]

@@ -17,6 +17,7 @@ import json
 import platform
 import re
 import shlex
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -28,6 +29,9 @@ import numpy as np
 from scipy.stats import trim_mean
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from learning import SHIPPED_VARIANTS  # noqa: E402
+
 LABELS = {
     "ppo": "PPO (MLP)",
     "ppo_lstm": "RecurrentPPO (LSTM)",
@@ -111,6 +115,12 @@ def load(folders: list[Path]) -> tuple[dict[Study, dict[str, list[dict]]], list[
         for path in sorted(folder.glob("*.json")):
             record = json.loads(path.read_text())
             runs[(record["env"], record["budget"])][record["algo"]].append(record)
+    # The shipped MuJoCo defaults were run as factor-study variants (the same configuration, tested): show them as
+    # AISPPO's row of the 300k study.
+    for path in sorted(FACTOR_FOLDER.glob("*.json")):
+        record = json.loads(path.read_text())
+        if SHIPPED_VARIANTS.get(record["env"]) == record["algo"] and (record["env"], record["budget"]) in runs:
+            runs[(record["env"], record["budget"])]["ais_ppo"].append({**record, "algo": "ais_ppo"})
     notes = []
     for (env, budget), by_algo in runs.items():
         main = [algo for algo in by_algo if algo in MAIN_ALGOS]

@@ -149,7 +149,7 @@ def test_shipped_mujoco_defaults_are_the_factor_study_configurations_they_cite()
             entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
         return entry
 
-    for env, variant in (("HalfCheetah-v5", "combo_norm_net"), ("Hopper-v5", "combo_norm_net_rollout_features")):
+    for env, variant in learning.SHIPPED_VARIANTS.items():
         _, overrides = learning.overrides_for(variant, env)
         ran = dict(paper[env])
         for override in overrides:  # rl-zoo's -params: key:python-expression
