@@ -39,18 +39,21 @@ benchmark-throughput: $(STAMP)
 	$(PY) benchmarks/throughput.py
 
 # The committed study: memory tasks and MuJoCo at 100k steps, MuJoCo at 300k, the ablations on Hopper, the
-# VecNormalize and gradient-path variants (resumable: finished jobs are skipped).
+# VecNormalize and gradient-path variants (resumable: finished jobs are skipped). On MuJoCo the GRU methods ran in the
+# paper's configuration (*_paper.yml); the shipped defaults' MuJoCo runs are in benchmark-factors.
 # The same evaluation for every job.
 LEARNING_EVAL := --eval-freq 10000 --eval-episodes 5
 benchmark-learning: $(STAMP)
-	$(PY) benchmarks/learning.py --budget 100000 $(LEARNING_EVAL)
-	$(PY) benchmarks/learning.py --envs Hopper-v5 HalfCheetah-v5 --budget 300000 $(LEARNING_EVAL) \
-		--results benchmarks/results/learning_300k
+	$(PY) benchmarks/learning.py --envs CartPoleNoVel-v1 PendulumNoVel-v1 --budget 100000 $(LEARNING_EVAL)
+	$(PY) benchmarks/learning.py --algos ppo ppo_lstm gru_ppo_paper ais_ppo_paper --envs Hopper-v5 HalfCheetah-v5 \
+		--budget 100000 $(LEARNING_EVAL)
+	$(PY) benchmarks/learning.py --algos ppo ppo_lstm gru_ppo_paper ais_ppo_paper --envs Hopper-v5 HalfCheetah-v5 \
+		--budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
 	$(PY) benchmarks/learning.py --algos ais_ppo_mmd_gaussian ais_ppo_mmd_laplace ais_ppo_kl_gaussian --envs Hopper-v5 \
 		--budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_normalize gru_ppo_normalize --envs HalfCheetah-v5 \
 		--budget 100000 $(LEARNING_EVAL)
-	$(PY) benchmarks/learning.py --algos ais_ppo_normalize ais_ppo_undetached gru_ppo_no_normalize \
+	$(PY) benchmarks/learning.py --algos ais_ppo_normalize gru_ppo_normalize ais_ppo_undetached \
 		--envs CartPoleNoVel-v1 --budget 100000 $(LEARNING_EVAL)
 	$(PY) benchmarks/learning.py --algos ais_ppo_constant_lr gru_ppo_constant_lr --envs CartPoleNoVel-v1 --seeds 0 \
 		--budget 100000 $(LEARNING_EVAL)

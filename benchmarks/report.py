@@ -101,13 +101,14 @@ COLORS = {
 Study = tuple[str, int]  # (env, budget): the rows of one table block share both
 
 
-def load(folders: list[Path]) -> tuple[dict[Study, dict[str, list[dict]]], list[str]]:
+def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict[Study, dict[str, list[dict]]], list[str]]:
     """
     Read the job files. Within a study (env, budget) only the seeds that every compared algorithm (baselines and main
     AISPPO) has finished are kept, so that all its rows share budget and seeds; ablation variants are kept on those
     seeds too.
 
     :param folders: folders of job files
+    :param factor_folder: the factor study's job files (the shipped MuJoCo defaults' runs are there)
     :return: ``(runs[(env, budget)][algo] -> records, notes on left-out jobs)``
     """
     runs: dict[Study, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
@@ -117,7 +118,7 @@ def load(folders: list[Path]) -> tuple[dict[Study, dict[str, list[dict]]], list[
             runs[(record["env"], record["budget"])][record["algo"]].append(record)
     # The shipped MuJoCo defaults were run as factor-study variants (the same configuration, tested): show them as
     # AISPPO's row of the 300k study.
-    for path in sorted(FACTOR_FOLDER.glob("*.json")):
+    for path in sorted(factor_folder.glob("*.json")):
         record = json.loads(path.read_text())
         if SHIPPED_VARIANTS.get(record["env"]) == record["algo"] and (record["env"], record["budget"]) in runs:
             runs[(record["env"], record["budget"])]["ais_ppo"].append({**record, "algo": "ais_ppo"})
@@ -280,7 +281,7 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     parser.add_argument("--factors", type=Path, default=FACTOR_FOLDER, help="job files of the factor study")
     args = parser.parse_args()
-    runs, notes = load(args.results)
+    runs, notes = load(args.results, args.factors)
     runs = {study: by_algo for study, by_algo in runs.items() if by_algo}
     if not runs:
         parser.error(f"no results in {args.results}: run benchmarks/learning.py first")

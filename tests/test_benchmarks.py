@@ -29,10 +29,10 @@ def test_report_writes_table_and_figures(tmp_path):
     out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
     subprocess.run(
         [sys.executable, str(ROOT / "benchmarks" / "report.py"), "--results", str(results), "--figures", str(figures),
-         "--output", str(out)], check=True, capture_output=True,
+         "--output", str(out), "--factors", str(tmp_path / "no_factors")], check=True, capture_output=True,
     )  # fmt: skip
     text = out.read_text()
-    assert "| Fake-v0 | AISPPO (MMD energy) | 3 | 21.5 |" in text  # median over seeds of the last evaluation means
+    assert "| Fake-v0 | AISPPO (shipped defaults) | 3 | 21.5 |" in text  # median over seeds of the last evaluation means
     assert "| Fake-v0 | PPO (MLP) | 3 | 11.5 |" in text
     assert "| not recorded | 3000 |" in text  # the fake files carry no episode lengths
     assert (figures / "learning_Fake-v0_3k.png").exists() and (figures / "learning_overview.png").exists()
