@@ -400,8 +400,9 @@ class AISPPO(PPO):
                     keep = th.as_tensor(~self._last_episode_starts, dtype=th.float32, device=self.device).unsqueeze(1)  # type: ignore[operator]
                     hidden, previous_action = hidden * keep, previous_action * keep
                 hidden_before = hidden
-                actions, values, log_probs, hidden = self.policy(obs_tensor, hidden_before, previous_action)
-                encoded_actions = self.policy.action_encoder(actions)
+                actions, values, log_probs, (hidden, encoded_actions) = self.policy(
+                    obs_tensor, (hidden_before, previous_action)
+                )
             actions_np = actions.cpu().numpy()
             clipped_actions = self.policy.env_actions(actions_np)
 

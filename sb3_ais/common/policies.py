@@ -34,6 +34,7 @@ from stable_baselines3.common.torch_layers import (
     create_mlp,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from torch import nn
 
 from sb3_ais.common.actions import ActionEncoder
@@ -65,9 +66,15 @@ class GRUState(NamedTuple):
     previous_action: np.ndarray
 
 
-class AISActorCriticPolicy(ActorCriticPolicy):
+class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     """
     Actor-critic policy on a GRU history compressor trained as an approximate information state.
+
+    A subclass of sb3-contrib's ``RecurrentActorCriticPolicy`` with the GRU in place of its LSTMs (none is built) and
+    the same recurrent interface, with the policy's own state ``GRUState(hidden, previous_action)`` (tensors here,
+    arrays in ``predict``): ``forward(obs, state, episode_starts)``, ``get_distribution``, ``predict_values`` and
+    ``evaluate_actions(obs, actions, state, episode_starts)``. These run the GRU one step at a time (with resets at
+    episode starts); training uses the one-call path of ``encode_sequences``.
 
     :param observation_space: Observation space
     :param action_space: Action space
@@ -153,7 +160,9 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         self.transition_head = transition_head
         self.n_mixture_components = n_mixture_components
         self.actor_critic_input = actor_critic_input
-        super().__init__(
+        # ActorCriticPolicy's constructor, not RecurrentActorCriticPolicy's: that one builds LSTMs this policy does not use.
+        ActorCriticPolicy.__init__(
+            self,
             observation_space,
             action_space,
             lr_schedule,
@@ -305,11 +314,55 @@ class AISActorCriticPolicy(ActorCriticPolicy):
             keep = (1.0 - episode_starts.float()).unsqueeze(-1)
             hidden, previous_action = hidden * keep, previous_action * keep
         features = self.extract_features(obs)
-        gru_input = th.cat([features, previous_action], dim=1)
+        return self._gru_cell(features, hidden, previous_action), features
+
+    def _gru_cell(self, features: th.Tensor, hidden: th.Tensor, previous_action: th.Tensor) -> th.Tensor:
         # The fused cell with nn.GRU's own weights: half the per-call overhead of nn.GRU on a length-1 sequence.
         gru = self.gru
-        ais = th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
-        return ais, features
+        gru_input = th.cat([features, previous_action], dim=1)
+        return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
+
+    def encode_history(
+        self,
+        obs: PyTorchObs,
+        state: tuple[th.Tensor, th.Tensor],
+        episode_starts: th.Tensor | None,
+        actions: th.Tensor | None = None,
+    ) -> tuple[th.Tensor, th.Tensor, "GRUState"]:
+        """
+        Run the GRU step by step over n sequences of L steps (sb3-contrib's layout: the n * L observations flattened
+        sequence-major), resetting the state at episode starts.
+
+        :param obs: observations, n * L of them (L = 1: one step of n environments)
+        :param state: ``(hidden, previous_action)`` before each sequence, shapes ``(n, gru_hidden_size)`` and
+            ``(n, action_dim)``
+        :param episode_starts: 1 where an observation starts an episode, shape ``(n * L,)`` (None: none does)
+        :param actions: the actions taken at the n * L steps; needed for L > 1 (a_{t-1} inside a sequence) and to
+            return the next state's previous action
+        :return: ``(ais, features, state after the last step)``; without ``actions`` the returned state keeps the
+            previous action it was given (the next one is the action taken at the last step)
+        """
+        hidden, previous_action = state
+        n_sequences = hidden.shape[0]
+        features = self.extract_features(obs)
+        length, remainder = divmod(features.shape[0], n_sequences)
+        if remainder or length == 0:
+            raise ValueError(f"{features.shape[0]} observations are not a whole number of steps of {n_sequences} sequences")
+        if length > 1 and actions is None:
+            raise ValueError("more than one step per sequence needs the actions (they are the GRU's previous actions)")
+        starts = th.zeros(features.shape[0], device=features.device) if episode_starts is None else episode_starts
+        starts = starts.float().reshape(n_sequences, length)
+        step_features = features.reshape(n_sequences, length, -1)
+        encoded = None if actions is None else self.action_encoder(actions).reshape(n_sequences, length, -1)
+        outputs = []
+        for t in range(length):
+            keep = (1.0 - starts[:, t]).unsqueeze(-1)
+            hidden, previous_action = hidden * keep, previous_action * keep
+            hidden = self._gru_cell(step_features[:, t], hidden, previous_action)
+            outputs.append(hidden)
+            if encoded is not None:
+                previous_action = encoded[:, t]
+        return th.stack(outputs, dim=1).reshape(features.shape[0], -1), features, GRUState(hidden, previous_action)  # type: ignore[arg-type]
 
     def encode_sequences(self, features: th.Tensor, previous_actions: th.Tensor, initial_hidden: th.Tensor) -> th.Tensor:
         """
@@ -358,27 +411,81 @@ class AISActorCriticPolicy(ActorCriticPolicy):
     def forward(  # type: ignore[override]
         self,
         obs: PyTorchObs,
-        hidden: th.Tensor,
-        previous_action: th.Tensor,
+        state: tuple[th.Tensor, th.Tensor],
         episode_starts: th.Tensor | None = None,
         deterministic: bool = False,
-    ) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor, "GRUState"]:
         """
-        Act for one step in n environments.
+        Act for one step in n environments (sb3-contrib's ``forward``).
 
         :param obs: observations s_t
-        :param hidden: h_{t-1}
-        :param previous_action: encoded a_{t-1}
+        :param state: ``(hidden, previous_action)``: h_{t-1} and encoded a_{t-1}
         :param episode_starts: 1 where s_t starts an episode (None: none does)
         :param deterministic: take the mode of the action distribution
-        :return: ``(actions, values, log_probs, new_hidden)``
+        :return: ``(actions, values, log_probs, next state)``; the next state is ``GRUState(z_t, encoded a_t)``
         """
-        ais, features = self.gru_step_with_features(obs, hidden, previous_action, episode_starts)
+        ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
         distribution = self.action_distribution(ais, features)
         actions = distribution.get_actions(deterministic=deterministic)
         log_prob = distribution.log_prob(actions)
+        next_state = GRUState(ais, self.action_encoder(actions))  # type: ignore[arg-type]
         # As SB3's ActorCriticPolicy: actions in the shape of the action space (distributions work on flat ones).
-        return actions.reshape((-1, *self.action_space.shape)), self.value(ais, features), log_prob, ais  # type: ignore[misc]
+        shaped = actions.reshape((-1, *self.action_space.shape))  # type: ignore[misc]
+        return shaped, self.value(ais, features), log_prob, next_state
+
+    def get_distribution(  # type: ignore[override]
+        self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None = None
+    ) -> tuple[Distribution, th.Tensor]:
+        """
+        The action distribution π(· | z_t) for one step of n environments.
+
+        :param obs: observations s_t
+        :param state: ``(hidden, previous_action)`` before s_t
+        :param episode_starts: 1 where s_t starts an episode
+        :return: ``(distribution, z_t)``; the state for the next step is ``GRUState(z_t, encoded action taken)``
+        """
+        ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
+        return self.action_distribution(ais, features), ais
+
+    def predict_values(  # type: ignore[override]
+        self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None = None
+    ) -> th.Tensor:
+        """
+        V(z_t) for one step of n environments.
+
+        :param obs: observations s_t
+        :param state: ``(hidden, previous_action)`` before s_t
+        :param episode_starts: 1 where s_t starts an episode
+        :return: values, shape ``(n, 1)``
+        """
+        ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
+        return self.value(ais, features)
+
+    def evaluate_actions(  # type: ignore[override]
+        self, obs: PyTorchObs, actions: th.Tensor, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+        """
+        Values, log-likelihoods and entropy of the actions taken along n sequences of L steps (sb3-contrib's
+        ``evaluate_actions``: inputs flattened sequence-major, ``state`` the state before each sequence).
+
+        :param obs: observations, n * L
+        :param actions: actions taken, n * L (also the GRU's previous actions inside a sequence)
+        :param state: ``(hidden, previous_action)`` before each sequence
+        :param episode_starts: 1 where an observation starts an episode, shape ``(n * L,)``
+        :return: ``(values, log_prob, entropy)``
+        """
+        ais, features, _ = self.encode_history(obs, state, episode_starts, actions)
+        return self.evaluate_actions_on_ais(ais, actions, features)
+
+    def _predict(  # type: ignore[override]
+        self,
+        observation: PyTorchObs,
+        state: tuple[th.Tensor, th.Tensor],
+        episode_starts: th.Tensor | None = None,
+        deterministic: bool = False,
+    ) -> tuple[th.Tensor, "GRUState"]:
+        actions, _, _, next_state = self.forward(observation, state, episode_starts, deterministic)
+        return actions, next_state
 
     def evaluate_actions_on_ais(
         self, ais: th.Tensor, actions: th.Tensor, features: th.Tensor | None = None
@@ -393,17 +500,6 @@ class AISActorCriticPolicy(ActorCriticPolicy):
         """
         distribution = self.action_distribution(ais, features)
         return self.value(ais, features), distribution.log_prob(actions), distribution.entropy()
-
-    def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
-        raise NotImplementedError(
-            "AISActorCriticPolicy needs the history: use encode_sequences() then evaluate_actions_on_ais()"
-        )
-
-    def predict_values(self, obs: PyTorchObs) -> th.Tensor:
-        raise NotImplementedError("AISActorCriticPolicy needs the history: use gru_step() then value()")
-
-    def get_distribution(self, obs: PyTorchObs) -> Distribution:
-        raise NotImplementedError("AISActorCriticPolicy needs the history: use gru_step() then action_distribution()")
 
     # ----------------------------------------------------------------------------------------------------------------
     # AIS predictors and losses
@@ -537,11 +633,10 @@ class AISActorCriticPolicy(ActorCriticPolicy):
                 )
         starts = np.zeros(n_envs) if episode_start is None else np.asarray(episode_start, dtype=np.float32).reshape(n_envs)
         with th.no_grad():
-            ais, features = self.gru_step_with_features(
-                obs_tensor, hidden, previous_action, th.as_tensor(starts, device=self.device)
+            actions, next_state = self._predict(
+                obs_tensor, (hidden, previous_action), th.as_tensor(starts, device=self.device), deterministic
             )
-            actions = self.action_distribution(ais, features).get_actions(deterministic=deterministic)
-            new_state = GRUState(ais.cpu().numpy(), self.action_encoder(actions).cpu().numpy())
+            new_state = GRUState(next_state.hidden.cpu().numpy(), next_state.previous_action.cpu().numpy())
         actions_np = self.env_actions(actions.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]
         if not vectorized_env:
             actions_np = actions_np.squeeze(axis=0)

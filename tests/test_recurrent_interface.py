@@ -1,0 +1,92 @@
+"""AISActorCriticPolicy as sb3-contrib's RecurrentActorCriticPolicy: its methods agree with the rollout path."""
+
+from pathlib import Path
+
+import numpy as np
+import torch as th
+from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_ais import AISPPO
+from tests.conftest import FAST
+
+DATA = Path(__file__).parent / "data"
+
+
+class _Nothing(BaseCallback):
+    def _on_step(self) -> bool:
+        return True
+
+
+def _one_rollout(env_id: str = "CartPole-v1") -> AISPPO:
+    model = AISPPO("AISGRUPolicy", env_id, seed=0, **FAST)
+    model._setup_learn(FAST["n_steps"])
+    callback = _Nothing()
+    callback.init_callback(model)
+    assert model.collect_rollouts(model.env, callback, model.rollout_buffer, FAST["n_steps"])
+    return model
+
+
+def test_policy_is_a_recurrent_actor_critic_policy_without_lstms():
+    policy = AISPPO("AISGRUPolicy", "CartPole-v1", **FAST).policy
+    assert isinstance(policy, RecurrentActorCriticPolicy)
+    assert not any("lstm" in name for name in policy.state_dict())
+    optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
+    assert optimised == {id(p) for p in policy.parameters()}  # every parameter in exactly one optimiser, none stray
+
+
+def test_evaluate_actions_over_the_rollout_reproduces_its_values_and_log_probs():
+    model = _one_rollout()
+    buffer, policy = model.rollout_buffer, model.policy
+    # The whole rollout of the one env as one sequence, from the state stored before its first step.
+    obs = th.as_tensor(buffer.observations[:, 0])
+    actions = th.as_tensor(buffer.actions[:, 0]).long().flatten()
+    state = (th.as_tensor(buffer.hidden_before[:1, 0]), th.as_tensor(buffer.previous_actions[:1, 0]))
+    starts = th.as_tensor(buffer.episode_starts[:, 0])
+    starts[0] = 0  # the stored state already is the one after any reset at the first step
+    with th.no_grad():
+        values, log_prob, entropy = policy.evaluate_actions(obs, actions, state, starts)
+    assert np.allclose(log_prob.numpy(), buffer.log_probs[:, 0], atol=1e-5)
+    assert np.allclose(values.flatten().numpy(), buffer.values[:, 0], atol=1e-5)
+    assert entropy.shape == log_prob.shape
+
+
+def test_step_methods_agree_with_the_rollout_and_with_each_other():
+    model = _one_rollout()
+    buffer, policy = model.rollout_buffer, model.policy
+    for t in (0, 5, 17):
+        obs = th.as_tensor(buffer.observations[t])
+        state = (th.as_tensor(buffer.hidden_before[t]), th.as_tensor(buffer.previous_actions[t]))
+        with th.no_grad():
+            distribution, ais = policy.get_distribution(obs, state)
+            values = policy.predict_values(obs, state)
+            actions, forward_values, log_prob, next_state = policy(obs, state, deterministic=True)
+        taken = th.as_tensor(buffer.actions[t]).long().flatten()
+        assert np.allclose(distribution.log_prob(taken).numpy(), buffer.log_probs[t], atol=1e-5)
+        assert np.allclose(values.flatten().numpy(), buffer.values[t], atol=1e-5)
+        assert th.allclose(values, forward_values) and th.equal(actions, distribution.mode())
+        assert th.allclose(next_state.hidden, ais) and next_state.previous_action.shape == (1, 2)
+        assert th.allclose(log_prob, distribution.log_prob(actions))
+
+
+def test_predict_matches_forward_and_resets_at_episode_starts():
+    model = _one_rollout()
+    obs = np.ones((1, 4), dtype=np.float32)
+    action, state = model.predict(obs, episode_start=np.ones(1), deterministic=True)
+    zero = model.policy.initial_state(1)
+    with th.no_grad():
+        forward_action, _, _, next_state = model.policy(th.as_tensor(obs), zero, th.ones(1), deterministic=True)
+    assert action[0] == forward_action.item()
+    assert np.allclose(state.hidden, next_state.hidden.numpy()) and np.allclose(state.previous_action, np.eye(2)[action])
+
+
+def test_model_saved_before_the_recurrent_interface_loads_and_acts_the_same():
+    # Saved with commit d89f46d (policy subclassing ActorCriticPolicy); its deterministic action and state for an
+    # all-ones observation are stored next to it.
+    model = AISPPO.load(DATA / "aisppo_pendulum_d89f46d.zip", env=make_vec_env("Pendulum-v1", n_envs=1))
+    assert isinstance(model.policy, RecurrentActorCriticPolicy)
+    action, state = model.predict(np.ones((1, 3), dtype=np.float32), deterministic=True)
+    expected = np.load(DATA / "aisppo_pendulum_d89f46d_expected.npy")
+    assert np.allclose(np.concatenate([action.ravel(), state.hidden.ravel()]), expected, atol=1e-6)
+    model.learn(FAST["n_steps"], reset_num_timesteps=False)  # and trains on
