@@ -89,17 +89,18 @@ def test_kernel_mmd_equals_brute_force_double_sum(name):
         assert estimate[b].item() == pytest.approx(_brute_force_mmd(samples[b], target[b], k), rel=1e-6, abs=1e-9)
 
 
-def test_kernel_mmd_is_zero_in_expectation_when_model_is_right():
-    # P̂ = N(0, 1) in 1-D and x ~ N(0, 1): E[estimate] = MMD²(P̂, δ_x) averaged = E k(X, X') ... - the estimator is
-    # unbiased for MMD²(P̂, δ_x); averaged over x ~ P̂ it equals 1 - E k(W, W') > 0, the same for any correct model.
-    # What must hold: a shifted model scores worse than the right one.
+def test_kernel_mmd_estimate_averages_to_the_true_mmd_plus_a_model_free_constant():
+    # Averaged over x ~ P, the estimate of MMD²(P̂, δ_x) is MMD²(P̂, P) + (1 - E k(X, X')), X, X' ~ P: the constant
+    # does not depend on P̂, so the gradient is unbiased. In 1-D with P = N(0, 1), σ = 1, Gaussian kernel:
+    # E k(X, X') = 1/sqrt(3); for P̂ = N(μ, 1), E k(W, X) = exp(-μ²/6)/sqrt(3) and MMD² = 2 (E k(X, X') - E k(W, X)).
     th.manual_seed(2)
-    x = th.randn(20000, 1)
-    right = th.randn(20000, 16, 1)
-    wrong = right + 1.5
-    right_score = kernel_mmd_squared(right, x, gaussian_kernel, 1.0).mean()
-    wrong_score = kernel_mmd_squared(wrong, x, gaussian_kernel, 1.0).mean()
-    assert wrong_score > right_score + 0.1
+    x = th.randn(40000, 1)
+    constant = 1 - 1 / math.sqrt(3)
+    for shift in (0.0, 1.5):
+        samples = th.randn(40000, 16, 1) + shift
+        true_mmd = 2 * (1 - math.exp(-(shift**2) / 6)) / math.sqrt(3)
+        estimate = kernel_mmd_squared(samples, x, gaussian_kernel, 1.0).mean().item()
+        assert estimate == pytest.approx(true_mmd + constant, abs=0.01), shift
 
 
 def test_kernel_mmd_needs_two_samples():

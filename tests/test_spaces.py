@@ -30,7 +30,12 @@ def _learn(model):
 @pytest.mark.parametrize("name", list(ACTION_SPACES))
 def test_action_spaces(name):
     env = make_vec_env(lambda: SpaceEnv(BOX_OBS, ACTION_SPACES[name]), n_envs=2)
-    _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
+    model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
+    assert model.logger.name_to_value["train/ais_loss"] > 0
+    actions, state = model.predict(env.reset(), deterministic=False)
+    space = ACTION_SPACES[name]
+    assert all(space.contains(np.asarray(a, dtype=space.dtype)) for a in actions)
+    assert state.previous_action.shape == (2, model.policy.action_encoder.dim)
 
 
 @pytest.mark.parametrize(

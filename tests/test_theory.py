@@ -6,6 +6,7 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 
@@ -153,7 +154,8 @@ def test_diagnostics_callback_logs_epsilon_delta_and_bound(tmp_path):
     model.learn(128, callback=callback)
     diagnostics = callback.last_diagnostics
     assert diagnostics["epsilon"] >= diagnostics["epsilon_q90"] >= diagnostics["epsilon_q50"] >= 0
-    assert diagnostics["bound"] == pytest.approx(ais_bound(diagnostics["epsilon"], diagnostics["delta"], 0.99, 1.0))
+    # The theorem's bound 2 (ε + γ δ κ) / (1 - γ), written out.
+    assert diagnostics["bound"] == pytest.approx(2 * (diagnostics["epsilon"] + 0.99 * diagnostics["delta"]) / 0.01)
     with open(tmp_path / "progress.csv") as f:
         row = list(csv.DictReader(f))[-1]
     assert float(row["ais/epsilon"]) >= 0 and float(row["ais/delta"]) >= 0 and float(row["ais/bound"]) > 0
@@ -178,3 +180,25 @@ def test_a_markovian_one_bit_abstraction_is_optimal_from_state_0(gamma):
                 reachable.add(int(successor))
                 frontier.append(int(successor))
     assert reachable == {0, 1, 2}
+
+
+def test_estimated_epsilon_and_delta_are_the_prediction_errors_along_the_policys_own_rollout():
+    # An independent recomputation through predict(): the same seeded env, the same deterministic actions.
+    from sb3_ais.theory.diagnostics import estimate_ais_constants
+
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, n_steps=64, batch_size=32, n_epochs=1,
+                   policy_kwargs=dict(gru_hidden_size=16)).learn(64)  # fmt: skip
+    estimate = estimate_ais_constants(model, make_vec_env("Pendulum-v1", n_envs=1, seed=5), n_steps=40, deterministic=True)
+    env = make_vec_env("Pendulum-v1", n_envs=1, seed=5)
+    obs, state, starts, reward_errors, transition_errors = env.reset(), None, np.ones(1, dtype=bool), [], []
+    for _ in range(40):
+        action, state = model.predict(obs, state=state, episode_start=starts, deterministic=True)
+        with th.no_grad():
+            ais, encoded = th.as_tensor(state.hidden), th.as_tensor(state.previous_action)
+            predicted_reward = model.policy.predict_reward(ais, encoded).item()
+            predicted_next = model.policy.next_state_distribution(ais, encoded)["mean"].numpy()
+        obs, reward, starts, _ = env.step(action)
+        reward_errors.append(abs(reward[0] - predicted_reward))
+        transition_errors.append(np.linalg.norm(predicted_next - obs))  # Pendulum does not end within 40 steps
+    assert estimate["epsilon"] == pytest.approx(max(reward_errors), rel=1e-4)
+    assert estimate["delta"] == pytest.approx(max(transition_errors), rel=1e-4)
