@@ -117,15 +117,15 @@ def test_project_to_simplex():
     np.testing.assert_allclose(projected, [[0.6, 0.4], [1.0, 0.0], [0.5, 0.5]])
 
 
-def _four_state_model(timesteps: int = 2048) -> AISPPO:
+def _four_state_model(timesteps: int = 2048, device: str = "auto") -> AISPPO:
     env = make_vec_env("FourState-v0", n_envs=2, seed=0, env_kwargs=dict(k=10.0, max_episode_steps=20))
-    model = AISPPO("AISGRUPolicy", env, seed=0, gamma=0.5, n_steps=128, batch_size=64, n_epochs=2,
+    model = AISPPO("AISGRUPolicy", env, seed=0, gamma=0.5, n_steps=128, batch_size=64, n_epochs=2, device=device,
                    policy_kwargs=dict(gru_hidden_size=16))  # fmt: skip
     return model.learn(timesteps)
 
 
-def test_bound_covers_the_gap_of_the_ais_dp_policy():
-    model = _four_state_model()
+def test_bound_covers_the_gap_of_the_ais_dp_policy(device):
+    model = _four_state_model(device=device)
     gamma = 0.5
     analysis = analyse_four_state(model, gamma, 10.0, depth=5)
     optimal = value_iteration(P, R, gamma)[0][0]
@@ -146,8 +146,8 @@ def test_experiment_writes_the_documented_keys(tmp_path):
     assert result["optimal_value"] > result["best_memoryless_value"]
 
 
-def test_diagnostics_callback_logs_epsilon_delta_and_bound(tmp_path):
-    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, n_steps=64, batch_size=32, n_epochs=1,
+def test_diagnostics_callback_logs_epsilon_delta_and_bound(tmp_path, device):
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, n_steps=64, batch_size=32, n_epochs=1, device=device,
                    policy_kwargs=dict(gru_hidden_size=16))  # fmt: skip
     model.set_logger(configure(str(tmp_path), ["csv"]))
     callback = AISDiagnosticsCallback(gym.make("Pendulum-v1"), n_steps=30, kappa=1.0)

@@ -13,8 +13,10 @@ from tests.conftest import FAST
 def _step_by_step_states(model: AISPPO) -> tuple[th.Tensor, th.Tensor]:
     """h_{t-1} and z_t of every rollout step (one env), recomputed one step at a time with the current GRU."""
     buffer = model.rollout_buffer
-    obs, previous_actions = th.as_tensor(buffer.observations), th.as_tensor(buffer.previous_actions)
-    hidden = th.as_tensor(buffer.hidden_before[:1])  # the state the rollout started from
+    device = model.device
+    obs = th.as_tensor(buffer.observations, device=device)
+    previous_actions = th.as_tensor(buffer.previous_actions, device=device)
+    hidden = th.as_tensor(buffer.hidden_before[:1], device=device)  # the state the rollout started from
     befores, outputs = [], []
     with th.no_grad():
         for t in range(len(obs)):
@@ -23,11 +25,13 @@ def _step_by_step_states(model: AISPPO) -> tuple[th.Tensor, th.Tensor]:
             befores.append(hidden)
             hidden = model.policy.gru_step(obs[t : t + 1], hidden, previous_actions[t : t + 1])
             outputs.append(hidden)
-    return th.cat(befores), th.cat(outputs)
+    return th.cat(befores).cpu(), th.cat(outputs)
 
 
-def test_exact_sequence_start_states_match_step_by_step_recomputation():
-    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, sequence_start_states="exact", **FAST).learn(FAST["n_steps"])
+def test_exact_sequence_start_states_match_step_by_step_recomputation(device):
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, sequence_start_states="exact", device=device, **FAST).learn(
+        FAST["n_steps"]
+    )
     # learn() ran one update, so the GRU has moved since the rollout; the states the rollout stored are stale.
     stale = model.rollout_buffer.hidden_before.copy()
     ais, _ = model.encode_rollout()
@@ -35,6 +39,7 @@ def test_exact_sequence_start_states_match_step_by_step_recomputation():
     assert th.allclose(ais, reference_ais, atol=1e-5)
     assert np.allclose(model.rollout_buffer.hidden_before, reference_before.numpy(), atol=1e-5)
     assert not np.allclose(stale, reference_before.numpy(), atol=1e-3)
+    assert ais.device.type == th.device(device).type
 
 
 def test_chained_sequence_start_states_converge_to_the_exact_ones():
