@@ -52,6 +52,13 @@ LABELS = {
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
+ABLATION_FOLDER = HERE / "results" / "ablations_100k"
+ABLATION_LABELS = {
+    "ais_ppo_paper": "MMD, energy distance (the paper's default)",
+    "ais_ppo_mmd_gaussian": "MMD, Gaussian kernel, median-heuristic bandwidth",
+    "ais_ppo_mmd_laplace": "MMD, Laplace kernel, median-heuristic bandwidth",
+    "ais_ppo_kl_gaussian": "KL surrogate, diagonal Gaussian",
+}
 # The factor study's rows (benchmarks/learning.py FACTORS), in the order of the table; the first two and the last come
 # from the 300k study for reference.
 FACTOR_LABELS = {
@@ -223,34 +230,39 @@ def display_command(record: dict) -> str:
         command = "python " + command
     if not record.get("overrides") or " -params " not in command:
         return command
-    return command.split(" -params ")[0] + " -params " + " ".join(shlex.quote(o) for o in record["overrides"])
+    return command.split(" -params ")[0] + " -params " + " ".join(_shell_word(o) for o in record["overrides"])
 
 
-def factor_section(folder: Path, reference_folder: Path) -> list[str]:
-    """
-    The factor study's table: one row per configuration, per env the median and IQR of the final return at 300k.
+def _shell_word(text: str) -> str:
+    # Double quotes read better than shlex's '"'"' around Python strings in single quotes; both are what bash needs.
+    if shlex.quote(text) == text or "'" not in text:
+        return shlex.quote(text)
+    if not any(c in text for c in '"$`\\!'):
+        return f'"{text}"'
+    return shlex.quote(text)
 
-    :param folder: the factor study's job files
-    :param reference_folder: the 300k study (tuned PPO and AISPPO before the fixes, for reference)
-    :return: Markdown lines (empty if no factor job has finished)
-    """
+
+def _read_by_algo_and_env(folder: Path) -> dict[str, dict[str, list[dict]]]:
     records: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     for path in sorted(folder.glob("*.json")):
         record = json.loads(path.read_text())
         records[record["algo"]][record["env"]].append(record)
-    if not records:
-        return []
-    for path in sorted(reference_folder.glob("*.json")):
-        record = json.loads(path.read_text())
-        if record["algo"] == "ppo" or (record["algo"] == "ais_ppo_paper" and record.get("commit") == "b45cb84"):
-            name = "ppo" if record["algo"] == "ppo" else "ais_ppo_paper@b45cb84"
-            records[name][record["env"]].append(record)
+    return records
+
+
+def configuration_table(
+    records: dict[str, dict[str, list[dict]]], labels: dict[str, str], references: tuple[str, ...] = ()
+) -> list[str]:
+    """
+    One row per configuration (in the order of ``labels``), per env the median (IQR) and each seed's final return,
+    then the command of every job (except the ``references``, whose commands are listed with their own study).
+    """
     envs = sorted({env for by_env in records.values() for env in by_env})
     lines = [
         "| configuration | " + " | ".join(f"{env}: median (IQR) [seeds]" for env in envs) + " |",
         "|---|" + "---|" * len(envs),
     ]
-    for name, label in FACTOR_LABELS.items():
+    for name, label in labels.items():
         if name not in records:
             continue
         cells = []
@@ -266,12 +278,37 @@ def factor_section(folder: Path, reference_folder: Path) -> list[str]:
         lines.append(f"| `{name}`: {label} | " + " | ".join(cells) + " |")
     commands = [
         f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
-        for name in FACTOR_LABELS
-        if name in records and name not in ("ppo", "ais_ppo_paper@b45cb84")
+        for name in labels
+        if name in records and name not in references
         for env in envs
         for r in sorted(records[name].get(env, []), key=lambda r: r["seed"])
     ]
-    return [*lines, "", "Commands of the factor jobs:", "", *commands, ""]
+    return [*lines, "", "Commands:", "", *commands, ""]
+
+
+def factor_section(folder: Path, reference_folder: Path) -> list[str]:
+    """
+    The factor study's table: one row per configuration, per env the median and IQR of the final return at 300k.
+
+    :param folder: the factor study's job files
+    :param reference_folder: the 300k study (tuned PPO and AISPPO before the fixes, for reference)
+    :return: Markdown lines (empty if no factor job has finished)
+    """
+    records = _read_by_algo_and_env(folder)
+    if not records:
+        return []
+    for path in sorted(reference_folder.glob("*.json")):
+        record = json.loads(path.read_text())
+        if record["algo"] == "ppo" or (record["algo"] == "ais_ppo_paper" and record.get("commit") == "b45cb84"):
+            name = "ppo" if record["algo"] == "ppo" else "ais_ppo_paper@b45cb84"
+            records[name][record["env"]].append(record)
+    return configuration_table(records, FACTOR_LABELS, references=("ppo", "ais_ppo_paper@b45cb84"))
+
+
+def ablation_section(folder: Path) -> list[str]:
+    """The IPM ablation rerun with this code (median kernel bandwidth): one row per IPM."""
+    records = _read_by_algo_and_env(folder)
+    return configuration_table(records, ABLATION_LABELS) if records else []
 
 
 def main() -> None:
@@ -355,6 +392,18 @@ def main() -> None:
                 *factor_section(args.factors, HERE / "results" / "learning_300k"),
             ]
             if args.factors.exists()
+            else []
+        ),
+        *(
+            [
+                "## IPM ablation with this code (Hopper-v5, 100k steps, paper's configuration)",
+                "",
+                "The kernel rows of the ablation below used a fixed bandwidth of 1, nearly flat on raw MuJoCo",
+                "observations; rerun here with the median-heuristic bandwidth (the default now), next to MMD energy.",
+                "",
+                *ablation_section(ABLATION_FOLDER),
+            ]
+            if ABLATION_FOLDER.exists() and any(ABLATION_FOLDER.glob("*.json"))
             else []
         ),
         "## Ablations and variants (AISPPO's main configuration repeated for reference)",
