@@ -24,7 +24,7 @@ from sb3_ais.common.buffers import (
     SequenceInputs,
     next_observations_from_step,
 )
-from sb3_ais.common.ipm import IPM_NAMES, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
+from sb3_ais.common.ipm import IPM_NAMES, KERNELS, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.sequences import scatter_to_sequences
 
@@ -518,11 +518,9 @@ class AISPPO(PPO):
         encoded_actions = self.policy.action_encoder(batch.actions)
         reward_loss = F.mse_loss(self.policy.predict_reward(ais, encoded_actions), batch.ais_rewards)
         next_state = self.policy.next_state_target(batch.next_observations)
-        bandwidth = (
-            median_heuristic_bandwidth(next_state)
-            if self.ais_kernel_bandwidth == "median" and next_state.shape[0] > 1
-            else (1.0 if self.ais_kernel_bandwidth == "median" else float(self.ais_kernel_bandwidth))
-        )
+        bandwidth = 1.0 if self.ais_kernel_bandwidth == "median" else float(self.ais_kernel_bandwidth)
+        if self.ais_ipm in KERNELS and self.ais_kernel_bandwidth == "median" and next_state.shape[0] > 1:
+            bandwidth = median_heuristic_bandwidth(next_state)  # only the kernel IPMs have a bandwidth
         transition_loss = self.policy.transition_loss(
             self.policy.next_state_distribution(ais, encoded_actions),
             next_state,
