@@ -58,6 +58,8 @@ ABLATION_LABELS = {
     "ais_ppo_mmd_gaussian": "MMD, Gaussian kernel, median-heuristic bandwidth",
     "ais_ppo_mmd_laplace": "MMD, Laplace kernel, median-heuristic bandwidth",
     "ais_ppo_kl_gaussian": "KL surrogate, diagonal Gaussian",
+    "paper_stored_states": "MMD energy, sequence-start states as stored in the rollout (instead of chained)",
+    "paper_ais_clip": "MMD energy, AIS gradients clipped at 0.5 (instead of not clipped)",
 }
 # The factor study's rows (benchmarks/learning.py FACTORS), in the order of the table; the first two and the last come
 # from the 300k study for reference.
@@ -396,10 +398,12 @@ def main() -> None:
         ),
         *(
             [
-                "## IPM ablation with this code (Hopper-v5, 100k steps, paper's configuration)",
+                "## IPM and training-path ablation with this code (Hopper-v5, 100k steps, paper's configuration)",
                 "",
                 "The kernel rows of the ablation below used a fixed bandwidth of 1, nearly flat on raw MuJoCo",
-                "observations; rerun here with the median-heuristic bandwidth (the default now), next to MMD energy.",
+                "observations; rerun here with the median-heuristic bandwidth (the default now), next to MMD energy,",
+                "and with the two training-path fixes undone one at a time (stored sequence-start states; AIS",
+                "gradients clipped at 0.5 as before).",
                 "",
                 *ablation_section(ABLATION_FOLDER),
             ]
