@@ -60,18 +60,16 @@ benchmark-learning: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo_no_normalize gru_ppo_no_normalize --envs PendulumNoVel-v1 \
 		--budget 100000 $(LEARNING_EVAL)
 
-# The factor study on MuJoCo at 300k steps (benchmarks/RESULTS.md, "Factor study"): the jobs committed in
-# benchmarks/results/factors_300k, resumable like the learning study.
+# The factor study (benchmarks/RESULTS.md, "Factor study"): the shipped MuJoCo defaults at 300k steps (whose jobs are
+# AISPPO's 300k rows) and, at 100k on Hopper-v5, the IPMs with the median kernel bandwidth and the training-path
+# fixes undone one at a time. Resumable like the learning study.
 FACTORS := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/factors_300k
+ABLATIONS := --budget 100000 $(LEARNING_EVAL) --results benchmarks/results/ablations_100k
 benchmark-factors: $(STAMP)
 	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 --seeds 0 1 2 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 --seeds 0 1 2 $(FACTORS)
-	$(PY) benchmarks/learning.py --algos ais_ppo_paper combo_norm_net --envs Hopper-v5 HalfCheetah-v5 --seeds 0 1 \
-		$(FACTORS)
-	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout --envs Hopper-v5 --seeds 0 $(FACTORS)
-	$(PY) benchmarks/learning.py --algos combo_norm_net_features --envs HalfCheetah-v5 --seeds 0 $(FACTORS)
-	$(PY) benchmarks/learning.py --algos paper_stored_states paper_ais_clip --envs Hopper-v5 HalfCheetah-v5 --seeds 0 \
-		$(FACTORS)
+	$(PY) benchmarks/learning.py --algos ais_ppo_paper ais_ppo_mmd_gaussian ais_ppo_mmd_laplace paper_stored_states \
+		paper_ais_clip --envs Hopper-v5 --seeds 0 1 $(ABLATIONS)
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
