@@ -387,9 +387,14 @@ def main() -> None:
             [
                 "## Factor study: what limits AISPPO on MuJoCo (300k steps)",
                 "",
-                "Final return per seed in brackets (seed 0 first); one thing changed from the paper's configuration per",
-                "row, then combinations. Same evaluation as above (5 episodes every 10k steps). The reading is in",
-                "the README's Results section.",
+                "Final return per seed in brackets (seed 0 first). Same evaluation as above (5 episodes every 10k",
+                "steps). The rows run here are the configurations the shipped defaults come from; one-factor rows at",
+                "300k were not run for compute (a job took 19-31 min per core on this day's machine). The only",
+                "one-factor evidence at 300k is the one-seed pilot quoted in the issue that started this study",
+                "(HalfCheetah-v5, seed 0, code before the fixes, evaluation every 50k): paper's configuration 1286;",
+                "sequence-start states refreshed 1338; AIS unclipped 1444; both 1299; VecNormalize 3530; both +",
+                "VecNormalize 1342; + tuned PPO's policy settings 4885 (seed 1: 5116; Hopper-v5 seed 0: 410). The",
+                "training-path fixes are measured one at a time at 100k below. The reading is in the README.",
                 "",
                 *factor_section(args.factors, HERE / "results" / "learning_300k"),
             ]
