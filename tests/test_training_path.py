@@ -15,8 +15,8 @@ def _step_by_step_states(model: AISPPO) -> tuple[th.Tensor, th.Tensor]:
     buffer = model.rollout_buffer
     device = model.device
     obs = th.as_tensor(buffer.observations, device=device)
-    previous_actions = th.as_tensor(buffer.previous_actions, device=device)
-    hidden = th.as_tensor(buffer.hidden_before[:1], device=device)  # the state the rollout started from
+    previous_actions = buffer.previous_actions.to(device)
+    hidden = buffer.hidden_before[:1].to(device)  # the state the rollout started from
     befores, outputs = [], []
     with th.no_grad():
         for t in range(len(obs)):
@@ -33,11 +33,11 @@ def test_exact_sequence_start_states_match_step_by_step_recomputation(device):
         FAST["n_steps"]
     )
     # learn() ran one update, so the GRU has moved since the rollout; the states the rollout stored are stale.
-    stale = model.rollout_buffer.hidden_before.copy()
+    stale = model.rollout_buffer.hidden_before.cpu().numpy()
     ais, _ = model.encode_rollout()
     reference_before, reference_ais = _step_by_step_states(model)
     assert th.allclose(ais, reference_ais, atol=1e-5)
-    assert np.allclose(model.rollout_buffer.hidden_before, reference_before.numpy(), atol=1e-5)
+    assert np.allclose(model.rollout_buffer.hidden_before.cpu().numpy(), reference_before.numpy(), atol=1e-5)
     assert not np.allclose(stale, reference_before.numpy(), atol=1e-3)
     assert ais.device.type == th.device(device).type
 
@@ -49,7 +49,7 @@ def test_chained_sequence_start_states_converge_to_the_exact_ones():
     errors = []
     for _ in range(n_sequences):
         ais, _ = model.encode_rollout()
-        errors.append(np.abs(model.rollout_buffer.hidden_before - reference_before.numpy()).max())
+        errors.append(np.abs(model.rollout_buffer.hidden_before.cpu().numpy() - reference_before.numpy()).max())
     # Each pass makes one more sequence exact: the stale states of the rollout are gone after n_sequences passes.
     assert errors[0] > 1e-3 and errors[-1] < 1e-5
     assert th.allclose(ais, reference_ais, atol=1e-5)
@@ -61,14 +61,14 @@ def test_stored_sequence_start_states_are_left_as_the_rollout_stored_them():
 
     class Capture(BaseCallback):
         def _on_rollout_end(self) -> None:
-            captured["hidden_before"] = self.model.rollout_buffer.hidden_before.copy()
+            captured["hidden_before"] = self.model.rollout_buffer.hidden_before.cpu().numpy()
 
         def _on_step(self) -> bool:
             return True
 
     model.learn(FAST["n_steps"], callback=Capture())
     stored = captured["hidden_before"][:, 0]  # (n_steps, n_envs=1, hidden) before flattening
-    assert np.array_equal(model.rollout_buffer.hidden_before, stored)
+    assert np.array_equal(model.rollout_buffer.hidden_before.cpu().numpy(), stored)
 
 
 @pytest.mark.parametrize("actor_critic_input", ["ais", "ais_and_features"])

@@ -335,7 +335,7 @@ class AISPPO(PPO):
     def _excluded_save_params(self) -> list[str]:
         # The recurrent state belongs to the current episodes of the current env, like _last_obs's history.
         # (_train_stats and _last_loss are the current update's statistics.)
-        return [*super()._excluded_save_params(), "_last_gru_state", "_train_stats", "_last_loss"]
+        return [*super()._excluded_save_params(), "_last_gru_state", "_train_stats", "_last_loss", "_epoch_losses"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
@@ -432,9 +432,7 @@ class AISPPO(PPO):
                 rewards = rewards.astype(np.float32, copy=True)
                 rewards[truncated] += self.gamma * terminal_values
 
-            rollout_buffer.add_ais_fields(
-                hidden_before.cpu().numpy(), previous_action.cpu().numpy(), ais_rewards, next_obs, dones
-            )
+            rollout_buffer.add_ais_fields(hidden_before, previous_action, ais_rewards, next_obs, dones)
             rollout_buffer.add(
                 self._last_obs,  # type: ignore[arg-type]
                 actions_np,
@@ -503,8 +501,9 @@ class AISPPO(PPO):
             hidden_before[1:] = ais[:-1]
             assert buffer.episode_segments is not None
             kept = buffer.episode_segments.starts
-            hidden_before[th.as_tensor(kept, device=ais.device)] = th.as_tensor(buffer.hidden_before[kept], device=ais.device)
-            buffer.set_hidden_before(hidden_before.cpu().numpy())
+            kept_index = th.as_tensor(kept, device=ais.device)
+            hidden_before[kept_index] = buffer.hidden_before[kept_index]
+            buffer.set_hidden_before(hidden_before)
         return ais, features
 
     def ais_losses(self, ais: th.Tensor, batch: AISRolloutBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
@@ -578,10 +577,20 @@ class AISPPO(PPO):
             returns=buffer.to_torch(buffer.returns[indices].flatten()),
         )
 
-    def _check_finite(self, name: str, loss: th.Tensor, parts: dict[str, th.Tensor]) -> None:
-        if not th.isfinite(loss):
-            detail = ", ".join(f"{key} {value.item()}" for key, value in parts.items())
-            raise NonFiniteLossError(f"{name} loss is {loss.item()} ({detail}) at update {self._n_updates}")
+    def _check_losses(self, deferred: bool = False) -> None:
+        # On an accelerator the losses are checked once per epoch (deferred=True at the epoch's end): one host sync
+        # instead of one per minibatch; a non-finite loss has then been stepped and the error may come from the next
+        # operation that reads the corrupted parameters. On the CPU the check is free and runs at every minibatch,
+        # before the step.
+        if not deferred and self.device.type != "cpu":
+            return
+        losses = self._epoch_losses
+        self._epoch_losses = []
+        if not losses or bool(th.isfinite(th.stack([loss for _, loss, _ in losses])).all()):
+            return
+        name, loss, parts = next(item for item in losses if not th.isfinite(item[1]))
+        detail = ", ".join(f"{key} {value.item()}" for key, value in parts.items())
+        raise NonFiniteLossError(f"{name} loss is {loss.item()} ({detail}) at update {self._n_updates}")
 
     def _step(self, optimizer: th.optim.Optimizer, parameters: list[th.nn.Parameter], max_norm: float | None) -> None:
         if max_norm is not None:
@@ -595,27 +604,33 @@ class AISPPO(PPO):
         loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio = self.ppo_losses(
             ais, features, samples, clip_range, clip_range_vf
         )
-        self._check_finite("PPO", loss, {"policy": policy_loss, "value": value_loss})
+        self._epoch_losses.append(("PPO", loss.detach(), {"policy": policy_loss.detach(), "value": value_loss.detach()}))
+        self._check_losses()
+        # Statistics stay tensors until the update ends (no host sync per minibatch).
         with th.no_grad():
-            approx_kl_div = float(th.mean((th.exp(log_ratio) - 1) - log_ratio))
-        stats = self._train_stats
-        stats["pg"].append(policy_loss.item())
-        stats["value"].append(value_loss.item())
-        stats["entropy"].append(entropy_loss.item())
-        stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
-        stats["kl"].append(approx_kl_div)
-        stop = self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl
+            approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio)
+            stats = self._train_stats
+            stats["pg"].append(policy_loss.detach())
+            stats["value"].append(value_loss.detach())
+            stats["entropy"].append(entropy_loss.detach())
+            stats["clip"].append(th.mean((th.abs(ratio - 1) > clip_range).float()))
+            stats["kl"].append(approx_kl_div)
+        if self.target_kl is None:
+            return loss, False
+        stop = float(approx_kl_div) > 1.5 * self.target_kl  # the one sync target_kl needs
         if stop and self.verbose >= 1:
-            print(f"Early stopping due to reaching max kl: {approx_kl_div:.2f}")
+            print(f"Early stopping due to reaching max kl: {float(approx_kl_div):.2f}")
         return loss, stop
 
     def _ais_minibatch_loss(self, ais: th.Tensor, batch: AISRolloutBufferSamples) -> th.Tensor:
         """AIS loss of one minibatch, with its statistics recorded."""
         ais_loss, reward_loss, transition_loss = self.ais_losses(ais, batch)
-        self._check_finite("AIS", ais_loss, {"reward": reward_loss, "transition": transition_loss})
-        self._train_stats["ais"].append(ais_loss.item())
-        self._train_stats["ais_reward"].append(reward_loss.item())
-        self._train_stats["ais_transition"].append(transition_loss.item())
+        parts = {"reward": reward_loss.detach(), "transition": transition_loss.detach()}
+        self._epoch_losses.append(("AIS", ais_loss.detach(), parts))
+        self._check_losses()
+        self._train_stats["ais"].append(ais_loss.detach())
+        self._train_stats["ais_reward"].append(parts["reward"])
+        self._train_stats["ais_transition"].append(parts["transition"])
         return ais_loss
 
     def _detached_epoch(
@@ -696,6 +711,7 @@ class AISPPO(PPO):
             key: [] for key in ("entropy", "pg", "value", "kl", "clip", "ais", "ais_reward", "ais_transition")
         }
         self._last_loss = th.zeros(())
+        self._epoch_losses: list[tuple[str, th.Tensor, dict[str, th.Tensor]]] = []
 
         ppo_running = True
         ais_epochs = self.ais_n_epochs if self.use_ais_loss else 0
@@ -707,13 +723,17 @@ class AISPPO(PPO):
                 )
             elif epoch < self.n_epochs:
                 ppo_running = self._coupled_epoch(rng, epoch, clip_range, clip_range_vf)
+            self._check_losses(deferred=True)
             self._n_updates += 1
             if not ppo_running and not (self.policy.detach_ais and epoch + 1 < ais_epochs):
                 break
         self._record_train_stats(clip_range, clip_range_vf)
 
     def _record_train_stats(self, clip_range: float, clip_range_vf: float | None) -> None:
-        stats = self._train_stats
+        # One host copy for all the update's statistics.
+        stats = {
+            key: th.stack(values).cpu().numpy() if values else np.array([np.nan]) for key, values in self._train_stats.items()
+        }
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
         self.logger.record("train/entropy_loss", np.mean(stats["entropy"]))
         self.logger.record("train/policy_gradient_loss", np.mean(stats["pg"]))

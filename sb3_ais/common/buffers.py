@@ -86,8 +86,9 @@ class _AISStorage:
         super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)  # type: ignore[call-arg]
 
     def _reset_ais_fields(self, hidden_size: int, action_dim: int) -> None:
-        self.hidden_before = np.zeros((self.buffer_size, self.n_envs, hidden_size), dtype=np.float32)
-        self.previous_actions = np.zeros((self.buffer_size, self.n_envs, action_dim), dtype=np.float32)
+        # The recurrent fields stay on the model's device (tensors): the rollout writes them without a host copy.
+        self.hidden_before = th.zeros((self.buffer_size, self.n_envs, hidden_size), device=self.device)
+        self.previous_actions = th.zeros((self.buffer_size, self.n_envs, action_dim), device=self.device)
         self.ais_rewards = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         # s_{t+1} where it is not the next step's observation: terminal observations (flat index (pos, env) of the
         # step that ended the episode -> observation) and the observations after the rollout's last step.
@@ -100,8 +101,8 @@ class _AISStorage:
 
     def add_ais_fields(
         self,
-        hidden_before: np.ndarray,
-        previous_actions: np.ndarray,
+        hidden_before: th.Tensor,
+        previous_actions: th.Tensor,
         ais_rewards: np.ndarray,
         next_obs: np.ndarray | dict,
         dones: np.ndarray,
@@ -149,8 +150,11 @@ class _AISStorage:
         return _merge(self.observations, np.where(stored, 0, index), self._next_extra, -index[stored] - 1, stored)
 
     def _flatten_ais_fields(self) -> None:
-        for name in ("hidden_before", "previous_actions", "ais_rewards"):
-            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])  # type: ignore[attr-defined]
+        self.ais_rewards = self.swap_and_flatten(self.ais_rewards)  # type: ignore[attr-defined]
+        # swap_and_flatten for the device tensors: (n_steps, n_envs, d) -> env-major (n_envs * n_steps, d)
+        for name in ("hidden_before", "previous_actions"):
+            field = self.__dict__[name]
+            self.__dict__[name] = field.transpose(0, 1).reshape(-1, field.shape[-1])
 
     def prepare_sequences(self, sequence_length: int) -> None:
         """
@@ -172,7 +176,7 @@ class _AISStorage:
         self._prepare_next_observations()
         self.generator_ready = True
 
-    def set_hidden_before(self, hidden_before: np.ndarray) -> None:
+    def set_hidden_before(self, hidden_before: th.Tensor) -> None:
         """
         Replace the stored h_{t-1} of every step (flat, env-major), e.g. by states recomputed with the current GRU.
 
@@ -181,7 +185,7 @@ class _AISStorage:
         assert self.generator_ready, "call prepare_sequences() first"
         if hidden_before.shape != self.hidden_before.shape:
             raise ValueError(f"hidden_before has shape {hidden_before.shape}, expected {self.hidden_before.shape}")
-        self.hidden_before = hidden_before.astype(np.float32, copy=False)
+        self.hidden_before = hidden_before.to(self.device, th.float32)
 
     def sequence_samples(self, layout: SequenceLayout, sequence_ids: np.ndarray) -> AISRolloutBufferSamples:
         """
@@ -202,8 +206,8 @@ class _AISStorage:
             returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
             next_observations=self._to_torch_obs(self.next_observations_of(flat)),
             ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
-            previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
-            initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
+            previous_actions=self.previous_actions[th.as_tensor(flat, device=self.device)],
+            initial_hidden=self.hidden_before[th.as_tensor(indices[:, 0], device=self.device)],
             sequence_mask=th.as_tensor(mask, device=self.device),
             flat_indices=th.as_tensor(flat, device=self.device),
         )
@@ -219,8 +223,8 @@ class _AISStorage:
         flat = indices[mask]
         return SequenceInputs(
             observations=self._gather_obs(self.observations, flat),
-            previous_actions=self.to_torch(self.previous_actions[flat]),  # type: ignore[attr-defined]
-            initial_hidden=self.to_torch(self.hidden_before[indices[:, 0]]),  # type: ignore[attr-defined]
+            previous_actions=self.previous_actions[th.as_tensor(flat, device=self.device)],
+            initial_hidden=self.hidden_before[th.as_tensor(indices[:, 0], device=self.device)],
             sequence_mask=th.as_tensor(mask, device=self.device),
             flat_indices=th.as_tensor(flat, device=self.device),
         )
