@@ -592,9 +592,11 @@ class AISPPO(PPO):
         detail = ", ".join(f"{key} {value.item()}" for key, value in parts.items())
         raise NonFiniteLossError(f"{name} loss is {loss.item()} ({detail}) at update {self._n_updates}")
 
-    def _step(self, optimizer: th.optim.Optimizer, parameters: list[th.nn.Parameter], max_norm: float | None) -> None:
+    @staticmethod
+    def _step(optimizer: th.optim.Optimizer, max_norm: float | None) -> None:
+        # Each optimiser clips its own parameters (the two sets are disjoint).
         if max_norm is not None:
-            th.nn.utils.clip_grad_norm_(parameters, max_norm)
+            th.nn.utils.clip_grad_norm_([p for group in optimizer.param_groups for p in group["params"]], max_norm)
         optimizer.step()
 
     def _ppo_minibatch_loss(
@@ -657,7 +659,7 @@ class AISPPO(PPO):
                     break
                 self.policy.optimizer.zero_grad()
                 loss.backward()
-                self._step(self.policy.optimizer, self.policy.ppo_parameters(), self.max_grad_norm)
+                self._step(self.policy.optimizer, self.max_grad_norm)
                 self._last_loss = loss.detach()
         if train_ais:
             assert self.policy.ais_optimizer is not None
@@ -665,7 +667,7 @@ class AISPPO(PPO):
                 ais_loss = self._ais_minibatch_loss(self._encode_sequences(batch)[0], batch)
                 self.policy.ais_optimizer.zero_grad()
                 ais_loss.backward()
-                self._step(self.policy.ais_optimizer, self.policy.ais_parameters(), self.ais_max_grad_norm)
+                self._step(self.policy.ais_optimizer, self.ais_max_grad_norm)
         return ppo_running
 
     def _coupled_epoch(self, rng: np.random.Generator, epoch: int, clip_range: float, clip_range_vf: float | None) -> bool:
@@ -688,9 +690,9 @@ class AISPPO(PPO):
             if ais_optimizer is not None:
                 ais_optimizer.zero_grad()
             total_loss.backward()
-            self._step(self.policy.optimizer, self.policy.ppo_parameters(), self.max_grad_norm)
+            self._step(self.policy.optimizer, self.max_grad_norm)
             if ais_optimizer is not None:
-                self._step(ais_optimizer, self.policy.ais_parameters(), self.ais_max_grad_norm)
+                self._step(ais_optimizer, self.ais_max_grad_norm)
             self._last_loss = loss.detach()
         return True
 
