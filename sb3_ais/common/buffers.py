@@ -195,10 +195,9 @@ class _AISStorage:
         :param sequence_ids: which sequences
         :return: the samples, valid steps in sequence-major order
         """
-        indices, mask = padded_indices(layout, sequence_ids)
-        flat = indices[mask]
+        inputs, flat = self._sequence_inputs(layout, sequence_ids)
         return AISRolloutBufferSamples(
-            observations=self._gather_obs(self.observations, flat),
+            **inputs._asdict(),
             actions=self.to_torch(self.actions[flat]),  # type: ignore[attr-defined]
             old_values=self.to_torch(self.values[flat].flatten()),  # type: ignore[attr-defined]
             old_log_prob=self.to_torch(self.log_probs[flat].flatten()),  # type: ignore[attr-defined]
@@ -206,10 +205,6 @@ class _AISStorage:
             returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
             next_observations=self._to_torch_obs(self.next_observations_of(flat)),
             ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
-            previous_actions=self.previous_actions[th.as_tensor(flat, device=self.device)],
-            initial_hidden=self.hidden_before[th.as_tensor(indices[:, 0], device=self.device)],
-            sequence_mask=th.as_tensor(mask, device=self.device),
-            flat_indices=th.as_tensor(flat, device=self.device),
         )
 
     def sequence_inputs(self, layout: SequenceLayout, sequence_ids: np.ndarray) -> SequenceInputs:
@@ -219,15 +214,21 @@ class _AISStorage:
         :param layout: ``self.layout`` or ``self.episode_segments``
         :param sequence_ids: which sequences
         """
+        return self._sequence_inputs(layout, sequence_ids)[0]
+
+    def _sequence_inputs(self, layout: SequenceLayout, sequence_ids: np.ndarray) -> tuple[SequenceInputs, np.ndarray]:
+        # The GRU's inputs, and the flat indices of the valid steps for gathering the other fields.
         indices, mask = padded_indices(layout, sequence_ids)
         flat = indices[mask]
-        return SequenceInputs(
+        flat_indices = th.as_tensor(flat, device=self.device)
+        inputs = SequenceInputs(
             observations=self._gather_obs(self.observations, flat),
-            previous_actions=self.previous_actions[th.as_tensor(flat, device=self.device)],
+            previous_actions=self.previous_actions[flat_indices],
             initial_hidden=self.hidden_before[th.as_tensor(indices[:, 0], device=self.device)],
             sequence_mask=th.as_tensor(mask, device=self.device),
-            flat_indices=th.as_tensor(flat, device=self.device),
+            flat_indices=flat_indices,
         )
+        return inputs, flat
 
     def sequence_minibatches(
         self, batch_size: int, sequence_length: int, rng: np.random.Generator
