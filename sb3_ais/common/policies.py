@@ -484,8 +484,10 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         episode_starts: th.Tensor | None = None,
         deterministic: bool = False,
     ) -> tuple[th.Tensor, "GRUState"]:
-        actions, _, _, next_state = self.forward(observation, state, episode_starts, deterministic)
-        return actions, next_state
+        # forward() without the critic: acting needs no value.
+        distribution, ais = self.get_distribution(observation, state, episode_starts)
+        actions = distribution.get_actions(deterministic=deterministic)
+        return actions.reshape((-1, *self.action_space.shape)), GRUState(ais, self.action_encoder(actions))  # type: ignore[arg-type, misc]
 
     def evaluate_actions_on_ais(
         self, ais: th.Tensor, actions: th.Tensor, features: th.Tensor | None = None
