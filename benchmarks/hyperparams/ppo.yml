@@ -32,6 +32,56 @@ HalfCheetah-v5:
   max_grad_norm: 0.8
   vf_coef: 0.58096
   policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+# Walker2d-v4 and Humanoid-v4: rl-zoo's tuned entries (Humanoid's n_timesteps is rl-zoo's 1e7; the benchmark sets -n).
+Walker2d-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  batch_size: 32
+  n_steps: 512
+  gamma: 0.99
+  learning_rate: !!float 5.05041e-05
+  ent_coef: 0.000585045
+  clip_range: 0.1
+  n_epochs: 20
+  gae_lambda: 0.95
+  max_grad_norm: 1
+  vf_coef: 0.871923
+Humanoid-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e7
+  batch_size: 256
+  n_steps: 512
+  gamma: 0.95
+  learning_rate: !!float 3.56987e-05
+  ent_coef: 0.00238306
+  clip_range: 0.3
+  n_epochs: 5
+  gae_lambda: 0.9
+  max_grad_norm: 2
+  vf_coef: 0.431892
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+# Swimmer-v4: rl-zoo's tuned entry (on its MuJoCo defaults: VecNormalize, SB3's PPO defaults otherwise).
+Swimmer-v5:
+  normalize: true
+  n_envs: 4
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  n_steps: 1024
+  batch_size: 256
+  gamma: 0.9999
+  learning_rate: !!float 6e-4
+  gae_lambda: 0.98
+# Ant-v4: rl-zoo has no tuned entry (its tuned Ant values are commented out); its MuJoCo defaults: VecNormalize and
+# SB3's PPO defaults (n_steps 2048, batch 64, 10 epochs, lr 3e-4, 64-64 tanh).
+Ant-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
 CartPoleNoVel-v1:
   normalize: true
   n_envs: 8

@@ -15,6 +15,8 @@ Hopper-v5: &paper
   policy_kwargs: "dict(log_std_init=0.0, lstm_hidden_size=256, shared_lstm=True, enable_critic_lstm=False, net_arch=dict(pi=[32], vf=[32]))"
 HalfCheetah-v5:
   <<: *paper
+Walker2d-v5:
+  <<: *paper
 CartPoleNoVel-v1:
   normalize: true
   n_envs: 8
