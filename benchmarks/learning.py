@@ -104,6 +104,10 @@ VARIANTS = {
     # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and on CartPoleNoVel.
     "ais_ppo_normalize": ("ais_ppo_paper", ["normalize:True"]),
     "gru_ppo_normalize": ("gru_ppo_paper", ["normalize:True"]),
+    # Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline
+    # sb3-contrib's maintainers suggest trying before a recurrent policy.
+    "ppo_frame_stack_4": ("ppo", ["frame_stack:4"]),
+    "ppo_frame_stack_16": ("ppo", ["frame_stack:16"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }
@@ -164,6 +168,8 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         "returns": data["results"].tolist(),
         "episode_lengths": data["ep_lengths"].tolist(),
         "wall_seconds": wall,
+        # Training and evaluation together, as a user waits for them.
+        "steps_per_second": budget / wall,
         "commit": _commit(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
         "command": "python " + shlex.join(command[1:]).replace(log_folder, "<tmp>"),

@@ -46,3 +46,45 @@ PendulumNoVel-v1:
   use_sde: true
   sde_sample_freq: 4
   policy_kwargs: "dict(ortho_init=False, activation_fn=nn.ReLU, lstm_hidden_size=64, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"
+
+
+# POPGym memory tasks (Morad et al., ICLR 2023; pip install 'sb3-ais[memory]', then --env popgym-...). One shared
+# entry for every row of the memory benchmark (PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO, AISPPO): the same
+# rollout, discount and optimiser values, so that rows differ by their memory. Not tuned per task: rl-zoo's
+# memory-task scale (8 envs) with SB3's PPO learning rate and a small entropy bonus for the discrete-action tasks.
+# Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
+# SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
+# Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
+popgym-PositionOnlyCartPoleEasy-v0: &popgym
+  policy: 'MlpLstmPolicy'
+  n_timesteps: !!float 5e5
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_envs: 8
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  policy_kwargs: "dict(ortho_init=False, activation_fn=nn.ReLU, lstm_hidden_size=128, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"
+popgym-NoisyPositionOnlyPendulumEasy-v0:
+  <<: *popgym
+  ent_coef: 0.0
+popgym-RepeatPreviousEasy-v0:
+  <<: *popgym
+  env_wrapper:
+    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
+popgym-CountRecallEasy-v0:
+  <<: *popgym
+  env_wrapper:
+    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
+popgym-AutoencodeEasy-v0:
+  <<: *popgym
+  env_wrapper:
+    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
+popgym-BattleshipEasy-v0:
+  <<: *popgym
+  env_wrapper:
+    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: true}

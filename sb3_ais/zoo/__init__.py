@@ -3,6 +3,7 @@ rl-zoo integration: registers ``ais_ppo`` (AISPPO) and ``gru_ppo`` (the GRU-PPO 
 table, with default hyperparameter files shipped in ``sb3_ais/hyperparams`` and an Optuna sampler.
 """
 
+import importlib.util
 from pathlib import Path
 from typing import Any
 
@@ -130,3 +131,26 @@ def with_default_config(argv: list[str]) -> list[str]:
     if algo in ZOO_ALGOS and not has_config:
         return [*argv, "--conf-file", str(HYPERPARAMS_DIR / f"{algo}.yml")]
     return list(argv)
+
+
+def with_gym_packages(argv: list[str]) -> list[str]:
+    """
+    Add ``--gym-packages popgym`` to rl-zoo arguments whose ``--env`` is a POPGym id (``popgym-...``) when the user
+    named no gym package, so that the POPGym ids are registered; a clear error if POPGym is not installed.
+
+    :param argv: rl_zoo3 train or enjoy arguments
+    :return: the arguments, possibly with the package added
+    """
+    env = None
+    for i, arg in enumerate(argv):
+        if arg == "--env" and i + 1 < len(argv):
+            env = argv[i + 1]
+        elif arg.startswith("--env="):
+            env = arg.split("=", 1)[1]
+    if env is None or not env.startswith("popgym-"):
+        return list(argv)
+    if importlib.util.find_spec("popgym") is None:
+        raise SystemExit(f"--env {env} is a POPGym task, and POPGym is not installed: pip install 'sb3-ais[memory]'")
+    if any(arg == "--gym-packages" or arg.startswith("--gym-packages=") for arg in argv):
+        return list(argv)
+    return [*argv, "--gym-packages", "popgym"]

@@ -20,18 +20,18 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(2)
     command, rest = args[0], args[1:]
 
-    from sb3_ais.zoo import register_with_zoo, with_default_config
+    from sb3_ais.zoo import register_with_zoo, with_default_config, with_gym_packages
 
     register_with_zoo()
     if command == "train":
         from rl_zoo3.train import train
 
-        sys.argv = ["rl_zoo3.train", *with_default_config(rest)]
+        sys.argv = ["rl_zoo3.train", *with_default_config(with_gym_packages(rest))]
         train()
     else:
         from rl_zoo3.enjoy import enjoy
 
-        sys.argv = ["rl_zoo3.enjoy", *rest]
+        sys.argv = ["rl_zoo3.enjoy", *with_gym_packages(rest)]
         enjoy()
 
 

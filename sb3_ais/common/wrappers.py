@@ -1,0 +1,109 @@
+"""
+POPGym (Morad et al., ICLR 2023) observations in a form Stable-Baselines3 accepts.
+
+POPGym's diagnostic tasks return ``Tuple`` observations (e.g. Autoencode: ``Tuple(Discrete(2), Discrete(4))``),
+which SB3 policies do not take, and some tasks are only solvable when the agent sees its previous action
+(``obs_requires_prev_action``, e.g. Battleship, whose observation is only "hit or miss"). POPGym's own wrappers
+need the bare POPGym env (not the one ``gym.make`` returns) and still produce ``Tuple`` spaces, so this module
+provides a wrapper that gives SB3 a ``MultiDiscrete`` observation, and one that gives the same as one-hot ``Box``
+(what SB3's policies make of a ``MultiDiscrete`` anyway; frame-stacking and sb3-contrib's RecurrentPPO, which fails
+on ``MultiDiscrete`` observations, need a ``Box``). Use them through rl-zoo's ``env_wrapper``:
+
+.. code-block:: yaml
+
+    env_wrapper:
+      - sb3_ais.common.wrappers.MultiDiscreteObservation:
+          previous_action: true
+"""
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+def _discrete_sizes(space: spaces.Space, what: str) -> list[int]:
+    """The number of values of each discrete component of ``space`` (which must be discrete throughout)."""
+    if isinstance(space, spaces.Discrete):
+        if space.start != 0:
+            raise ValueError(f"{what}: Discrete spaces must start at 0, got start={space.start}")
+        return [int(space.n)]
+    if isinstance(space, spaces.MultiDiscrete):
+        if space.nvec.ndim != 1:
+            raise ValueError(f"{what}: MultiDiscrete spaces must be one-dimensional, got nvec of shape {space.nvec.shape}")
+        return [int(n) for n in space.nvec]
+    if isinstance(space, spaces.MultiBinary):
+        return [2] * int(np.prod(space.shape))
+    if isinstance(space, spaces.Tuple):
+        return [size for part in space.spaces for size in _discrete_sizes(part, what)]
+    raise ValueError(f"{what} must be Discrete, MultiDiscrete, MultiBinary or a Tuple of them, got {space}")
+
+
+def _discrete_values(space: spaces.Space, value: Any) -> list[int]:
+    """The components of a value of a discrete space, in the order of ``_discrete_sizes``."""
+    if isinstance(space, spaces.Tuple):
+        return [v for part, item in zip(space.spaces, value) for v in _discrete_values(part, item)]
+    return [int(v) for v in np.asarray(value).reshape(-1)]
+
+
+class MultiDiscreteObservation(gym.Wrapper):
+    """
+    Turn a discrete observation (``Discrete``, ``MultiDiscrete``, ``MultiBinary`` or a ``Tuple`` of them) into one
+    ``MultiDiscrete``, optionally followed by the previous action.
+
+    The previous action is shifted by one so that 0 means "no action yet" (the first step of an episode), which no
+    real action can be mistaken for.
+
+    :param env: the environment (its observation space must be discrete throughout)
+    :param previous_action: append the previous action (the action space must be discrete too)
+    """
+
+    def __init__(self, env: gym.Env, previous_action: bool = False) -> None:
+        super().__init__(env)
+        self.previous_action = previous_action
+        sizes = _discrete_sizes(env.observation_space, "MultiDiscreteObservation: the observation space")
+        self._n_action_values = 0
+        if previous_action:
+            action_sizes = _discrete_sizes(env.action_space, "MultiDiscreteObservation(previous_action=True): the action space")
+            sizes += [size + 1 for size in action_sizes]
+            self._n_action_values = len(action_sizes)
+        self.observation_space = spaces.MultiDiscrete(sizes)
+
+    def _observation(self, observation: Any, action: Any | None) -> np.ndarray:
+        values = _discrete_values(self.env.observation_space, observation)
+        if self.previous_action:
+            if action is None:
+                values += [0] * self._n_action_values
+            else:
+                values += [v + 1 for v in _discrete_values(self.env.action_space, action)]
+        return np.asarray(values, dtype=np.int64)
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        observation, info = self.env.reset(**kwargs)
+        return self._observation(observation, None), info
+
+    def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        observation, reward, terminated, truncated, info = self.env.step(action)
+        return self._observation(observation, action), reward, terminated, truncated, info
+
+
+class OneHotObservation(MultiDiscreteObservation):
+    """
+    ``MultiDiscreteObservation`` as one ``Box`` of concatenated one-hot vectors (one per component), the encoding
+    SB3's policies apply to ``MultiDiscrete`` observations themselves.
+
+    :param env: the environment (its observation space must be discrete throughout)
+    :param previous_action: append the previous action, one-hot with an extra "no action yet" value
+    """
+
+    def __init__(self, env: gym.Env, previous_action: bool = False) -> None:
+        super().__init__(env, previous_action=previous_action)
+        self._sizes = self.observation_space.nvec.astype(np.int64)
+        self._offsets = np.concatenate([[0], np.cumsum(self._sizes)[:-1]])
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(int(self._sizes.sum()),), dtype=np.float32)
+
+    def _observation(self, observation: Any, action: Any | None) -> np.ndarray:
+        one_hot = np.zeros(self.observation_space.shape, dtype=np.float32)
+        one_hot[self._offsets + super()._observation(observation, action)] = 1.0
+        return one_hot
