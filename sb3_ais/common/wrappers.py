@@ -65,7 +65,7 @@ class MultiDiscreteObservation(gym.Wrapper):
         sizes = _discrete_sizes(env.observation_space, "MultiDiscreteObservation: the observation space")
         self._n_action_values = 0
         if previous_action:
-            action_sizes = _discrete_sizes(env.action_space, "MultiDiscreteObservation(previous_action=True): the action space")
+            action_sizes = _discrete_sizes(env.action_space, "MultiDiscreteObservation: the action space")
             sizes += [size + 1 for size in action_sizes]
             self._n_action_values = len(action_sizes)
         self.observation_space = spaces.MultiDiscrete(sizes)
