@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-memory report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -13,7 +13,7 @@ $(PY):
 
 $(STAMP): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet $(TORCH_PIN)
-	$(PY) -m pip install --quiet -e ".[zoo,bench,tests]"
+	$(PY) -m pip install --quiet -e ".[zoo,bench,tests,memory]"
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -70,6 +70,18 @@ benchmark-factors: $(STAMP)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 --seeds 0 1 2 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos ais_ppo_paper ais_ppo_mmd_gaussian ais_ppo_mmd_laplace paper_stored_states \
 		paper_ais_clip --envs Hopper-v5 --seeds 0 1 $(ABLATIONS)
+
+# The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
+# their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).
+# Resumable like the learning study.
+POPGYM_ENVS := popgym-RepeatPreviousEasy-v0 popgym-CountRecallEasy-v0 popgym-AutoencodeEasy-v0 \
+	popgym-PositionOnlyCartPoleEasy-v0 popgym-NoisyPositionOnlyPendulumEasy-v0 popgym-BattleshipEasy-v0
+MEMORY_ALGOS := ppo ppo_frame_stack_4 ppo_frame_stack_16 ppo_lstm gru_ppo ais_ppo
+benchmark-memory: $(STAMP)
+	$(PY) benchmarks/learning.py --algos $(MEMORY_ALGOS) --envs $(POPGYM_ENVS) --budget 500000 --eval-freq 10000 \
+		--eval-episodes 10 --results benchmarks/results/memory_500k
+	$(PY) benchmarks/learning.py --algos $(MEMORY_ALGOS) --envs CartPoleNoVel-v1 PendulumNoVel-v1 --budget 100000 \
+		$(LEARNING_EVAL)
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
