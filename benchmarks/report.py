@@ -49,6 +49,8 @@ LABELS = {
     "gru_ppo_no_normalize": "GRU-PPO (no VecNormalize)",
     "ais_ppo_normalize": "AISPPO (VecNormalize)",
     "gru_ppo_normalize": "GRU-PPO (VecNormalize)",
+    "ppo_frame_stack_4": "PPO, 4 frames stacked",
+    "ppo_frame_stack_16": "PPO, 16 frames stacked",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -104,7 +106,18 @@ COLORS = {
     "gru_ppo_no_normalize": "darkorange",
     "ais_ppo_normalize": "darkred",
     "gru_ppo_normalize": "darkorange",
+    "ppo_frame_stack_4": "tab:olive",
+    "ppo_frame_stack_16": "tab:green",
 }
+# The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
+MEMORY_FOLDER = HERE / "results" / "memory_500k"
+MEMORY_ALGOS = ("ppo", "ppo_frame_stack_4", "ppo_frame_stack_16", "ppo_lstm", "gru_ppo", "ais_ppo")
+NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
+# POPGym's returns lie in [-1, 1] by construction; a difference of medians within this is called a tie.
+POPGYM_TIE = 0.05
+# The paper's six MuJoCo tasks, compared at this budget (the win/loss line).
+MUJOCO_TASKS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5", "Humanoid-v5", "Swimmer-v5")
+MUJOCO_BUDGET = 300_000
 
 
 Study = tuple[str, int]  # (env, budget): the rows of one table block share both
@@ -313,12 +326,137 @@ def ablation_section(folder: Path) -> list[str]:
     return configuration_table(records, ABLATION_LABELS) if records else []
 
 
+def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]]) -> list[str]:
+    """
+    On how many of the six MuJoCo tasks AISPPO's median final return (shipped defaults, 300k steps) beats each
+    baseline's, counting only tasks where both rows ran.
+
+    :param runs: the studies of ``load``
+    :return: Markdown lines (one per baseline)
+    """
+    lines = []
+    for baseline in ("ppo", "gru_ppo", "ppo_lstm"):
+        wins, losses = [], []
+        for env in MUJOCO_TASKS:
+            by_algo = runs.get((env, MUJOCO_BUDGET), {})
+            if "ais_ppo" in by_algo and baseline in by_algo:
+                ours, theirs = np.median(final_returns(by_algo["ais_ppo"])), np.median(final_returns(by_algo[baseline]))
+                (wins if ours > theirs else losses).append(f"{env} {ours:.0f} vs {theirs:.0f}")
+        not_run = len(MUJOCO_TASKS) - len(wins) - len(losses)
+        lines.append(
+            f"- AISPPO vs {LABELS[baseline]}: ahead on {len(wins)} of {len(wins) + len(losses)} tasks run"
+            + (f" ({'; '.join(wins)})" if wins else "")
+            + (f", behind on {len(losses)} ({'; '.join(losses)})" if losses else "")
+            + (f"; {not_run} of the six not run for both yet" if not_run else "")
+            + "."
+        )
+    return lines
+
+
+def mmer(record: dict) -> float:
+    """POPGym's MMER of one run: the maximum over evaluations of the mean episodic return."""
+    return float(max(np.mean(returns) for returns in record["returns"]))
+
+
+def _common_seeds(by_algo: dict[str, list[dict]]) -> dict[str, list[dict]]:
+    common = set.intersection(*({r["seed"] for r in records} for records in by_algo.values()))
+    return {
+        algo: sorted((r for r in records if r["seed"] in common), key=lambda r: r["seed"]) for algo, records in by_algo.items()
+    }
+
+
+def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
+    """
+    The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
+    AISPPO's wins, ties and losses against RecurrentPPO and frame-stacked PPO; POPGym's normalised mean per row.
+
+    :param folder: job files of the POPGym runs
+    :param novel_folder: job files of the 100k study (its NoVel-task runs are the suite's two rl-zoo tasks; the first
+        of ``--results``)
+    :param figure: where to write the learning curves (one panel per task)
+    :return: Markdown lines (empty if no POPGym job has finished)
+    """
+    records = _read_by_algo_and_env(folder)
+    if not records:
+        return []
+    by_env: dict[str, dict[str, list[dict]]] = defaultdict(dict)
+    for algo, envs in records.items():
+        for env, runs in envs.items():
+            by_env[env][algo] = runs
+    novel = _read_by_algo_and_env(novel_folder)
+    for env in NOVEL_ENVS:
+        for algo in MEMORY_ALGOS:
+            if novel.get(algo, {}).get(env):
+                by_env[env][algo] = novel[algo][env]
+    envs = sorted(e for e in by_env if e.startswith("popgym-")) + [e for e in NOVEL_ENVS if e in by_env]
+    lines = [
+        "| task | row | seeds | final return, median (IQR) | MMER, median | steps/s, median | time to result (s), median |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER (POPGym) / final (NoVel)
+    n_columns = 4
+    fig, axes = plt.subplots(-(-len(envs) // n_columns), n_columns, figsize=(5 * n_columns, 4 * -(-len(envs) // n_columns)),
+                             squeeze=False)  # fmt: skip
+    for ax in axes.flat[len(envs) :]:
+        ax.set_visible(False)
+    for index, env in enumerate(envs):
+        by_algo = _common_seeds({algo: by_env[env][algo] for algo in MEMORY_ALGOS if algo in by_env[env]})
+        plot_env(axes.flat[index], (env, next(iter(by_algo.values()))[0]["budget"]), by_algo)
+        for algo, runs in by_algo.items():
+            finals = final_returns(runs)
+            q1, q3 = np.percentile(finals, [25, 75])
+            popgym = env.startswith("popgym-")
+            score = float(np.median([mmer(r) for r in runs]))
+            medians[env][algo] = score if popgym else float(np.median(finals))
+            walls = [r["wall_seconds"] for r in runs]
+            speed = np.median([r["budget"] / r["wall_seconds"] for r in runs])
+            lines.append(
+                f"| {env} | {LABELS[algo]} | {len(runs)} | {np.median(finals):.2f} ({q1:.2f} – {q3:.2f}) | "
+                f"{f'{score:.2f}' if popgym else '—'} | {speed:.0f} | {np.median(walls):.0f} |"
+            )
+    fig.tight_layout()
+    fig.savefig(figure, dpi=110)
+    plt.close(fig)
+
+    popgym_envs = [e for e in envs if e.startswith("popgym-")]
+    complete = [algo for algo in MEMORY_ALGOS if all(algo in medians[e] for e in popgym_envs)]
+    lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
+    lines += [f"- {LABELS[algo]}: {np.mean([medians[e][algo] for e in popgym_envs]):.3f}" for algo in complete]
+    missing = [LABELS[algo] for algo in MEMORY_ALGOS if algo not in complete]
+    if missing:
+        lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
+    lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
+              "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
+    for baseline in ("ppo_lstm", "ppo_frame_stack_4", "ppo_frame_stack_16", "gru_ppo", "ppo"):
+        outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
+        for env in envs:
+            if "ais_ppo" not in medians[env] or baseline not in medians[env]:
+                continue
+            ours, theirs = medians[env]["ais_ppo"], medians[env][baseline]
+            tie = POPGYM_TIE if env.startswith("popgym-") else 0.05 * abs(theirs)
+            key = "ties" if abs(ours - theirs) <= tie else "wins" if ours > theirs else "losses"
+            outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
+        if any(outcome.values()):
+            lines.append(
+                f"- vs {LABELS[baseline]}: "
+                + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
+            )
+    commands = [
+        f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
+        for env in popgym_envs
+        for algo in MEMORY_ALGOS
+        for r in sorted(by_env[env].get(algo, []), key=lambda r: r["seed"])
+    ]
+    return [*lines, "", f"![memory tasks](figures/{figure.name})", "", "Commands (POPGym jobs):", "", *commands, ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", type=Path, nargs="+", default=list(RESULT_FOLDERS))
     parser.add_argument("--figures", type=Path, default=HERE / "figures")
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
     parser.add_argument("--factors", type=Path, default=FACTOR_FOLDER, help="job files of the factor study")
+    parser.add_argument("--memory", type=Path, default=MEMORY_FOLDER, help="job files of the POPGym runs")
     args = parser.parse_args()
     runs, notes = load(args.results, args.factors)
     runs = {study: by_algo for study, by_algo in runs.items() if by_algo}
@@ -383,6 +521,27 @@ def main() -> None:
         *table,
         "",
         *(["Left out:", "", *[f"- {note}" for note in notes], ""] if notes else []),
+        f"MuJoCo at {MUJOCO_BUDGET // 1000}k steps, median final return of AISPPO (shipped defaults) against each row:",
+        "",
+        *mujoco_win_loss(runs),
+        "",
+        *(
+            [
+                "## Memory tasks: POPGym and the rl-zoo NoVel tasks",
+                "",
+                "Every row runs with the same rollout, discount and optimiser values (the shared POPGym entry of each",
+                "config file; the NoVel tasks from the 100k study above). POPGym: 500k steps, 10 evaluation episodes",
+                "every 10k steps; discrete observations one-hot for every row, the previous action in Battleship's.",
+                "MMER is POPGym's metric (Morad et al., ICLR 2023): the maximum over evaluations of the mean episodic",
+                "return, on POPGym's scale (returns in [-1, 1]); here over deterministic evaluations, where POPGym's",
+                "tables use training episodes at 10M steps. Steps/s and the time to the final return are per job,",
+                "training and evaluation together, one job per core.",
+                "",
+                *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
+            ]
+            if args.memory.exists() and any(args.memory.glob("*.json"))
+            else []
+        ),
         *(
             [
                 "## Factor study: what limits AISPPO on MuJoCo (300k steps)",

@@ -2,6 +2,9 @@
 Training throughput (env steps/s) of PPO, RecurrentPPO, GRU-PPO and AISPPO, measured side by side in one process.
 
 Configuration (the paper's): n_steps 2048, batch_size 512, n_epochs 12, recurrent width 256, one torch thread.
+``RecurrentPPO`` is matched to the GRU methods: one LSTM of 256 shared by actor and critic (``shared_lstm=True,
+enable_critic_lstm=False``), as the learning benchmark runs it; ``RecurrentPPO-two-LSTMs`` is sb3-contrib's default
+(an actor LSTM and a critic LSTM, 256 each).
 ``AISPPO-stored`` and ``AISPPO-exact`` are AISPPO with ``sequence_start_states="stored"`` / ``"exact"`` (the default is
 ``"chained"``): the cost of refreshing the sequence-start states.
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
@@ -39,6 +42,9 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
     if name == "PPO":
         return PPO("MlpPolicy", env, **kwargs)
     if name == "RecurrentPPO":
+        lstm = dict(lstm_hidden_size=256, shared_lstm=True, enable_critic_lstm=False)
+        return RecurrentPPO("MlpLstmPolicy", env, policy_kwargs=lstm, **kwargs)
+    if name == "RecurrentPPO-two-LSTMs":
         return RecurrentPPO("MlpLstmPolicy", env, policy_kwargs=dict(lstm_hidden_size=256), **kwargs)
     if name == "GRU-PPO":
         return GRUPPO("AISGRUPolicy", env, **kwargs)
@@ -141,8 +147,8 @@ def main() -> None:
     parser.add_argument(
         "--algos",
         nargs="+",
-        default=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO"],
-        choices=["PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact"],
+        default=["PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO"],
+        choices=["PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact"],
     )
     parser.add_argument("--n-envs", nargs="+", type=int, default=[1])
     parser.add_argument("--repeats", type=int, default=3)

@@ -11,13 +11,13 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _fake_result(folder: Path, algo: str, seed: int, final: float) -> None:
+def _fake_result(folder: Path, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0) -> None:
     record = {
-        "algo": algo, "env": "Fake-v0", "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
-        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 1.0], [final / 2, final / 2], [final, final + 1.0]],
-        "wall_seconds": 1.0, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
+        "algo": algo, "env": env, "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
+        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 2 * best], [final / 2, final / 2], [final, final + 1.0]],
+        "wall_seconds": 1.0 + seed, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
     }  # fmt: skip
-    (folder / f"{algo}__Fake-v0__{seed}.json").write_text(json.dumps(record))
+    (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))
 
 
 def test_report_writes_table_and_figures(tmp_path):
@@ -36,6 +36,33 @@ def test_report_writes_table_and_figures(tmp_path):
     assert "| Fake-v0 | PPO (MLP) | 3 | 11.5 |" in text
     assert "| not recorded | 3000 |" in text  # the fake files carry no episode lengths
     assert (figures / "learning_Fake-v0_3k.png").exists() and (figures / "learning_overview.png").exists()
+
+
+def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
+    results, memory = tmp_path / "results", tmp_path / "memory"
+    results.mkdir(), memory.mkdir()
+    for seed in range(3):
+        _fake_result(results, "ppo", seed, 10.0)
+        # MMER = max over evaluations of the mean over episodes: the first evaluation's mean is `best`.
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+        _fake_result(memory, "ppo_frame_stack_4", seed, -0.9, env="popgym-A-v0", best=0.78)
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)
+        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-B-v0", best=0.6)
+    out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
+    subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "report.py"), "--results", str(results), "--figures", str(figures),
+         "--output", str(out), "--factors", str(tmp_path / "none"), "--memory", str(memory)], check=True, capture_output=True,
+    )  # fmt: skip
+    text = out.read_text()
+    # Final return: mean of the last evaluation (-0.9, 0.1) = -0.4; wall 1, 2, 3 s -> 3000 / 2 steps/s median.
+    assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 | -0.40 (-0.40 – -0.40) | 0.80 | 1500 | 2 |" in text
+    assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 3 | -0.40 (-0.40 – -0.40) | 0.50 |" in text
+    assert "- vs RecurrentPPO (LSTM): wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 1 (B-v0 0.10 vs 0.60)" in text
+    assert "- vs PPO, 4 frames stacked: wins 0, ties 1 (A-v0 0.80 vs 0.78), losses 0" in text
+    assert "- AISPPO (shipped defaults): 0.450" in text and "- RecurrentPPO (LSTM): 0.550" in text
+    assert "not on every POPGym task yet: PPO (MLP); PPO, 4 frames stacked; PPO, 16 frames stacked; GRU-PPO" in text
+    assert (figures / "memory_overview.png").exists()
 
 
 def test_learning_runner_skips_finished_jobs(tmp_path):
@@ -108,10 +135,14 @@ def test_throughput_models_share_the_papers_configuration():
     import pytest
 
     throughput = _load_script("throughput")
-    for name in ("PPO", "RecurrentPPO", "GRU-PPO", "AISPPO"):
+    for name in ("PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO"):
         model = throughput.make_model(name, "Pendulum-v1", 1, seed=0)
         assert (model.n_steps, model.batch_size, model.n_epochs) == (2048, 512, 12), name
-    assert throughput.make_model("RecurrentPPO", "Pendulum-v1", 1, 0).policy.lstm_actor.hidden_size == 256
+    # The headline RecurrentPPO is matched to the GRU methods: one recurrent layer of 256 for actor and critic.
+    matched = throughput.make_model("RecurrentPPO", "Pendulum-v1", 1, 0).policy
+    assert matched.lstm_actor.hidden_size == 256 and matched.shared_lstm and matched.lstm_critic is None
+    two = throughput.make_model("RecurrentPPO-two-LSTMs", "Pendulum-v1", 1, 0).policy
+    assert two.lstm_actor.hidden_size == two.lstm_critic.hidden_size == 256
     assert throughput.make_model("AISPPO", "Pendulum-v1", 1, 0).policy.gru.hidden_size == 256
     assert throughput.make_model("PPO", "Pendulum-v1", 4, 0).n_steps == 512  # same rollout size with 4 envs
     with pytest.raises(ValueError, match="unknown algorithm"):
