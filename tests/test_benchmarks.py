@@ -187,3 +187,21 @@ def test_shipped_mujoco_defaults_are_the_factor_study_configurations_they_cite()
             key, value = override.split(":", 1)
             ran[key] = eval(value, {"dict": dict, "nn": nn})
         assert resolved(shipped[env]) == resolved(ran), env
+
+
+@pytest.mark.parametrize("task", ["HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid", "Swimmer"])
+def test_ppo_mujoco_entries_are_rl_zoos_v4_entries(task):
+    # The PPO rows are rl-zoo's tuned values for the -v4 task (its MuJoCo defaults where it has none), unchanged.
+    import yaml
+    from rl_zoo3 import __file__ as zoo_init
+
+    zoo = yaml.load((Path(zoo_init).parent / "hyperparams" / "ppo.yml").read_text(), Loader=yaml.UnsafeLoader)
+    ours = yaml.load((ROOT / "benchmarks" / "hyperparams" / "ppo.yml").read_text(), Loader=yaml.UnsafeLoader)
+    theirs = dict(zoo[f"{task}-v4"])
+    ours = dict(ours[f"{task}-v5"])
+    for entry in (theirs, ours):
+        if "policy_kwargs" in entry:  # rl-zoo writes them over several lines
+            entry["policy_kwargs"] = "".join(entry["policy_kwargs"].split())
+    assert {k: float(v) if isinstance(v, (int, float)) else v for k, v in ours.items()} == {
+        k: float(v) if isinstance(v, (int, float)) else v for k, v in theirs.items()
+    }

@@ -79,7 +79,6 @@ Swimmer-v5:
 # SB3's PPO defaults (n_steps 2048, batch 64, 10 epochs, lr 3e-4, 64-64 tanh).
 Ant-v5:
   normalize: true
-  n_envs: 1
   policy: 'MlpPolicy'
   n_timesteps: !!float 1e6
 CartPoleNoVel-v1:
