@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-memory report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-memory report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -70,6 +70,18 @@ benchmark-factors: $(STAMP)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 --seeds 0 1 2 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos ais_ppo_paper ais_ppo_mmd_gaussian ais_ppo_mmd_laplace paper_stored_states \
 		paper_ais_clip --envs Hopper-v5 --seeds 0 1 $(ABLATIONS)
+
+# The six-task MuJoCo study (benchmarks/RESULTS.md, main table at 300k): PPO, GRU-PPO, AISPPO (shipped defaults;
+# its HalfCheetah and Hopper rows are the factor study's jobs), AISPPO in the paper's configuration, and RecurrentPPO
+# (one shared LSTM of 256) on three tasks; seeds 0-2. Resumable like the learning study.
+MUJOCO_TASKS := HalfCheetah-v5 Hopper-v5 Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-v5
+MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
+benchmark-mujoco: $(STAMP)
+	$(PY) benchmarks/learning.py --algos ppo gru_ppo ais_ppo_paper --envs $(MUJOCO_TASKS) $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo --envs Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 $(FACTORS)
+	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)
+	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).
