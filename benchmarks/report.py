@@ -111,6 +111,7 @@ COLORS = {
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"
+PILOT_FOLDER = HERE / "results" / "pilot_memory_100k"
 MEMORY_ALGOS = ("ppo", "ppo_frame_stack_4", "ppo_frame_stack_16", "ppo_lstm", "gru_ppo", "ais_ppo")
 NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
 # POPGym's returns lie in [-1, 1] by construction; a difference of medians within this is called a tie.
@@ -266,11 +267,12 @@ def _read_by_algo_and_env(folder: Path) -> dict[str, dict[str, list[dict]]]:
 
 
 def configuration_table(
-    records: dict[str, dict[str, list[dict]]], labels: dict[str, str], references: tuple[str, ...] = ()
+    records: dict[str, dict[str, list[dict]]], labels: dict[str, str], references: tuple[str, ...] = (), digits: int = 0
 ) -> list[str]:
     """
     One row per configuration (in the order of ``labels``), per env the median (IQR) and each seed's final return,
     then the command of every job (except the ``references``, whose commands are listed with their own study).
+    ``digits``: decimals of the returns (2 for POPGym's returns in [-1, 1]).
     """
     envs = sorted({env for by_env in records.values() for env in by_env})
     lines = [
@@ -288,8 +290,8 @@ def configuration_table(
                 continue
             finals = final_returns(runs)
             q1, q3 = np.percentile(finals, [25, 75])
-            seeds = ", ".join(f"{f:.0f}" for f in finals)
-            cells.append(f"{np.median(finals):.0f} ({q1:.0f} – {q3:.0f}) [{seeds}]")
+            seeds = ", ".join(f"{f:.{digits}f}" for f in finals)
+            cells.append(f"{np.median(finals):.{digits}f} ({q1:.{digits}f} – {q3:.{digits}f}) [{seeds}]")
         lines.append(f"| `{name}`: {label} | " + " | ".join(cells) + " |")
     commands = [
         f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
@@ -312,8 +314,11 @@ def factor_section(folder: Path, reference_folder: Path) -> list[str]:
     records = _read_by_algo_and_env(folder)
     if not records:
         return []
+    factor_envs = {env for by_env in records.values() for env in by_env}
     for path in sorted(reference_folder.glob("*.json")):
         record = json.loads(path.read_text())
+        if record["env"] not in factor_envs:
+            continue
         if record["algo"] == "ppo" or (record["algo"] == "ais_ppo_paper" and record.get("commit") == "b45cb84"):
             name = "ppo" if record["algo"] == "ppo" else "ais_ppo_paper@b45cb84"
             records[name][record["env"]].append(record)
@@ -343,6 +348,9 @@ def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]]) -> list[str]:
                 ours, theirs = np.median(final_returns(by_algo["ais_ppo"])), np.median(final_returns(by_algo[baseline]))
                 (wins if ours > theirs else losses).append(f"{env} {ours:.0f} vs {theirs:.0f}")
         not_run = len(MUJOCO_TASKS) - len(wins) - len(losses)
+        if not wins and not losses:
+            lines.append(f"- AISPPO vs {LABELS[baseline]}: not run on any of the six tasks for both yet.")
+            continue
         lines.append(
             f"- AISPPO vs {LABELS[baseline]}: ahead on {len(wins)} of {len(wins) + len(losses)} tasks run"
             + (f" ({'; '.join(wins)})" if wins else "")
@@ -540,6 +548,20 @@ def main() -> None:
                 *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
             ]
             if args.memory.exists() and any(args.memory.glob("*.json"))
+            else []
+        ),
+        *(
+            [
+                "## POPGym pilot (100k steps, seed 0, the shared POPGym entries)",
+                "",
+                "A check that the shared POPGym settings run and learn before the 500k study spends its compute;",
+                "10 evaluation episodes every 10k steps. Not a result: one seed, a fifth of the study's budget.",
+                "",
+                *configuration_table(
+                    _read_by_algo_and_env(PILOT_FOLDER), {algo: LABELS[algo] for algo in MEMORY_ALGOS}, digits=2
+                ),
+            ]
+            if PILOT_FOLDER.exists() and any(PILOT_FOLDER.glob("*.json"))
             else []
         ),
         *(
