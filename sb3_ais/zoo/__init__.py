@@ -113,6 +113,17 @@ def register_with_zoo() -> None:
     manager._preprocess_schedules = staticmethod(preprocess_with_ais)  # type: ignore[method-assign]
 
 
+def _flag_value(argv: list[str], flag: str) -> str | None:
+    """The value given to ``flag`` (``--flag VALUE`` or ``--flag=VALUE``; the last one wins, as in argparse)."""
+    value = None
+    for i, arg in enumerate(argv):
+        if arg == flag and i + 1 < len(argv):
+            value = argv[i + 1]
+        elif arg.startswith(f"{flag}="):
+            value = arg.split("=", 1)[1]
+    return value
+
+
 def with_default_config(argv: list[str]) -> list[str]:
     """
     Add ``--conf-file sb3_ais/hyperparams/<algo>.yml`` to rl-zoo train arguments for our algorithms when the user
@@ -121,12 +132,7 @@ def with_default_config(argv: list[str]) -> list[str]:
     :param argv: rl_zoo3 train arguments
     :return: the arguments, possibly with the config file added
     """
-    algo = None
-    for i, arg in enumerate(argv):
-        if arg == "--algo" and i + 1 < len(argv):
-            algo = argv[i + 1]
-        elif arg.startswith("--algo="):
-            algo = arg.split("=", 1)[1]
+    algo = _flag_value(argv, "--algo")
     has_config = any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
     if algo in ZOO_ALGOS and not has_config:
         return [*argv, "--conf-file", str(HYPERPARAMS_DIR / f"{algo}.yml")]
@@ -141,12 +147,7 @@ def with_gym_packages(argv: list[str]) -> list[str]:
     :param argv: rl_zoo3 train or enjoy arguments
     :return: the arguments, possibly with the package added
     """
-    env = None
-    for i, arg in enumerate(argv):
-        if arg == "--env" and i + 1 < len(argv):
-            env = argv[i + 1]
-        elif arg.startswith("--env="):
-            env = arg.split("=", 1)[1]
+    env = _flag_value(argv, "--env")
     if env is None or not env.startswith("popgym-"):
         return list(argv)
     if importlib.util.find_spec("popgym") is None:
