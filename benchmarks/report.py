@@ -114,7 +114,7 @@ MEMORY_FOLDER = HERE / "results" / "memory_500k"
 PILOT_FOLDER = HERE / "results" / "pilot_memory_100k"
 MEMORY_ALGOS = ("ppo", "ppo_frame_stack_4", "ppo_frame_stack_16", "ppo_lstm", "gru_ppo", "ais_ppo")
 NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
-# POPGym's returns lie in [-1, 1] by construction; a difference of medians within this is called a tie.
+# POPGym scales its rewards so that returns lie in about [-1, 1]; a difference of medians within this is a tie.
 POPGYM_TIE = 0.05
 # The paper's six MuJoCo tasks, compared at this budget (the win/loss line).
 MUJOCO_TASKS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5", "Humanoid-v5", "Swimmer-v5")
@@ -403,8 +403,8 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     ]
     medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER (POPGym) / final (NoVel)
     n_columns = 4
-    fig, axes = plt.subplots(-(-len(envs) // n_columns), n_columns, figsize=(5 * n_columns, 4 * -(-len(envs) // n_columns)),
-                             squeeze=False)  # fmt: skip
+    n_rows = -(-len(envs) // n_columns)  # ceiling division
+    fig, axes = plt.subplots(n_rows, n_columns, figsize=(5 * n_columns, 4 * n_rows), squeeze=False)
     for ax in axes.flat[len(envs) :]:
         ax.set_visible(False)
     for index, env in enumerate(envs):
@@ -541,7 +541,7 @@ def main() -> None:
                 "config file; the NoVel tasks from the 100k study above). POPGym: 500k steps, 10 evaluation episodes",
                 "every 10k steps; discrete observations one-hot for every row, the previous action in Battleship's.",
                 "MMER is POPGym's metric (Morad et al., ICLR 2023): the maximum over evaluations of the mean episodic",
-                "return, on POPGym's scale (returns in [-1, 1]); here over deterministic evaluations, where POPGym's",
+                "return, on POPGym's scale (returns in about [-1, 1]); here over deterministic evaluations, where POPGym's",
                 "tables use training episodes at 10M steps. Steps/s and the time to the final return are per job,",
                 "training and evaluation together, one job per core.",
                 "",

@@ -47,11 +47,11 @@ PendulumNoVel-v1:
   sde_sample_freq: 4
   policy_kwargs: "dict(ortho_init=False, activation_fn=nn.ReLU, lstm_hidden_size=64, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"
 
-
 # POPGym memory tasks (Morad et al., ICLR 2023; pip install 'sb3-ais[memory]', then --env popgym-...). One shared
 # entry for every row of the memory benchmark (PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO, AISPPO): the same
-# rollout, discount and optimiser values, so that rows differ by their memory. Not tuned per task: rl-zoo's
-# memory-task scale (8 envs) with SB3's PPO learning rate and a small entropy bonus for the discrete-action tasks.
+# rollout, discount and optimiser values, so that rows differ by their memory. Not yet chosen on these tasks (only a
+# 100k pilot has run, benchmarks/RESULTS.md): rl-zoo's memory-task scale (8 envs) with SB3's PPO learning rate and a
+# small entropy bonus for the discrete-action tasks.
 # Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
 # SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
 # Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
