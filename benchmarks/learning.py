@@ -167,9 +167,8 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         "timesteps": data["timesteps"].tolist(),
         "returns": data["results"].tolist(),
         "episode_lengths": data["ep_lengths"].tolist(),
+        # Training and evaluation together, as a user waits for them (report.py's steps/s is budget / wall_seconds).
         "wall_seconds": wall,
-        # Training and evaluation together, as a user waits for them.
-        "steps_per_second": budget / wall,
         "commit": _commit(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
         "command": "python " + shlex.join(command[1:]).replace(log_folder, "<tmp>"),
