@@ -85,6 +85,8 @@ FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
         for env, values in _PPO_ROLLOUT.items()
     },
 }
+# The policy_kwargs of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml); a test checks that they are the yaml's.
+_POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
 # Ablations of the paper (MMD kernels; MMD vs KL): AISPPO in the paper's configuration with one parameter changed.
 VARIANTS = {
     "ais_ppo_mmd_gaussian": ("ais_ppo_paper", ["ais_ipm:'mmd_gaussian'"]),
@@ -108,6 +110,13 @@ VARIANTS = {
     # sb3-contrib's maintainers suggest trying before a recurrent policy.
     "ppo_frame_stack_4": ("ppo", ["frame_stack:4"]),
     "ppo_frame_stack_16": ("ppo", ["frame_stack:16"]),
+    # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
+    "popgym_ais_and_features": (
+        "ais_ppo",
+        [f"policy_kwargs:dict({_POPGYM_NET}, actor_critic_input='ais_and_features')"],
+    ),
+    "popgym_lambda_07": ("ais_ppo", ["ais_lambda:0.7"]),
+    "popgym_sequence_64": ("ais_ppo", ["sequence_length:64"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }
