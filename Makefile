@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-memory report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-memory benchmark-memory-selection report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -94,6 +94,15 @@ benchmark-memory: $(STAMP)
 		--eval-episodes 10 --results benchmarks/results/memory_500k
 	$(PY) benchmarks/learning.py --algos $(MEMORY_ALGOS) --envs CartPoleNoVel-v1 PendulumNoVel-v1 --budget 100000 \
 		$(LEARNING_EVAL)
+
+# What chose the shared POPGym entry of ais_ppo.yml / gru_ppo.yml (RESULTS.md, "POPGym selection"): AISPPO's entry
+# against one change at a time, three tasks, two seeds, 200k steps.
+POPGYM_SELECTION_ENVS := popgym-RepeatPreviousEasy-v0 popgym-PositionOnlyCartPoleEasy-v0 \
+	popgym-NoisyPositionOnlyPendulumEasy-v0
+benchmark-memory-selection: $(STAMP)
+	$(PY) benchmarks/learning.py --algos ais_ppo popgym_ais_and_features popgym_lambda_07 popgym_sequence_64 \
+		--envs $(POPGYM_SELECTION_ENVS) --seeds 0 1 --budget 200000 --eval-freq 10000 --eval-episodes 10 \
+		--results benchmarks/results/select_memory_200k
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

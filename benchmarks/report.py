@@ -114,6 +114,19 @@ MEMORY_FOLDER = HERE / "results" / "memory_500k"
 PILOT_FOLDER = HERE / "results" / "pilot_memory_100k"
 MEMORY_ALGOS = ("ppo", "ppo_frame_stack_4", "ppo_frame_stack_16", "ppo_lstm", "gru_ppo", "ais_ppo")
 NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
+# The POPGym selection study (make benchmark-memory-selection): the shared POPGym entry against one change at a time.
+SELECTION_FOLDER = HERE / "results" / "select_memory_200k"
+SELECTION_LABELS = {
+    "ais_ppo": "shipped POPGym entry (z_t input, λ 0.3, sequences of 32)",
+    "popgym_ais_and_features": "actor and critic read (z_t, s_t)",
+    "popgym_lambda_07": "λ 0.7 (reward loss weighted more)",
+    "popgym_sequence_64": "sequences of 64",
+}
+# The rule, fixed before the selection jobs ran: a change replaces the shipped value only if its score (the mean over
+# tasks and seeds of the mean return of the last SELECTION_LAST evaluations) beats the shipped entry's by more than
+# SELECTION_MARGIN; of several such changes the best one.
+SELECTION_LAST = 5
+SELECTION_MARGIN = 0.05
 # POPGym scales its rewards so that returns lie in about [-1, 1]; a difference of medians within this is a tie.
 POPGYM_TIE = 0.05
 # The paper's six MuJoCo tasks, compared at this budget (the win/loss line).
@@ -373,6 +386,66 @@ def _common_seeds(by_algo: dict[str, list[dict]]) -> dict[str, list[dict]]:
     }
 
 
+def late_return(record: dict, last: int = SELECTION_LAST) -> float:
+    """The mean return of a run's last ``last`` evaluations (less noisy than the final one for choosing)."""
+    return float(np.mean([np.mean(returns) for returns in record["returns"][-last:]]))
+
+
+def choose_configuration(
+    scores: dict[str, float], shipped: str = "ais_ppo", margin: float = SELECTION_MARGIN
+) -> tuple[str, str]:
+    """
+    The selection rule: the best-scoring configuration if it beats the shipped one by more than ``margin``, else the
+    shipped one.
+
+    :param scores: configuration -> score (higher is better); must contain ``shipped``
+    :param shipped: the configuration that is kept unless another one beats it clearly
+    :param margin: how much better a change must be
+    :return: the chosen configuration and a sentence saying why
+    """
+    if shipped not in scores:
+        raise ValueError(f"the shipped configuration {shipped!r} has no score (scores: {sorted(scores)})")
+    best = max(scores, key=scores.__getitem__)
+    gain = scores[best] - scores[shipped]
+    if best != shipped and gain > margin:
+        return best, f"`{best}` beats the shipped entry by {gain:.3f} (> {margin})"
+    return shipped, f"no change beats the shipped entry by more than {margin} (best: `{best}`, {gain:+.3f})"
+
+
+def selection_section(folder: Path) -> list[str]:
+    """
+    The POPGym selection study: per configuration and task the final return (median, IQR, seeds), the score the
+    rule chooses by, and the choice.
+
+    :param folder: job files of the selection study
+    :return: Markdown lines (empty if no job has finished)
+    """
+    records = _read_by_algo_and_env(folder)
+    if not records:
+        return []
+    envs = sorted({env for by_env in records.values() for env in by_env})
+    complete = [name for name in SELECTION_LABELS if name in records and all(records[name].get(env) for env in envs)]
+    lines = [
+        f"Score: mean over tasks and seeds of the mean return of the last {SELECTION_LAST} evaluations.",
+        "",
+        "| configuration | " + " | ".join(envs) + " | score |",
+        "|---|" + "---|" * (len(envs) + 1),
+    ]
+    scores = {}
+    for name in complete:
+        per_env = [np.mean([late_return(r) for r in records[name][env]]) for env in envs]
+        scores[name] = float(np.mean(per_env))
+        lines.append(f"| `{name}` | " + " | ".join(f"{v:.3f}" for v in per_env) + f" | {scores[name]:.3f} |")
+    if "ais_ppo" in scores:
+        chosen, why = choose_configuration(scores)
+        seeds = sorted({r["seed"] for by_env in records.values() for runs in by_env.values() for r in runs})
+        lines += ["", f"Choice ({len(envs)} tasks, seeds {seeds}): **`{chosen}`**: {why}."]
+    missing = [name for name in SELECTION_LABELS if name not in complete]
+    if missing:
+        lines += ["", f"Not on every task yet: {', '.join(f'`{name}`' for name in missing)}."]
+    return [*lines, "", *configuration_table(records, SELECTION_LABELS, digits=2)]
+
+
 def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     """
     The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
@@ -548,6 +621,21 @@ def main() -> None:
                 *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
             ]
             if args.memory.exists() and any(args.memory.glob("*.json"))
+            else []
+        ),
+        *(
+            [
+                "## POPGym selection (200k steps, AISPPO's shared POPGym entry against one change at a time)",
+                "",
+                "What chose `ais_ppo.yml`'s and `gru_ppo.yml`'s POPGym entry (GRU-PPO takes AISPPO's choice, so that the",
+                "two differ by the AIS loss only): three of the six tasks (a discrete recall task, a discrete control",
+                "task, a continuous noisy one), two seeds, 10 evaluation episodes every 10k steps. The rule was fixed",
+                f"before the jobs ran: a change is adopted only if it beats the shipped entry by more than {SELECTION_MARGIN}",
+                "in the score; of several, the best. Changes were not combined.",
+                "",
+                *selection_section(SELECTION_FOLDER),
+            ]
+            if SELECTION_FOLDER.exists() and any(SELECTION_FOLDER.glob("*.json"))
             else []
         ),
         *(

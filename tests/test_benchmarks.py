@@ -205,3 +205,40 @@ def test_ppo_mujoco_entries_are_rl_zoos_v4_entries(task):
     assert {k: float(v) if isinstance(v, (int, float)) else v for k, v in ours.items()} == {
         k: float(v) if isinstance(v, (int, float)) else v for k, v in theirs.items()
     }
+
+
+def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
+    report = _load_script("report")
+    assert report.choose_configuration({"ais_ppo": 0.50, "a": 0.54, "b": 0.30}, margin=0.05)[0] == "ais_ppo"
+    chosen, why = report.choose_configuration({"ais_ppo": 0.50, "a": 0.56, "b": 0.60}, margin=0.05)
+    assert chosen == "b" and "0.100" in why
+    assert report.choose_configuration({"ais_ppo": 0.50}, margin=0.05)[0] == "ais_ppo"
+    with pytest.raises(ValueError, match="'ais_ppo' has no score"):
+        report.choose_configuration({"a": 0.5})
+
+
+def test_selection_section_scores_the_last_evaluations(tmp_path):
+    report = _load_script("report")
+    # Evaluation means of a fake run: best, final / 2, final + 0.5; with last=2 the score is the mean of the last two.
+    for seed in range(2):
+        _fake_result(tmp_path, "ais_ppo", seed, 0.2, env="popgym-A-v0")
+        _fake_result(tmp_path, "popgym_lambda_07", seed, 0.6, env="popgym-A-v0")
+        _fake_result(tmp_path, "popgym_sequence_64", seed, 0.6, env="popgym-A-v0")
+    record = json.loads((tmp_path / "ais_ppo__popgym-A-v0__0.json").read_text())
+    assert report.late_return(record, last=2) == pytest.approx((0.1 + 0.7) / 2)
+    text = "\n".join(report.selection_section(tmp_path))
+    # Score with the default last 5 (all three evaluations): ais_ppo (1 + 0.1 + 0.7) / 3 = 0.6, λ 0.7 (1 + 0.3 + 1.1) / 3.
+    assert "| `ais_ppo` | 0.600 | 0.600 |" in text and "| `popgym_lambda_07` | 0.800 | 0.800 |" in text
+    assert "**`popgym_lambda_07`**" in text  # ties with sequences of 64 at 0.8: max() takes the first in label order
+    assert "Not on every task yet: `popgym_ais_and_features`." in text
+
+
+def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
+    import yaml
+
+    learning = _load_script("learning")
+    for config in ("ais_ppo.yml", "gru_ppo.yml"):
+        entries = yaml.load((ROOT / "sb3_ais" / "hyperparams" / config).read_text(), Loader=yaml.UnsafeLoader)
+        assert entries["popgym-RepeatPreviousEasy-v0"]["policy_kwargs"] == f"dict({learning._POPGYM_NET})", config
+    _, overrides = learning.overrides_for("popgym_ais_and_features", "popgym-RepeatPreviousEasy-v0")
+    assert overrides == [f"policy_kwargs:dict({learning._POPGYM_NET}, actor_critic_input='ais_and_features')"]
