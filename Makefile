@@ -96,7 +96,8 @@ benchmark-memory: $(STAMP)
 		$(LEARNING_EVAL)
 
 # What chose the shared POPGym entry of ais_ppo.yml / gru_ppo.yml (RESULTS.md, "POPGym selection"): AISPPO's entry
-# against one change at a time, three tasks, two seeds, 200k steps.
+# against one change at a time, three tasks, two seeds, 200k steps. Its ais_ppo jobs ran at commit e351f44 (entry with
+# λ 0.3, before the choice); from a later commit ais_ppo is the chosen entry (λ 0.7).
 POPGYM_SELECTION_ENVS := popgym-RepeatPreviousEasy-v0 popgym-PositionOnlyCartPoleEasy-v0 \
 	popgym-NoisyPositionOnlyPendulumEasy-v0
 benchmark-memory-selection: $(STAMP)

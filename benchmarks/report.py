@@ -114,16 +114,17 @@ MEMORY_FOLDER = HERE / "results" / "memory_500k"
 PILOT_FOLDER = HERE / "results" / "pilot_memory_100k"
 MEMORY_ALGOS = ("ppo", "ppo_frame_stack_4", "ppo_frame_stack_16", "ppo_lstm", "gru_ppo", "ais_ppo")
 NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
-# The POPGym selection study (make benchmark-memory-selection): the shared POPGym entry against one change at a time.
+# The POPGym selection study (make benchmark-memory-selection): the POPGym entry as it was against one change at a time.
 SELECTION_FOLDER = HERE / "results" / "select_memory_200k"
 SELECTION_LABELS = {
-    "ais_ppo": "shipped POPGym entry (z_t input, λ 0.3, sequences of 32)",
+    # The jobs ran at commit e351f44, where ais_ppo.yml's POPGym entry had λ 0.3; since the study it has λ 0.7.
+    "ais_ppo": "the POPGym entry before the selection (z_t input, λ 0.3, sequences of 32; `ais_ppo` at e351f44)",
     "popgym_ais_and_features": "actor and critic read (z_t, s_t)",
     "popgym_lambda_07": "λ 0.7 (reward loss weighted more)",
     "popgym_sequence_64": "sequences of 64",
 }
 # The rule, fixed before the selection jobs ran: a change replaces the shipped value only if its score (the mean over
-# tasks and seeds of the mean return of the last SELECTION_LAST evaluations) beats the shipped entry's by more than
+# tasks and seeds of the mean return of the last SELECTION_LAST evaluations) beats that of the entry as it was by more than
 # SELECTION_MARGIN; of several such changes the best one.
 SELECTION_LAST = 5
 SELECTION_MARGIN = 0.05
@@ -408,8 +409,8 @@ def choose_configuration(
     best = max(scores, key=scores.__getitem__)
     gain = scores[best] - scores[shipped]
     if best != shipped and gain > margin:
-        return best, f"`{best}` beats the shipped entry by {gain:.3f} (> {margin})"
-    return shipped, f"no change beats the shipped entry by more than {margin} (best: `{best}`, {gain:+.3f})"
+        return best, f"`{best}` beats the entry as it was by {gain:.3f} (> {margin})"
+    return shipped, f"no change beats the entry as it was by more than {margin} (best: `{best}`, {gain:+.3f})"
 
 
 def selection_section(folder: Path) -> list[str]:
@@ -630,8 +631,10 @@ def main() -> None:
                 "What chose `ais_ppo.yml`'s and `gru_ppo.yml`'s POPGym entry (GRU-PPO takes AISPPO's choice, so that the",
                 "two differ by the AIS loss only): three of the six tasks (a discrete recall task, a discrete control",
                 "task, a continuous noisy one), two seeds, 10 evaluation episodes every 10k steps. The rule was fixed",
-                f"before the jobs ran: a change is adopted only if it beats the shipped entry by more than {SELECTION_MARGIN}",
-                "in the score; of several, the best. Changes were not combined.",
+                "before the jobs ran: a change is adopted only if it beats the entry as it was by more than",
+                f"{SELECTION_MARGIN} in the score; of several, the best. Changes were not combined. The `ais_ppo` jobs",
+                "ran at commit e351f44 (`git checkout e351f44 && make benchmark-memory-selection` reruns the study as it",
+                "ran); at later commits `ais_ppo` is the chosen entry.",
                 "",
                 *selection_section(SELECTION_FOLDER),
             ]
