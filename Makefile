@@ -88,7 +88,9 @@ benchmark-mujoco: $(STAMP)
 # Resumable like the learning study.
 POPGYM_ENVS := popgym-RepeatPreviousEasy-v0 popgym-CountRecallEasy-v0 popgym-AutoencodeEasy-v0 \
 	popgym-PositionOnlyCartPoleEasy-v0 popgym-NoisyPositionOnlyPendulumEasy-v0 popgym-BattleshipEasy-v0
-MEMORY_ALGOS := ppo ppo_frame_stack_4 ppo_frame_stack_16 ppo_lstm gru_ppo ais_ppo
+# Frame-stack sizes of the PPO baseline (make benchmark-memory FRAME_STACKS="4 8 16" adds a row; report.py shows it).
+FRAME_STACKS := 4 16
+MEMORY_ALGOS := ppo $(addprefix ppo_frame_stack_,$(FRAME_STACKS)) ppo_lstm gru_ppo ais_ppo
 benchmark-memory: $(STAMP)
 	$(PY) benchmarks/learning.py --algos $(MEMORY_ALGOS) --envs $(POPGYM_ENVS) --budget 500000 --eval-freq 10000 \
 		--eval-episodes 10 --results benchmarks/results/memory_500k

@@ -106,10 +106,6 @@ VARIANTS = {
     # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and on CartPoleNoVel.
     "ais_ppo_normalize": ("ais_ppo_paper", ["normalize:True"]),
     "gru_ppo_normalize": ("gru_ppo_paper", ["normalize:True"]),
-    # Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline
-    # sb3-contrib's maintainers suggest trying before a recurrent policy.
-    "ppo_frame_stack_4": ("ppo", ["frame_stack:4"]),
-    "ppo_frame_stack_16": ("ppo", ["frame_stack:16"]),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",
@@ -127,9 +123,37 @@ VARIANTS = {
 SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm_net_rollout_features"}
 
 
+# Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline sb3-contrib's
+# maintainers suggest trying before a recurrent policy: ``ppo_frame_stack_<k>`` for any k >= 2.
+FRAME_STACK_PREFIX = "ppo_frame_stack_"
+
+
+def variant(algo: str) -> tuple[str, list[str] | dict[str, list[str]]]:
+    """
+    The rl-zoo algorithm and the ``-params`` overrides (one list, or one per env) of a benchmark algorithm.
+
+    :param algo: a name of ``VARIANTS``, or ``ppo_frame_stack_<k>`` (PPO on the last k observations, k >= 2)
+    :return: (rl-zoo algorithm, overrides)
+    """
+    if algo in VARIANTS:
+        return VARIANTS[algo]
+    size = algo.removeprefix(FRAME_STACK_PREFIX)
+    if algo.startswith(FRAME_STACK_PREFIX) and size.isdigit() and int(size) >= 2:
+        return "ppo", [f"frame_stack:{int(size)}"]
+    raise ValueError(f"unknown algorithm {algo!r}: one of {', '.join(VARIANTS)}, or {FRAME_STACK_PREFIX}<k> with k >= 2")
+
+
+def _algorithm_argument(algo: str) -> str:
+    try:
+        variant(algo)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return algo
+
+
 def overrides_for(algo: str, env: str) -> tuple[str, list[str]]:
     """The rl-zoo algorithm and the ``-params`` overrides of a benchmark algorithm on an env."""
-    zoo_algo, overrides = VARIANTS[algo]
+    zoo_algo, overrides = variant(algo)
     if isinstance(overrides, dict):
         if env not in overrides:
             raise ValueError(f"variant {algo!r} has no overrides for {env} (only {sorted(overrides)})")
@@ -194,7 +218,13 @@ def _commit() -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--algos", nargs="+", default=["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"], choices=list(VARIANTS))
+    parser.add_argument(
+        "--algos",
+        nargs="+",
+        type=_algorithm_argument,
+        default=["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"],
+        help=f"names of VARIANTS, or {FRAME_STACK_PREFIX}<k> (PPO with the last k observations stacked)",
+    )
     parser.add_argument("--envs", nargs="+", default=["Hopper-v5", "HalfCheetah-v5", "CartPoleNoVel-v1", "PendulumNoVel-v1"])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--budget", type=int, default=300_000, help="environment steps per job (same for all)")

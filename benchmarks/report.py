@@ -30,7 +30,7 @@ from scipy.stats import trim_mean
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from learning import SHIPPED_VARIANTS  # noqa: E402
+from learning import FRAME_STACK_PREFIX, SHIPPED_VARIANTS  # noqa: E402
 
 LABELS = {
     "ppo": "PPO (MLP)",
@@ -112,7 +112,6 @@ COLORS = {
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"
 PILOT_FOLDER = HERE / "results" / "pilot_memory_100k"
-MEMORY_ALGOS = ("ppo", "ppo_frame_stack_4", "ppo_frame_stack_16", "ppo_lstm", "gru_ppo", "ais_ppo")
 NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
 # The POPGym selection study (make benchmark-memory-selection): the POPGym entry as it was against one change at a time.
 SELECTION_FOLDER = HERE / "results" / "select_memory_200k"
@@ -183,16 +182,32 @@ def _name(study: Study) -> str:
     return f"{study[0]}_{study[1] // 1000}k"
 
 
+def label(algo: str) -> str:
+    """The display name of a benchmark algorithm (``ppo_frame_stack_<k>`` for any k)."""
+    if algo in LABELS:
+        return LABELS[algo]
+    size = algo.removeprefix(FRAME_STACK_PREFIX)
+    return f"PPO, {size} frames stacked" if algo.startswith(FRAME_STACK_PREFIX) and size.isdigit() else algo
+
+
+def memory_rows(algos: set[str]) -> list[str]:
+    """The memory study's rows in table order: PPO, frame-stacked PPO by stack size, RecurrentPPO, GRU-PPO, AISPPO."""
+    stacks = {a for a in algos | {"ppo_frame_stack_4", "ppo_frame_stack_16"} if label(a).endswith("frames stacked")}
+    return ["ppo", *sorted(stacks, key=lambda a: int(a.removeprefix(FRAME_STACK_PREFIX))), "ppo_lstm", "gru_ppo", "ais_ppo"]
+
+
 def plot_env(ax: plt.Axes, study: Study, by_algo: dict[str, list[dict]]) -> None:
-    for algo in LABELS:
+    order = [*LABELS, *sorted(a for a in by_algo if a not in LABELS)]
+    for algo in order:
         if algo not in by_algo:
             continue
         records = by_algo[algo]
         length = min(len(r["timesteps"]) for r in records)
         steps = np.array(records[0]["timesteps"][:length])
         curves = np.array([np.mean(r["returns"][:length], axis=1) for r in records])  # (seeds, evals)
-        ax.plot(steps, np.median(curves, axis=0), color=COLORS[algo], label=f"{LABELS[algo]} ({len(records)} seeds)")
-        ax.fill_between(steps, *np.percentile(curves, [25, 75], axis=0), color=COLORS[algo], alpha=0.2)
+        color = COLORS.get(algo)  # None: matplotlib's next colour
+        (line,) = ax.plot(steps, np.median(curves, axis=0), color=color, label=f"{label(algo)} ({len(records)} seeds)")
+        ax.fill_between(steps, *np.percentile(curves, [25, 75], axis=0), color=line.get_color(), alpha=0.2)
     ax.set_title(f"{study[0]}, {study[1]:,} steps")
     ax.set_xlabel("environment steps")
     ax.set_ylabel("evaluation return")
@@ -461,13 +476,14 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     records = _read_by_algo_and_env(folder)
     if not records:
         return []
+    rows = memory_rows(set(records))
     by_env: dict[str, dict[str, list[dict]]] = defaultdict(dict)
     for algo, envs in records.items():
         for env, runs in envs.items():
             by_env[env][algo] = runs
     novel = _read_by_algo_and_env(novel_folder)
     for env in NOVEL_ENVS:
-        for algo in MEMORY_ALGOS:
+        for algo in rows:
             if novel.get(algo, {}).get(env):
                 by_env[env][algo] = novel[algo][env]
     envs = sorted(e for e in by_env if e.startswith("popgym-")) + [e for e in NOVEL_ENVS if e in by_env]
@@ -482,7 +498,7 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     for ax in axes.flat[len(envs) :]:
         ax.set_visible(False)
     for index, env in enumerate(envs):
-        by_algo = _common_seeds({algo: by_env[env][algo] for algo in MEMORY_ALGOS if algo in by_env[env]})
+        by_algo = _common_seeds({algo: by_env[env][algo] for algo in rows if algo in by_env[env]})
         plot_env(axes.flat[index], (env, next(iter(by_algo.values()))[0]["budget"]), by_algo)
         for algo, runs in by_algo.items():
             finals = final_returns(runs)
@@ -493,7 +509,7 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
             walls = [r["wall_seconds"] for r in runs]
             speed = np.median([r["budget"] / r["wall_seconds"] for r in runs])
             lines.append(
-                f"| {env} | {LABELS[algo]} | {len(runs)} | {np.median(finals):.2f} ({q1:.2f} – {q3:.2f}) | "
+                f"| {env} | {label(algo)} | {len(runs)} | {np.median(finals):.2f} ({q1:.2f} – {q3:.2f}) | "
                 f"{f'{score:.2f}' if popgym else '—'} | {speed:.0f} | {np.median(walls):.0f} |"
             )
     fig.tight_layout()
@@ -501,15 +517,15 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     plt.close(fig)
 
     popgym_envs = [e for e in envs if e.startswith("popgym-")]
-    complete = [algo for algo in MEMORY_ALGOS if all(algo in medians[e] for e in popgym_envs)]
+    complete = [algo for algo in rows if all(algo in medians[e] for e in popgym_envs)]
     lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
-    lines += [f"- {LABELS[algo]}: {np.mean([medians[e][algo] for e in popgym_envs]):.3f}" for algo in complete]
-    missing = [LABELS[algo] for algo in MEMORY_ALGOS if algo not in complete]
+    lines += [f"- {label(algo)}: {np.mean([medians[e][algo] for e in popgym_envs]):.3f}" for algo in complete]
+    missing = [label(algo) for algo in rows if algo not in complete]
     if missing:
         lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
     lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
               "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
-    for baseline in ("ppo_lstm", "ppo_frame_stack_4", "ppo_frame_stack_16", "gru_ppo", "ppo"):
+    for baseline in ("ppo_lstm", *(a for a in rows if a.startswith(FRAME_STACK_PREFIX)), "gru_ppo", "ppo"):
         outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
         for env in envs:
             if "ais_ppo" not in medians[env] or baseline not in medians[env]:
@@ -520,13 +536,13 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
             outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
         if any(outcome.values()):
             lines.append(
-                f"- vs {LABELS[baseline]}: "
+                f"- vs {label(baseline)}: "
                 + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
             )
     commands = [
         f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
         for env in popgym_envs
-        for algo in MEMORY_ALGOS
+        for algo in rows
         for r in sorted(by_env[env].get(algo, []), key=lambda r: r["seed"])
     ]
     return [*lines, "", f"![memory tasks](figures/{figure.name})", "", "Commands (POPGym jobs):", "", *commands, ""]
@@ -649,7 +665,7 @@ def main() -> None:
                 "10 evaluation episodes every 10k steps. Not a result: one seed, a fifth of the study's budget.",
                 "",
                 *configuration_table(
-                    _read_by_algo_and_env(PILOT_FOLDER), {algo: LABELS[algo] for algo in MEMORY_ALGOS}, digits=2
+                    _read_by_algo_and_env(PILOT_FOLDER), {algo: label(algo) for algo in memory_rows(set())}, digits=2
                 ),
             ]
             if PILOT_FOLDER.exists() and any(PILOT_FOLDER.glob("*.json"))

@@ -77,12 +77,33 @@ def test_learning_runner_skips_finished_jobs(tmp_path):
 
 @pytest.mark.parametrize(
     "arguments, message",
-    [(["--jobs", "0"], "--jobs must be at least 1"), (["--budget", "1000", "--eval-freq", "2000"], "--eval-freq <= --budget")],
+    [
+        (["--jobs", "0"], "--jobs must be at least 1"),
+        (["--budget", "1000", "--eval-freq", "2000"], "--eval-freq <= --budget"),
+        (["--algos", "ppo_frame_stack_1"], "unknown algorithm 'ppo_frame_stack_1'"),
+        (["--algos", "ppo_mlp"], "unknown algorithm 'ppo_mlp'"),
+    ],
 )
 def test_learning_runner_rejects_bad_arguments(tmp_path, arguments, message):
     runner = [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--algos", "ppo", "--envs", "Fake-v0"]
     failed = subprocess.run([*runner, "--results", str(tmp_path), *arguments], capture_output=True, text=True)
     assert failed.returncode != 0 and message in failed.stderr
+
+
+def test_frame_stack_size_is_a_parameter():
+    learning = _load_script("learning")
+    assert learning.overrides_for("ppo_frame_stack_8", "popgym-A-v0") == ("ppo", ["frame_stack:8"])
+    assert learning.overrides_for("ppo_frame_stack_16", "popgym-A-v0") == ("ppo", ["frame_stack:16"])
+    with pytest.raises(ValueError, match="k >= 2"):
+        learning.variant("ppo_frame_stack_x")
+
+
+def test_memory_rows_take_any_frame_stack_size_in_order():
+    report = _load_script("report")
+    rows = report.memory_rows({"ppo_frame_stack_8", "ais_ppo", "ppo_frame_stack_32"})
+    stacks = ["ppo_frame_stack_4", "ppo_frame_stack_8", "ppo_frame_stack_16", "ppo_frame_stack_32"]
+    assert rows == ["ppo", *stacks, "ppo_lstm", "gru_ppo", "ais_ppo"]
+    assert report.label("ppo_frame_stack_8") == "PPO, 8 frames stacked"
 
 
 def test_iqm_matches_hand_computation():
