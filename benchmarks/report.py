@@ -462,6 +462,37 @@ def selection_section(folder: Path) -> list[str]:
     return [*lines, "", *configuration_table(records, SELECTION_LABELS, digits=2)]
 
 
+def popgym_summary_table(folder: Path) -> list[str]:
+    """
+    One row per POPGym task, one column per memory-study row: the median MMER over the seeds run and the median wall
+    seconds of a job (the README's memory table; a test checks that the README shows these lines).
+
+    :param folder: job files of the POPGym runs
+    :return: Markdown lines (empty if no POPGym job has finished)
+    """
+    records = _read_by_algo_and_env(folder)
+    if not records:
+        return []
+    rows = memory_rows(set(records))
+    envs = sorted({env for by_env in records.values() for env in by_env if env.startswith("popgym-")})
+    lines = [
+        "| task | " + " | ".join(label(algo) for algo in rows) + " |",
+        "|---|" + "---|" * len(rows),
+    ]
+    for env in envs:
+        cells = []
+        for algo in rows:
+            runs = records.get(algo, {}).get(env, [])
+            if not runs:
+                cells.append("not run")
+                continue
+            seeds = "" if len(runs) == 3 else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
+            wall = np.median([r["wall_seconds"] for r in runs])
+            cells.append(f"{np.median([mmer(r) for r in runs]):.2f} ({wall:.0f} s{seeds})")
+        lines.append(f"| {env.removeprefix('popgym-')} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     """
     The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
@@ -634,6 +665,10 @@ def main() -> None:
                 "return, on POPGym's scale (returns in about [-1, 1]); here over deterministic evaluations, where POPGym's",
                 "tables use training episodes at 10M steps. Steps/s and the time to the final return are per job,",
                 "training and evaluation together, one job per core.",
+                "",
+                "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job:",
+                "",
+                *popgym_summary_table(args.memory),
                 "",
                 *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
             ]

@@ -263,3 +263,11 @@ def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
         assert entries["popgym-RepeatPreviousEasy-v0"]["policy_kwargs"] == f"dict({learning._POPGYM_NET})", config
     _, overrides = learning.overrides_for("popgym_ais_and_features", "popgym-RepeatPreviousEasy-v0")
     assert overrides == [f"policy_kwargs:dict({learning._POPGYM_NET}, actor_critic_input='ais_and_features')"]
+
+
+def test_readme_popgym_table_matches_committed_results():
+    """The README's POPGym table is the one report.py makes from the committed job files, line for line."""
+    report = _load_script("report")
+    expected = report.popgym_summary_table(report.MEMORY_FOLDER)
+    assert expected, "no POPGym job files committed"
+    assert "\n".join(expected) in (ROOT / "README.md").read_text()
