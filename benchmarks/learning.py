@@ -128,6 +128,12 @@ SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm
 FRAME_STACK_PREFIX = "ppo_frame_stack_"
 
 
+def frame_stack_size(algo: str) -> int | None:
+    """k of a ``ppo_frame_stack_<k>`` name (k >= 2), None for any other name."""
+    size = algo.removeprefix(FRAME_STACK_PREFIX)
+    return int(size) if algo.startswith(FRAME_STACK_PREFIX) and size.isdigit() and int(size) >= 2 else None
+
+
 def variant(algo: str) -> tuple[str, list[str] | dict[str, list[str]]]:
     """
     The rl-zoo algorithm and the ``-params`` overrides (one list, or one per env) of a benchmark algorithm.
@@ -137,9 +143,8 @@ def variant(algo: str) -> tuple[str, list[str] | dict[str, list[str]]]:
     """
     if algo in VARIANTS:
         return VARIANTS[algo]
-    size = algo.removeprefix(FRAME_STACK_PREFIX)
-    if algo.startswith(FRAME_STACK_PREFIX) and size.isdigit() and int(size) >= 2:
-        return "ppo", [f"frame_stack:{int(size)}"]
+    if (size := frame_stack_size(algo)) is not None:
+        return "ppo", [f"frame_stack:{size}"]
     raise ValueError(f"unknown algorithm {algo!r}: one of {', '.join(VARIANTS)}, or {FRAME_STACK_PREFIX}<k> with k >= 2")
 
 

@@ -30,7 +30,7 @@ from scipy.stats import trim_mean
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from learning import FRAME_STACK_PREFIX, SHIPPED_VARIANTS  # noqa: E402
+from learning import SHIPPED_VARIANTS, frame_stack_size  # noqa: E402
 
 LABELS = {
     "ppo": "PPO (MLP)",
@@ -186,14 +186,14 @@ def label(algo: str) -> str:
     """The display name of a benchmark algorithm (``ppo_frame_stack_<k>`` for any k)."""
     if algo in LABELS:
         return LABELS[algo]
-    size = algo.removeprefix(FRAME_STACK_PREFIX)
-    return f"PPO, {size} frames stacked" if algo.startswith(FRAME_STACK_PREFIX) and size.isdigit() else algo
+    size = frame_stack_size(algo)
+    return algo if size is None else f"PPO, {size} frames stacked"
 
 
 def memory_rows(algos: set[str]) -> list[str]:
     """The memory study's rows in table order: PPO, frame-stacked PPO by stack size, RecurrentPPO, GRU-PPO, AISPPO."""
-    stacks = {a for a in algos | {"ppo_frame_stack_4", "ppo_frame_stack_16"} if label(a).endswith("frames stacked")}
-    return ["ppo", *sorted(stacks, key=lambda a: int(a.removeprefix(FRAME_STACK_PREFIX))), "ppo_lstm", "gru_ppo", "ais_ppo"]
+    stacks = {a for a in algos | {"ppo_frame_stack_4", "ppo_frame_stack_16"} if frame_stack_size(a) is not None}
+    return ["ppo", *sorted(stacks, key=frame_stack_size), "ppo_lstm", "gru_ppo", "ais_ppo"]
 
 
 def plot_env(ax: plt.Axes, study: Study, by_algo: dict[str, list[dict]]) -> None:
@@ -556,7 +556,7 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
         lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
     lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
               "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
-    for baseline in ("ppo_lstm", *(a for a in rows if a.startswith(FRAME_STACK_PREFIX)), "gru_ppo", "ppo"):
+    for baseline in ("ppo_lstm", *(a for a in rows if frame_stack_size(a) is not None), "gru_ppo", "ppo"):
         outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
         for env in envs:
             if "ais_ppo" not in medians[env] or baseline not in medians[env]:
