@@ -114,11 +114,11 @@ MountainCarContinuousNoVel-v0:
 # POPGym memory tasks (Morad et al., ICLR 2023; pip install 'sb3-ais[memory]', then --env popgym-...). One shared
 # entry for every row of the memory benchmark (PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO, AISPPO): the same
 # rollout, discount and optimiser values, so that rows differ by their memory: rl-zoo's memory-task scale (8 envs)
-# with SB3's PPO learning rate and a small entropy bonus for the discrete-action tasks. The AIS values were chosen on
-# these tasks (benchmarks/RESULTS.md, "POPGym selection"; make benchmark-memory-selection): against λ 0.7, (z_t, s_t)
-# input and sequences of 64, one change at a time on RepeatPrevious, PositionOnlyCartPole and NoisyPositionOnlyPendulum
-# (200k steps, 2 seeds), λ 0.7 was the one change that beat the first entry (λ 0.3) clearly, on RepeatPrevious; the
-# others did not.
+# with SB3's PPO learning rate and a small entropy bonus for the discrete-action tasks, not tuned on these tasks. The
+# AIS values were chosen on these tasks (benchmarks/RESULTS.md, "POPGym selection"; make benchmark-memory-selection):
+# against λ 0.7, (z_t, s_t) input and sequences of 64, one change at a time on RepeatPrevious, PositionOnlyCartPole
+# and NoisyPositionOnlyPendulum (200k steps, 2 seeds), λ 0.7 was the one change that beat the first entry (λ 0.3)
+# clearly, on RepeatPrevious; the others did not.
 # Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
 # SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
 # Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
