@@ -162,6 +162,17 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
     for (env, budget), by_algo in runs.items():
         main = [algo for algo in by_algo if algo in MAIN_ALGOS]
         notes += [f"{env} at {budget} steps / {LABELS[algo]}: not run" for algo in CORE_ALGOS if algo not in main]
+        # A row with fewer seeds than the block's fullest is left out until it is complete, instead of cutting the
+        # complete rows down to its seeds.
+        fullest = max((len(by_algo[algo]) for algo in main), default=0)
+        for algo in [a for a in main if len(by_algo[a]) < fullest]:
+            finished = sorted(by_algo.pop(algo), key=lambda r: r["seed"])
+            finals = ", ".join(f"{np.mean(r['returns'][-1]):.0f}" for r in finished)
+            notes.append(
+                f"{env} at {budget} steps / {LABELS[algo]}: only seeds {[r['seed'] for r in finished]} finished "
+                f"(final returns {finals}), left out until the row has {fullest}"
+            )
+            main.remove(algo)
         common = set.intersection(*({r["seed"] for r in by_algo[algo]} for algo in main)) if main else set()
         for algo in list(by_algo):
             kept = [r for r in by_algo[algo] if r["seed"] in common]
