@@ -271,3 +271,15 @@ def test_readme_popgym_table_matches_committed_results():
     expected = report.popgym_summary_table(report.MEMORY_FOLDER)
     assert expected, "no POPGym job files committed"
     assert "\n".join(expected) in (ROOT / "README.md").read_text()
+
+
+def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_ones(tmp_path):
+    report = _load_script("report")
+    for seed in range(3):
+        _fake_result(tmp_path, "ppo", seed, 10.0)
+        _fake_result(tmp_path, "ais_ppo", seed, 20.0)
+    _fake_result(tmp_path, "gru_ppo", 0, 15.0)
+    runs, notes = report.load([tmp_path], tmp_path / "no_factors")
+    block = runs[("Fake-v0", 3000)]
+    assert sorted(block) == ["ais_ppo", "ppo"] and len(block["ppo"]) == 3
+    assert any("GRU-PPO: only seeds [0] finished (final returns 16), left out until the row has 3" in n for n in notes)
