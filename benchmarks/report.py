@@ -406,11 +406,17 @@ def mmer(record: dict) -> float:
     return float(max(np.mean(returns) for returns in record["returns"]))
 
 
-def _common_seeds(by_algo: dict[str, list[dict]]) -> dict[str, list[dict]]:
-    common = set.intersection(*({r["seed"] for r in records} for records in by_algo.values()))
-    return {
-        algo: sorted((r for r in records if r["seed"] in common), key=lambda r: r["seed"]) for algo, records in by_algo.items()
-    }
+def complete_rows(by_algo: dict[str, list[dict]]) -> set[str]:
+    """
+    The rows of one task that have every seed the task's fullest row has: only they are compared (wins, ties,
+    losses, normalised mean), so that a comparison is always over the same seeds.
+
+    :param by_algo: algo -> finished runs on one task
+    :return: the algorithms whose seeds include every seed of the fullest row
+    """
+    seeds = {algo: {r["seed"] for r in runs} for algo, runs in by_algo.items()}
+    fullest = max(seeds.values(), key=len, default=set())
+    return {algo for algo, have in seeds.items() if have >= fullest}
 
 
 def late_return(record: dict, last: int = SELECTION_LAST) -> float:
@@ -507,7 +513,8 @@ def popgym_summary_table(folder: Path) -> list[str]:
 def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     """
     The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
-    AISPPO's wins, ties and losses against RecurrentPPO and frame-stacked PPO; POPGym's normalised mean per row.
+    AISPPO's wins, ties and losses against RecurrentPPO and frame-stacked PPO; POPGym's normalised mean per row. Each row
+    is shown over the seeds it has; only rows with all of a task's seeds are compared (``complete_rows``).
 
     :param folder: job files of the POPGym runs
     :param novel_folder: job files of the 100k study (its NoVel-task runs are the suite's two rl-zoo tasks; the first
@@ -539,15 +546,20 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     fig, axes = plt.subplots(n_rows, n_columns, figsize=(5 * n_columns, 4 * n_rows), squeeze=False)
     for ax in axes.flat[len(envs) :]:
         ax.set_visible(False)
+    partial: list[str] = []  # rows shown with fewer seeds than the task's fullest row, not yet compared
     for index, env in enumerate(envs):
-        by_algo = _common_seeds({algo: by_env[env][algo] for algo in rows if algo in by_env[env]})
+        by_algo = {algo: sorted(by_env[env][algo], key=lambda r: r["seed"]) for algo in rows if algo in by_env[env]}
+        compared = complete_rows(by_algo)
         plot_env(axes.flat[index], (env, next(iter(by_algo.values()))[0]["budget"]), by_algo)
         for algo, runs in by_algo.items():
             finals = final_returns(runs)
             q1, q3 = np.percentile(finals, [25, 75])
             popgym = env.startswith("popgym-")
             score = float(np.median([mmer(r) for r in runs]))
-            medians[env][algo] = score if popgym else float(np.median(finals))
+            if algo in compared:
+                medians[env][algo] = score if popgym else float(np.median(finals))
+            else:
+                partial.append(f"{env.removeprefix('popgym-')} / {label(algo)} (seeds {[r['seed'] for r in runs]})")
             walls = [r["wall_seconds"] for r in runs]
             speed = np.median([r["budget"] / r["wall_seconds"] for r in runs])
             lines.append(
@@ -560,6 +572,9 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
 
     popgym_envs = [e for e in envs if e.startswith("popgym-")]
     complete = [algo for algo in rows if all(algo in medians[e] for e in popgym_envs)]
+    if partial:
+        lines += ["", "Shown with fewer seeds than the task's other rows, and left out of the comparisons below until "
+                  f"they have them: {'; '.join(partial)}."]  # fmt: skip
     lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
     lines += [f"- {label(algo)}: {np.mean([medians[e][algo] for e in popgym_envs]):.3f}" for algo in complete]
     missing = [label(algo) for algo in rows if algo not in complete]

@@ -65,6 +65,28 @@ def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
     assert (figures / "memory_overview.png").exists()
 
 
+def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
+    results, memory = tmp_path / "results", tmp_path / "memory"
+    results.mkdir(), memory.mkdir()
+    _fake_result(results, "ppo", 0, 10.0)
+    for seed in range(3):
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        _fake_result(memory, "ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
+    for seed in range(2):  # RecurrentPPO has two of the three seeds
+        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.9)
+    out = tmp_path / "RESULTS.md"
+    subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "report.py"), "--results", str(results), "--figures", str(tmp_path),
+         "--output", str(out), "--factors", str(tmp_path / "none"), "--memory", str(memory)], check=True, capture_output=True,
+    )  # fmt: skip
+    text = out.read_text()
+    # Every row keeps its own seeds (the complete rows are not cut down to RecurrentPPO's two).
+    assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 |" in text and "| popgym-A-v0 | RecurrentPPO (LSTM) | 2 |" in text
+    assert "left out of the comparisons below until they have them: A-v0 / RecurrentPPO (LSTM) (seeds [0, 1])" in text
+    assert "- vs RecurrentPPO" not in text
+    assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in text
+
+
 def test_learning_runner_skips_finished_jobs(tmp_path):
     _fake_result(tmp_path, "ppo", 0, 1.0)
     done = subprocess.run(
