@@ -510,6 +510,33 @@ def popgym_summary_table(folder: Path) -> list[str]:
     return lines
 
 
+def memory_win_tie_loss(medians: dict[str, dict[str, float]], envs: list[str], rows: list[str]) -> list[str]:
+    """
+    AISPPO's wins, ties and losses against each other row, one line per row.
+
+    :param medians: env -> algo -> median MMER (POPGym) or median final return (NoVel), compared rows only
+    :param envs: the tasks in table order
+    :param rows: the memory study's rows
+    :return: Markdown list lines (none for a row that shares no task with AISPPO)
+    """
+    lines = []
+    for baseline in ("ppo_lstm", *(a for a in rows if frame_stack_size(a) is not None), "gru_ppo", "ppo"):
+        outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
+        for env in envs:
+            if "ais_ppo" not in medians[env] or baseline not in medians[env]:
+                continue
+            ours, theirs = medians[env]["ais_ppo"], medians[env][baseline]
+            tie = POPGYM_TIE if env.startswith("popgym-") else 0.05 * abs(theirs)
+            key = "ties" if abs(ours - theirs) <= tie else "wins" if ours > theirs else "losses"
+            outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
+        if any(outcome.values()):
+            lines.append(
+                f"- vs {label(baseline)}: "
+                + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
+            )
+    return lines
+
+
 def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     """
     The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
@@ -582,20 +609,7 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
         lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
     lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
               "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
-    for baseline in ("ppo_lstm", *(a for a in rows if frame_stack_size(a) is not None), "gru_ppo", "ppo"):
-        outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
-        for env in envs:
-            if "ais_ppo" not in medians[env] or baseline not in medians[env]:
-                continue
-            ours, theirs = medians[env]["ais_ppo"], medians[env][baseline]
-            tie = POPGYM_TIE if env.startswith("popgym-") else 0.05 * abs(theirs)
-            key = "ties" if abs(ours - theirs) <= tie else "wins" if ours > theirs else "losses"
-            outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
-        if any(outcome.values()):
-            lines.append(
-                f"- vs {label(baseline)}: "
-                + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
-            )
+    lines += memory_win_tie_loss(medians, envs, rows)
     commands = [
         f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
         for env in popgym_envs
