@@ -82,6 +82,8 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
+	# Ant-v5 has no tuned PPO: feed-forward PPO with AISPPO's own settings tells its memory apart from its settings.
+	$(PY) benchmarks/learning.py --algos ppo_ais_settings --envs Ant-v5 $(MUJOCO_300K)
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).

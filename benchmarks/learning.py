@@ -85,6 +85,15 @@ FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
         for env, values in _PPO_ROLLOUT.items()
     },
 }
+# Feed-forward PPO with the PPO-side values of ais_ppo.yml's MuJoCo default (VecNormalize, rollout, optimiser, the
+# 256-256 ReLU actor and critic with log-std -2): the control that tells AISPPO's memory and AIS loss apart from its
+# settings where rl-zoo has no tuned PPO (Ant). Only for Ant-v5, whose ppo.yml entry sets nothing else (on the other
+# tasks the tuned entries' extra keys would stay). A test checks that these are the yaml's values.
+_AIS_PPO_SETTINGS = [
+    "normalize:True", "n_envs:1", "n_steps:2048", "batch_size:512", "n_epochs:12", "gamma:0.99", "gae_lambda:0.95",
+    "clip_range:0.2", "ent_coef:0.0", "learning_rate:0.00035",
+    f"policy_kwargs:dict({_PPO_NET.replace('gru_hidden_size=256, ', '')})",
+]  # fmt: skip
 # The policy_kwargs of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml); a test checks that they are the yaml's.
 _POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
 # Ablations of the paper (MMD kernels; MMD vs KL): AISPPO in the paper's configuration with one parameter changed.
@@ -106,6 +115,7 @@ VARIANTS = {
     # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and on CartPoleNoVel.
     "ais_ppo_normalize": ("ais_ppo_paper", ["normalize:True"]),
     "gru_ppo_normalize": ("gru_ppo_paper", ["normalize:True"]),
+    "ppo_ais_settings": ("ppo", {"Ant-v5": _AIS_PPO_SETTINGS}),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",

@@ -51,6 +51,7 @@ LABELS = {
     "gru_ppo_normalize": "GRU-PPO (VecNormalize)",
     "ppo_frame_stack_4": "PPO, 4 frames stacked",
     "ppo_frame_stack_16": "PPO, 16 frames stacked",
+    "ppo_ais_settings": "PPO (MLP) with AISPPO's settings",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -86,7 +87,7 @@ FACTOR_LABELS = {
 }
 # The rows of the main table. On MuJoCo the GRU methods ran in the paper's configuration (ais_ppo_paper.yml) before the
 # factor study chose the shipped defaults (ais_ppo.yml); the memory tasks have one configuration (no _paper rows).
-MAIN_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo", "gru_ppo_paper", "ais_ppo_paper")
+MAIN_ALGOS = ("ppo", "ppo_ais_settings", "ppo_lstm", "gru_ppo", "ais_ppo", "gru_ppo_paper", "ais_ppo_paper")
 # A study notes these as "not run" when they are missing.
 CORE_ALGOS = ("ppo", "ppo_lstm", "gru_ppo", "ais_ppo")
 COLORS = {
@@ -108,6 +109,7 @@ COLORS = {
     "gru_ppo_normalize": "darkorange",
     "ppo_frame_stack_4": "tab:olive",
     "ppo_frame_stack_16": "tab:green",
+    "ppo_ais_settings": "black",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"

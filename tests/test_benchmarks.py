@@ -250,6 +250,24 @@ def test_ppo_mujoco_entries_are_rl_zoos_v4_entries(task):
     }
 
 
+def test_ppo_with_ais_settings_has_the_ppo_side_values_of_the_shipped_mujoco_default():
+    import yaml
+    from torch import nn
+
+    learning = _load_script("learning")
+    default = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
+    zoo_algo, overrides = learning.overrides_for("ppo_ais_settings", "Ant-v5")
+    ran = {}
+    for override in overrides:  # rl-zoo's -params: key:python-expression
+        key, value = override.split(":", 1)
+        ran[key] = eval(value, {"dict": dict, "nn": nn})
+    expected = {k: v for k, v in default.items() if not k.startswith("ais_") and k not in ("policy", "n_timesteps")}
+    expected.pop("sequence_length")  # sequences are the GRU's; PPO steps on single-step minibatches in both
+    expected["policy_kwargs"] = eval(expected["policy_kwargs"], {"dict": dict, "nn": nn})
+    expected["policy_kwargs"].pop("gru_hidden_size")
+    assert zoo_algo == "ppo" and ran == expected
+
+
 def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
     report = _load_script("report")
     assert report.choose_configuration({"ais_ppo": 0.50, "a": 0.54, "b": 0.30}, margin=0.05)[0] == "ais_ppo"
