@@ -84,6 +84,8 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
 	# Ant-v5 has no tuned PPO: feed-forward PPO with AISPPO's own settings tells its memory apart from its settings.
 	$(PY) benchmarks/learning.py --algos ppo_ais_settings --envs Ant-v5 $(MUJOCO_300K)
+	# Swimmer-v5 with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it).
+	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount --envs Swimmer-v5 $(MUJOCO_300K)
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).

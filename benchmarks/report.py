@@ -52,6 +52,7 @@ LABELS = {
     "ppo_frame_stack_4": "PPO, 4 frames stacked",
     "ppo_frame_stack_16": "PPO, 16 frames stacked",
     "ppo_ais_settings": "PPO (MLP) with AISPPO's settings",
+    "ais_ppo_tuned_discount": "AISPPO with tuned PPO's γ and GAE λ",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -110,6 +111,7 @@ COLORS = {
     "ppo_frame_stack_4": "tab:olive",
     "ppo_frame_stack_16": "tab:green",
     "ppo_ais_settings": "black",
+    "ais_ppo_tuned_discount": "tab:purple",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"

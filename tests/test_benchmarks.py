@@ -268,6 +268,16 @@ def test_ppo_with_ais_settings_has_the_ppo_side_values_of_the_shipped_mujoco_def
     assert zoo_algo == "ppo" and ran == expected
 
 
+def test_tuned_discount_variant_takes_tuned_ppos_values_on_swimmer():
+    import yaml
+
+    learning = _load_script("learning")
+    ppo = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo.yml").read_text())["Swimmer-v5"]
+    zoo_algo, overrides = learning.overrides_for("ais_ppo_tuned_discount", "Swimmer-v5")
+    assert zoo_algo == "ais_ppo"
+    assert dict(o.split(":") for o in overrides) == {"gamma": str(ppo["gamma"]), "gae_lambda": str(ppo["gae_lambda"])}
+
+
 def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
     report = _load_script("report")
     assert report.choose_configuration({"ais_ppo": 0.50, "a": 0.54, "b": 0.30}, margin=0.05)[0] == "ais_ppo"
