@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-memory benchmark-memory-selection report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-memory benchmark-memory-selection benchmark-memory-probes report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -110,6 +110,12 @@ benchmark-memory-selection: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo popgym_ais_and_features popgym_lambda_07 popgym_sequence_64 \
 		--envs $(POPGYM_SELECTION_ENVS) --seeds 0 1 --budget 200000 --eval-freq 10000 --eval-episodes 10 \
 		--results benchmarks/results/select_memory_200k
+
+# Probes of a memory-study result (RESULTS.md, "POPGym probes"): AISPPO with PPO's gradients into the GRU too, on
+# CountRecallEasy, where GRU-PPO beats AISPPO.
+benchmark-memory-probes: $(STAMP)
+	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-CountRecallEasy-v0 --budget 500000 \
+		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

@@ -128,6 +128,9 @@ VARIANTS = {
     ),
     "popgym_lambda_07": ("ais_ppo", ["ais_lambda:0.7"]),
     "popgym_sequence_64": ("ais_ppo", ["sequence_length:64"]),
+    # Probe (RESULTS.md, "POPGym probes"): GRU-PPO beats AISPPO on CountRecallEasy; with PPO's gradients reaching the
+    # GRU as well as the AIS loss (GRU-PPO plus the AIS loss), is the AIS loss or the detached GRU the difference?
+    "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }

@@ -126,6 +126,13 @@ SELECTION_LABELS = {
     "popgym_lambda_07": "λ 0.7 (reward loss weighted more)",
     "popgym_sequence_64": "sequences of 64",
 }
+# Probes of a memory-study result, one change at a time against the study's own rows (make benchmark-memory-probes).
+PROBE_FOLDER = HERE / "results" / "memory_probes_500k"
+PROBE_LABELS = {
+    "gru_ppo": "GRU-PPO (PPO's gradients train the GRU, no AIS loss; from the memory study)",
+    "ais_ppo": "AISPPO, shipped entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)",
+    "popgym_undetached": "AISPPO with PPO's gradients into the GRU too (`detach_ais=False`): GRU-PPO plus the AIS loss",
+}
 # The rule, fixed before the selection jobs ran: a change replaces the shipped value only if its score (the mean over
 # tasks and seeds of the mean return of the last SELECTION_LAST evaluations) beats that of the entry as it was by more than
 # SELECTION_MARGIN; of several such changes the best one.
@@ -483,6 +490,30 @@ def selection_section(folder: Path) -> list[str]:
     return [*lines, "", *configuration_table(records, SELECTION_LABELS, digits=2)]
 
 
+def probe_section(folder: Path, memory_folder: Path) -> list[str]:
+    """
+    The probes of a memory-study result: each probe's runs beside the memory study's AISPPO and GRU-PPO rows on the
+    same tasks (final return per seed, median, IQR) and POPGym's MMER.
+
+    :param folder: job files of the probes
+    :param memory_folder: job files of the memory study (the reference rows)
+    :return: Markdown lines (empty if no probe has finished)
+    """
+    records = _read_by_algo_and_env(folder)
+    if not records:
+        return []
+    envs = sorted({env for by_env in records.values() for env in by_env})
+    study = _read_by_algo_and_env(memory_folder)
+    references = ("gru_ppo", "ais_ppo")
+    for algo in references:
+        records[algo] = {env: study[algo][env] for env in envs if study.get(algo, {}).get(env)}
+    lines = ["MMER, median over seeds: " + "; ".join(
+        f"`{name}` {env.removeprefix('popgym-')} {np.median([mmer(r) for r in records[name][env]]):.2f}"
+        for name in PROBE_LABELS if name in records for env in envs if records[name].get(env)
+    ) + ".", ""]  # fmt: skip
+    return [*lines, *configuration_table(records, PROBE_LABELS, references=references, digits=2)]
+
+
 def popgym_summary_table(folder: Path) -> list[str]:
     """
     One row per POPGym task, one column per memory-study row: the median MMER over the seeds run and the median wall
@@ -717,6 +748,18 @@ def main() -> None:
                 *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
             ]
             if args.memory.exists() and any(args.memory.glob("*.json"))
+            else []
+        ),
+        *(
+            [
+                "## POPGym probes (500k steps): why a row lost",
+                "",
+                "One change to AISPPO's shipped POPGym entry at a time, on the task where it lost, the same budget,",
+                "seeds and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`).",
+                "",
+                *probe_section(PROBE_FOLDER, MEMORY_FOLDER),
+            ]
+            if PROBE_FOLDER.exists() and any(PROBE_FOLDER.glob("*.json"))
             else []
         ),
         *(

@@ -87,6 +87,25 @@ def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
     assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in text
 
 
+def test_probe_section_shows_probes_beside_the_memory_studys_rows(tmp_path):
+    report = _load_script("report")
+    memory, probes = tmp_path / "memory", tmp_path / "probes"
+    memory.mkdir(), probes.mkdir()
+    for seed in range(2):
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
+        _fake_result(memory, "gru_ppo", seed, -0.5, env="popgym-A-v0", best=0.5)
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)  # a task without probes: not shown
+        _fake_result(probes, "popgym_undetached", seed, -0.4, env="popgym-A-v0", best=0.6)
+    text = "\n".join(report.probe_section(probes, memory))
+    assert "`gru_ppo` A-v0 0.50; `ais_ppo` A-v0 0.10; `popgym_undetached` A-v0 0.60." in text
+    assert "| `popgym_undetached`: AISPPO with PPO's gradients into the GRU too" in text and "B-v0" not in text
+    # Final return: the mean of the last evaluation's episodes (final, final + 1): -0.4 + 0.5 for the probe.
+    assert "GRU too (`detach_ais=False`): GRU-PPO plus the AIS loss | 0.10 (0.10 – 0.10) [0.10, 0.10] |" in text
+    assert "from the memory study) | -0.40 (-0.40 – -0.40) [-0.40, -0.40] |" in text  # AISPPO: -0.9 + 0.5
+    assert text.count("--algo popgym_undetached") == 2 and "--algo ais_ppo" not in text  # references: commands elsewhere
+    assert report.probe_section(tmp_path / "none", memory) == []
+
+
 def test_learning_runner_skips_finished_jobs(tmp_path):
     _fake_result(tmp_path, "ppo", 0, 1.0)
     done = subprocess.run(
