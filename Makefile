@@ -73,7 +73,9 @@ benchmark-factors: $(STAMP)
 
 # The six-task MuJoCo study (benchmarks/RESULTS.md, main table at 300k): PPO, GRU-PPO, AISPPO (shipped defaults;
 # its HalfCheetah and Hopper rows are the factor study's jobs), AISPPO in the paper's configuration, and RecurrentPPO
-# (one shared LSTM of 256) on three tasks; seeds 0-2. Resumable like the learning study.
+# (one shared LSTM of 256) on three tasks; seeds 0-2. Resumable like the learning study. Two controls: on Ant-v5, which
+# has no tuned PPO, feed-forward PPO with AISPPO's own settings (tells its memory apart from its settings); on
+# Swimmer-v5, AISPPO with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it).
 MUJOCO_TASKS := HalfCheetah-v5 Hopper-v5 Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-v5
 MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
 benchmark-mujoco: $(STAMP)
@@ -82,9 +84,7 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
-	# Ant-v5 has no tuned PPO: feed-forward PPO with AISPPO's own settings tells its memory apart from its settings.
 	$(PY) benchmarks/learning.py --algos ppo_ais_settings --envs Ant-v5 $(MUJOCO_300K)
-	# Swimmer-v5 with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it).
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount --envs Swimmer-v5 $(MUJOCO_300K)
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
