@@ -119,7 +119,8 @@ VARIANTS = {
     # Swimmer needs a long horizon (rl-zoo's tuned PPO: γ 0.9999, GAE λ 0.98; Franceschetti et al. 2022, "Making
     # Reinforcement Learning Work on Swimmer"), the shipped MuJoCo default has γ 0.99: AISPPO with tuned PPO's two values.
     # Rule, fixed before the jobs ran: ais_ppo.yml's Swimmer entry takes them only if this row's median final return
-    # (300k, seeds 0-2) is above the shipped entry's and it is ahead on at least two of the three seeds.
+    # (300k, seeds 0-2) is above the shipped entry's and it is ahead on at least two of the three seeds. Outcome: not
+    # adopted (27 / 169 / 37, median 37, against the shipped entry's 98 / 96 / 63, median 96).
     "ais_ppo_tuned_discount": ("ais_ppo", {"Swimmer-v5": ["gamma:0.9999", "gae_lambda:0.98"]}),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
