@@ -19,6 +19,7 @@ import re
 import shlex
 import sys
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -198,6 +199,11 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
             else:
                 del by_algo[algo]
     return runs, notes
+
+
+def _if_jobs(folder: Path, section: Callable[[], list[str]]) -> list[str]:
+    """A report section's lines if ``folder`` holds job files, else none (the section is built only then)."""
+    return section() if folder.exists() and any(folder.glob("*.json")) else []
 
 
 def _name(study: Study) -> str:
@@ -729,8 +735,9 @@ def main() -> None:
         "",
         *mujoco_win_loss(runs),
         "",
-        *(
-            [
+        *_if_jobs(
+            args.memory,
+            lambda: [
                 "## Memory tasks: POPGym and the rl-zoo NoVel tasks",
                 "",
                 "Every row runs with the same rollout, discount and optimiser values (the shared POPGym entry of each",
@@ -746,24 +753,22 @@ def main() -> None:
                 *popgym_summary_table(args.memory),
                 "",
                 *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
-            ]
-            if args.memory.exists() and any(args.memory.glob("*.json"))
-            else []
+            ],
         ),
-        *(
-            [
+        *_if_jobs(
+            PROBE_FOLDER,
+            lambda: [
                 "## POPGym probes (500k steps): why a row lost",
                 "",
                 "One change to AISPPO's shipped POPGym entry at a time, on the task where it lost, the same budget,",
                 "seeds and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`).",
                 "",
                 *probe_section(PROBE_FOLDER, MEMORY_FOLDER),
-            ]
-            if PROBE_FOLDER.exists() and any(PROBE_FOLDER.glob("*.json"))
-            else []
+            ],
         ),
-        *(
-            [
+        *_if_jobs(
+            SELECTION_FOLDER,
+            lambda: [
                 "## POPGym selection (200k steps, AISPPO's shared POPGym entry against one change at a time)",
                 "",
                 "What chose `ais_ppo.yml`'s and `gru_ppo.yml`'s POPGym entry (GRU-PPO takes AISPPO's choice, so that the",
@@ -775,12 +780,11 @@ def main() -> None:
                 "ran); at later commits `ais_ppo` is the chosen entry.",
                 "",
                 *selection_section(SELECTION_FOLDER),
-            ]
-            if SELECTION_FOLDER.exists() and any(SELECTION_FOLDER.glob("*.json"))
-            else []
+            ],
         ),
-        *(
-            [
+        *_if_jobs(
+            PILOT_FOLDER,
+            lambda: [
                 "## POPGym pilot (100k steps, seed 0, the shared POPGym entries)",
                 "",
                 "A check that the shared POPGym settings run and learn before the 500k study spends its compute;",
@@ -789,9 +793,7 @@ def main() -> None:
                 *configuration_table(
                     _read_by_algo_and_env(PILOT_FOLDER), {algo: label(algo) for algo in memory_rows(set())}, digits=2
                 ),
-            ]
-            if PILOT_FOLDER.exists() and any(PILOT_FOLDER.glob("*.json"))
-            else []
+            ],
         ),
         *(
             [
@@ -811,8 +813,9 @@ def main() -> None:
             if args.factors.exists()
             else []
         ),
-        *(
-            [
+        *_if_jobs(
+            ABLATION_FOLDER,
+            lambda: [
                 "## IPM and training-path ablation with this code (Hopper-v5, 100k steps, paper's configuration)",
                 "",
                 "The kernel rows of the ablation below used a fixed bandwidth of 1, nearly flat on raw MuJoCo",
@@ -821,9 +824,7 @@ def main() -> None:
                 "gradients clipped at 0.5 as before).",
                 "",
                 *ablation_section(ABLATION_FOLDER),
-            ]
-            if ABLATION_FOLDER.exists() and any(ABLATION_FOLDER.glob("*.json"))
-            else []
+            ],
         ),
         "## Ablations and variants (AISPPO's main configuration repeated for reference)",
         "",
