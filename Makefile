@@ -85,7 +85,7 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ppo_ais_settings --envs Ant-v5 $(MUJOCO_300K)
-	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount --envs Swimmer-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount ais_ppo_tuned_ppo_settings --envs Swimmer-v5 $(MUJOCO_300K)
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).
@@ -110,6 +110,9 @@ benchmark-memory-selection: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo popgym_ais_and_features popgym_lambda_07 popgym_sequence_64 \
 		--envs $(POPGYM_SELECTION_ENVS) --seeds 0 1 --budget 200000 --eval-freq 10000 --eval-episodes 10 \
 		--results benchmarks/results/select_memory_200k
+	# Round 2: PPO's gradients into the GRU as well (the CountRecall probe's change) against round 1's choice.
+	$(PY) benchmarks/learning.py --algos popgym_undetached --envs $(POPGYM_SELECTION_ENVS) --seeds 0 1 --budget 200000 \
+		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/select_memory_200k
 
 # Probes of a memory-study result (RESULTS.md, "POPGym probes"): AISPPO with PPO's gradients into the GRU too, on
 # CountRecallEasy, where GRU-PPO beats AISPPO.

@@ -94,6 +94,14 @@ _AIS_PPO_SETTINGS = [
     "clip_range:0.2", "ent_coef:0.0", "learning_rate:0.00035",
     f"policy_kwargs:dict({_PPO_NET.replace('gru_hidden_size=256, ', '')})",
 ]  # fmt: skip
+# Tuned PPO's Swimmer entry (benchmarks/hyperparams/ppo.yml) with SB3's PPO defaults for what it does not set, as
+# AISPPO overrides; the GRU width and the AIS update's minibatches and epochs (512, 12) stay the shipped entry's. A test
+# checks them against ppo.yml.
+_SWIMMER_PPO_SETTINGS = [
+    "normalize:True", "n_envs:4", "n_steps:1024", "batch_size:256", "n_epochs:10", "gamma:0.9999", "gae_lambda:0.98",
+    "clip_range:0.2", "ent_coef:0.0", "learning_rate:0.0006", "ais_batch_size:512", "ais_n_epochs:12",
+    "policy_kwargs:dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))",
+]  # fmt: skip
 # The policy_kwargs of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml); a test checks that they are the yaml's.
 _POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
 # Ablations of the paper (MMD kernels; MMD vs KL): AISPPO in the paper's configuration with one parameter changed.
@@ -122,6 +130,14 @@ VARIANTS = {
     # (300k, seeds 0-2) is above the shipped entry's and it is ahead on at least two of the three seeds. Outcome: not
     # adopted (27 / 169 / 37, median 37, against the shipped entry's 98 / 96 / 63, median 96).
     "ais_ppo_tuned_discount": ("ais_ppo", {"Swimmer-v5": ["gamma:0.9999", "gae_lambda:0.98"]}),
+    # Second Swimmer probe, from the other end: AISPPO with every PPO-side value of tuned PPO's Swimmer entry (rl-zoo's
+    # values on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256, 10 epochs, lr 6e-4, γ 0.9999, GAE λ 0.98,
+    # initial log-std 0, 64-64 tanh actor and critic, orthogonal init; tanh reaches the AIS predictors too), the GRU and
+    # AIS values of the shipped entry. If it reaches tuned PPO, the GRU and the AIS loss are not what loses on Swimmer
+    # and the settings can be separated next; if not, they are. Rule, fixed before the jobs ran: as for the tuned
+    # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the shipped entry's and it is
+    # ahead on at least two of three seeds).
+    "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",
@@ -131,6 +147,8 @@ VARIANTS = {
     "popgym_sequence_64": ("ais_ppo", ["sequence_length:64"]),
     # Probe (RESULTS.md, "POPGym probes"): GRU-PPO beats AISPPO on CountRecallEasy; with PPO's gradients reaching the
     # GRU as well as the AIS loss (GRU-PPO plus the AIS loss), is the AIS loss or the detached GRU the difference?
+    # Also the selection study's second round, against the entry it chose (`popgym_lambda_07`, the shipped entry): its
+    # rule (report.py SELECTION_ROUNDS) was fixed before these 200k jobs ran.
     "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},

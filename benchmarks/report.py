@@ -54,6 +54,7 @@ LABELS = {
     "ppo_frame_stack_16": "PPO, 16 frames stacked",
     "ppo_ais_settings": "PPO (MLP) with AISPPO's settings",
     "ais_ppo_tuned_discount": "AISPPO with tuned PPO's γ and GAE λ",
+    "ais_ppo_tuned_ppo_settings": "AISPPO with tuned PPO's settings",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -113,6 +114,7 @@ COLORS = {
     "ppo_frame_stack_16": "tab:green",
     "ppo_ais_settings": "black",
     "ais_ppo_tuned_discount": "tab:purple",
+    "ais_ppo_tuned_ppo_settings": "tab:olive",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"
@@ -124,9 +126,17 @@ SELECTION_LABELS = {
     # The jobs ran at commit e351f44, where ais_ppo.yml's POPGym entry had λ 0.3; since the study it has λ 0.7.
     "ais_ppo": "the POPGym entry before the selection (z_t input, λ 0.3, sequences of 32; `ais_ppo` at e351f44)",
     "popgym_ais_and_features": "actor and critic read (z_t, s_t)",
-    "popgym_lambda_07": "λ 0.7 (reward loss weighted more)",
+    "popgym_lambda_07": "λ 0.7 (reward loss weighted more; round 1's choice, the shipped entry since)",
     "popgym_sequence_64": "sequences of 64",
+    "popgym_undetached": "λ 0.7 and PPO's gradients into the GRU too (`detach_ais=False`; round 2)",
 }
+# The selection's rounds: the entry as it was and its one-change variants. Round 2 puts the change the CountRecall probe
+# pointed at (PPO's gradients into the GRU) against round 1's choice, on round 1's tasks and seeds; its rule, the same
+# as round 1's, was fixed before its jobs ran.
+SELECTION_ROUNDS = (
+    ("ais_ppo", ("popgym_ais_and_features", "popgym_lambda_07", "popgym_sequence_64")),
+    ("popgym_lambda_07", ("popgym_undetached",)),
+)
 # Probes of a memory-study result, one change at a time against the study's own rows (make benchmark-memory-probes).
 PROBE_FOLDER = HERE / "results" / "memory_probes_500k"
 PROBE_LABELS = {
@@ -486,10 +496,12 @@ def selection_section(folder: Path) -> list[str]:
         per_env = [np.mean([late_return(r) for r in records[name][env]]) for env in envs]
         scores[name] = float(np.mean(per_env))
         lines.append(f"| `{name}` | " + " | ".join(f"{v:.3f}" for v in per_env) + f" | {scores[name]:.3f} |")
-    if "ais_ppo" in scores:
-        chosen, why = choose_configuration(scores)
-        seeds = sorted({r["seed"] for by_env in records.values() for runs in by_env.values() for r in runs})
-        lines += ["", f"Choice ({len(envs)} tasks, seeds {seeds}): **`{chosen}`**: {why}."]
+    seeds = sorted({r["seed"] for by_env in records.values() for runs in by_env.values() for r in runs})
+    for number, (shipped, changes) in enumerate(SELECTION_ROUNDS, start=1):
+        entrants = {name: scores[name] for name in (shipped, *changes) if name in scores}
+        if shipped in entrants and len(entrants) > 1:
+            chosen, why = choose_configuration(entrants, shipped=shipped)
+            lines += ["", f"Round {number}, against `{shipped}` ({len(envs)} tasks, seeds {seeds}): **`{chosen}`**: {why}."]
     missing = [name for name in SELECTION_LABELS if name not in complete]
     if missing:
         lines += ["", f"Not on every task yet: {', '.join(f'`{name}`' for name in missing)}."]

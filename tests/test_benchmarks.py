@@ -297,6 +297,28 @@ def test_tuned_discount_variant_takes_tuned_ppos_values_on_swimmer():
     assert dict(o.split(":") for o in overrides) == {"gamma": str(ppo["gamma"]), "gae_lambda": str(ppo["gae_lambda"])}
 
 
+def test_tuned_ppo_settings_variant_is_tuned_ppos_swimmer_entry_with_the_shipped_gru_and_ais():
+    import yaml
+    from torch import nn
+
+    learning = _load_script("learning")
+    ppo = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo.yml").read_text())["Swimmer-v5"]
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Swimmer-v5"]
+    zoo_algo, overrides = learning.overrides_for("ais_ppo_tuned_ppo_settings", "Swimmer-v5")
+    ran = {key: value for key, value in (o.split(":", 1) for o in overrides)}
+    assert zoo_algo == "ais_ppo"
+    # Every value tuned PPO's entry sets (but the policy, n_timesteps: the runner's), SB3's PPO defaults for the rest.
+    for key in ("n_envs", "n_steps", "batch_size", "gamma", "learning_rate", "gae_lambda"):
+        assert float(ran[key]) == float(ppo[key]), key
+    assert ran["normalize"] == "True" and ppo["normalize"] is True
+    assert (ran["n_epochs"], ran["clip_range"], ran["ent_coef"]) == ("10", "0.2", "0.0")
+    policy_kwargs = eval(ran["policy_kwargs"], {"dict": dict})
+    assert policy_kwargs == {"gru_hidden_size": 256, "net_arch": {"pi": [64, 64], "vf": [64, 64]}}  # tanh, log-std 0
+    # The GRU and AIS values stay the shipped entry's.
+    assert eval(shipped["policy_kwargs"], {"dict": dict, "nn": nn})["gru_hidden_size"] == 256
+    assert (ran["ais_batch_size"], ran["ais_n_epochs"]) == (str(shipped["batch_size"]), str(shipped["n_epochs"]))
+
+
 def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
     report = _load_script("report")
     assert report.choose_configuration({"ais_ppo": 0.50, "a": 0.54, "b": 0.30}, margin=0.05)[0] == "ais_ppo"
@@ -319,8 +341,14 @@ def test_selection_section_scores_the_last_evaluations(tmp_path):
     text = "\n".join(report.selection_section(tmp_path))
     # Score with the default last 5 (all three evaluations): ais_ppo (1 + 0.1 + 0.7) / 3 = 0.6, λ 0.7 (1 + 0.3 + 1.1) / 3.
     assert "| `ais_ppo` | 0.600 | 0.600 |" in text and "| `popgym_lambda_07` | 0.800 | 0.800 |" in text
-    assert "**`popgym_lambda_07`**" in text  # ties with sequences of 64 at 0.8: max() takes the first in label order
-    assert "Not on every task yet: `popgym_ais_and_features`." in text
+    assert "Round 1, against `ais_ppo`" in text and "**`popgym_lambda_07`**" in text  # ties with sequences of 64 at 0.8:
+    # max() takes the first in label order
+    assert "Not on every task yet: `popgym_ais_and_features`, `popgym_undetached`." in text
+    assert "Round 2" not in text  # its change has not run
+    for seed in range(2):
+        _fake_result(tmp_path, "popgym_undetached", seed, 0.62, env="popgym-A-v0")  # score 0.82: within the margin
+    text = "\n".join(report.selection_section(tmp_path))
+    assert "Round 2, against `popgym_lambda_07` (1 tasks, seeds [0, 1]): **`popgym_lambda_07`**" in text
 
 
 def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
