@@ -184,15 +184,16 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
     for (env, budget), by_algo in runs.items():
         main = [algo for algo in by_algo if algo in MAIN_ALGOS]
         notes += [f"{env} at {budget} steps / {LABELS[algo]}: not run" for algo in CORE_ALGOS if algo not in main]
-        # A row with fewer seeds than the block's fullest is left out until it is complete, instead of cutting the
-        # complete rows down to its seeds.
-        fullest = max((len(by_algo[algo]) for algo in main), default=0)
-        for algo in [a for a in main if len(by_algo[a]) < fullest]:
+        # A row without every seed of the block's fullest is left out until it is complete, instead of cutting the
+        # complete rows down to its seeds (the same rule as the memory comparison's, complete_rows).
+        complete = complete_rows({algo: by_algo[algo] for algo in main})
+        fullest = max((sorted({r["seed"] for r in by_algo[algo]}) for algo in complete), key=len, default=[])
+        for algo in [a for a in main if a not in complete]:
             finished = sorted(by_algo.pop(algo), key=lambda r: r["seed"])
             finals = ", ".join(f"{np.mean(r['returns'][-1]):.0f}" for r in finished)
             notes.append(
                 f"{env} at {budget} steps / {LABELS[algo]}: only seeds {[r['seed'] for r in finished]} finished "
-                f"(final returns {finals}), left out until the row has {fullest}"
+                f"(final returns {finals}), left out until the row has seeds {fullest}"
             )
             main.remove(algo)
         common = set.intersection(*({r["seed"] for r in by_algo[algo]} for algo in main)) if main else set()
@@ -789,7 +790,9 @@ def main() -> None:
                 "before the jobs ran: a change is adopted only if it beats the entry as it was by more than",
                 f"{SELECTION_MARGIN} in the score; of several, the best. Changes were not combined. The `ais_ppo` jobs",
                 "ran at commit e351f44 (`git checkout e351f44 && make benchmark-memory-selection` reruns the study as it",
-                "ran); at later commits `ais_ppo` is the chosen entry.",
+                "ran); at later commits `ais_ppo` is the chosen entry. Round 2 puts the change the CountRecall probe",
+                "pointed at (PPO's gradients into the GRU as well, `detach_ais=False`) against round 1's choice, under",
+                "the same rule, fixed before its jobs ran.",
                 "",
                 *selection_section(SELECTION_FOLDER),
             ],

@@ -379,4 +379,12 @@ def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_one
     runs, notes = report.load([tmp_path], tmp_path / "no_factors")
     block = runs[("Fake-v0", 3000)]
     assert sorted(block) == ["ais_ppo", "ppo"] and len(block["ppo"]) == 3
-    assert any("GRU-PPO: only seeds [0] finished (final returns 16), left out until the row has 3" in n for n in notes)
+    assert any(
+        "GRU-PPO: only seeds [0] finished (final returns 16), left out until the row has seeds [0, 1, 2]" in n for n in notes
+    )
+    # Seeds that are not the fullest row's are not complete either, however many there are.
+    _fake_result(tmp_path, "gru_ppo", 1, 15.0)
+    _fake_result(tmp_path, "gru_ppo", 3, 15.0)
+    runs, notes = report.load([tmp_path], tmp_path / "no_factors")
+    assert sorted(runs[("Fake-v0", 3000)]) == ["ais_ppo", "ppo"]
+    assert any("only seeds [0, 1, 3] finished" in n for n in notes)
