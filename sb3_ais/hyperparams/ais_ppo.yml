@@ -118,7 +118,8 @@ MountainCarContinuousNoVel-v0:
 # AIS values were chosen on these tasks (benchmarks/RESULTS.md, "POPGym selection"; make benchmark-memory-selection):
 # against λ 0.7, (z_t, s_t) input and sequences of 64, one change at a time on RepeatPrevious, PositionOnlyCartPole
 # and NoisyPositionOnlyPendulum (200k steps, 2 seeds), λ 0.7 was the one change that beat the first entry (λ 0.3)
-# clearly, on RepeatPrevious; the others did not.
+# clearly, on RepeatPrevious; the others did not. Round 2 (after a probe on CountRecall): PPO's gradients into the GRU
+# as well (detach_ais=False) scored +0.028 over this entry, under the rule's margin of 0.05: not adopted.
 # Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
 # SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
 # Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
