@@ -86,6 +86,7 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ppo_ais_settings --envs Ant-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount ais_ppo_tuned_ppo_settings --envs Swimmer-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount_log_std_0 --envs Swimmer-v5 $(MUJOCO_300K) --seeds 0 1
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).

@@ -138,6 +138,19 @@ VARIANTS = {
     # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the shipped entry's and it is
     # ahead on at least two of three seeds).
     "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
+    # Third Swimmer probe, after the second reached tuned PPO's level (seed 0 at 140k): is a long discount plus
+    # tuned PPO's exploration enough? The tuned discount with the initial log-std of SB3's default (0, tuned PPO's)
+    # instead of the shipped -2, all else the shipped entry's. Two seeds: an explanation, not an entry.
+    "ais_ppo_tuned_discount_log_std_0": (
+        "ais_ppo",
+        {
+            "Swimmer-v5": [
+                "gamma:0.9999",
+                "gae_lambda:0.98",
+                f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})",
+            ]
+        },
+    ),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",

@@ -55,6 +55,7 @@ LABELS = {
     "ppo_ais_settings": "PPO (MLP) with AISPPO's settings",
     "ais_ppo_tuned_discount": "AISPPO with tuned PPO's γ and GAE λ",
     "ais_ppo_tuned_ppo_settings": "AISPPO with tuned PPO's settings",
+    "ais_ppo_tuned_discount_log_std_0": "AISPPO with tuned PPO's γ, GAE λ and initial log-std 0",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -115,6 +116,7 @@ COLORS = {
     "ppo_ais_settings": "black",
     "ais_ppo_tuned_discount": "tab:purple",
     "ais_ppo_tuned_ppo_settings": "tab:olive",
+    "ais_ppo_tuned_discount_log_std_0": "tab:cyan",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"

@@ -295,6 +295,15 @@ def test_tuned_discount_variant_takes_tuned_ppos_values_on_swimmer():
     zoo_algo, overrides = learning.overrides_for("ais_ppo_tuned_discount", "Swimmer-v5")
     assert zoo_algo == "ais_ppo"
     assert dict(o.split(":") for o in overrides) == {"gamma": str(ppo["gamma"]), "gae_lambda": str(ppo["gae_lambda"])}
+    # The third probe: the same two values and the shipped policy_kwargs with only the initial log-std changed (to 0).
+    from torch import nn
+
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Swimmer-v5"]
+    _, overrides = learning.overrides_for("ais_ppo_tuned_discount_log_std_0", "Swimmer-v5")
+    ran = dict(o.split(":", 1) for o in overrides)
+    assert (float(ran["gamma"]), float(ran["gae_lambda"])) == (ppo["gamma"], ppo["gae_lambda"])
+    expected = {**eval(shipped["policy_kwargs"], {"dict": dict, "nn": nn}), "log_std_init": 0.0}
+    assert eval(ran["policy_kwargs"], {"dict": dict, "nn": nn}) == expected
 
 
 def test_tuned_ppo_settings_variant_is_tuned_ppos_swimmer_entry_with_the_shipped_gru_and_ais():
