@@ -89,11 +89,19 @@ FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
 # 256-256 ReLU actor and critic with log-std -2): the control that tells AISPPO's memory and AIS loss apart from its
 # settings where rl-zoo has no tuned PPO (Ant). Only for Ant-v5, whose ppo.yml entry sets nothing else (on the other
 # tasks the tuned entries' extra keys would stay). A test checks that these are the yaml's values.
-_AIS_PPO_SETTINGS = [
+_MUJOCO_DEFAULT_PPO_SIDE = [
     "normalize:True", "n_envs:1", "n_steps:2048", "batch_size:512", "n_epochs:12", "gamma:0.99", "gae_lambda:0.95",
     "clip_range:0.2", "ent_coef:0.0", "learning_rate:0.00035",
-    f"policy_kwargs:dict({_PPO_NET.replace('gru_hidden_size=256, ', '')})",
 ]  # fmt: skip
+_AIS_PPO_SETTINGS = [*_MUJOCO_DEFAULT_PPO_SIDE, f"policy_kwargs:dict({_PPO_NET.replace('gru_hidden_size=256, ', '')})"]
+# ais_ppo.yml's MuJoCo default as AISPPO overrides: the Swimmer probes start from it explicitly, because Swimmer's own
+# entry has been the tuned-settings probe since that passed its rule (a test checks these against the yaml's default).
+_AIS_MUJOCO_DEFAULT = [
+    *_MUJOCO_DEFAULT_PPO_SIDE,
+    "ais_batch_size:None",
+    "ais_n_epochs:None",
+    f"policy_kwargs:dict({_PPO_NET})",
+]
 # Tuned PPO's Swimmer entry (benchmarks/hyperparams/ppo.yml) with SB3's PPO defaults for what it does not set, as
 # AISPPO overrides; the GRU width and the AIS update's minibatches and epochs (512, 12) stay the shipped entry's. A test
 # checks them against ppo.yml.
@@ -129,7 +137,7 @@ VARIANTS = {
     # Rule, fixed before the jobs ran: ais_ppo.yml's Swimmer entry takes them only if this row's median final return
     # (300k, seeds 0-2) is above the shipped entry's and it is ahead on at least two of the three seeds. Outcome: not
     # adopted (27 / 169 / 37, median 37, against the shipped entry's 98 / 96 / 63, median 96).
-    "ais_ppo_tuned_discount": ("ais_ppo", {"Swimmer-v5": ["gamma:0.9999", "gae_lambda:0.98"]}),
+    "ais_ppo_tuned_discount": ("ais_ppo", {"Swimmer-v5": [*_AIS_MUJOCO_DEFAULT, "gamma:0.9999", "gae_lambda:0.98"]}),
     # Second Swimmer probe, from the other end: AISPPO with every PPO-side value of tuned PPO's Swimmer entry (rl-zoo's
     # values on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256, 10 epochs, lr 6e-4, γ 0.9999, GAE λ 0.98,
     # initial log-std 0, 64-64 tanh actor and critic, orthogonal init; tanh reaches the AIS predictors too), the GRU and
@@ -138,6 +146,8 @@ VARIANTS = {
     # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the shipped entry's and it is
     # ahead on at least two of three seeds).
     "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
+    # The MuJoCo default entry on Swimmer, the AISPPO row until the probe above was adopted.
+    "ais_ppo_mujoco_default": ("ais_ppo", {"Swimmer-v5": _AIS_MUJOCO_DEFAULT}),
     # Third Swimmer probe, after the second reached tuned PPO's level (seed 0 at 140k): is a long discount plus
     # tuned PPO's exploration enough? The tuned discount with the initial log-std of SB3's default (0, tuned PPO's)
     # instead of the shipped -2, all else the shipped entry's. Two seeds: an explanation, not an entry.
@@ -145,6 +155,7 @@ VARIANTS = {
         "ais_ppo",
         {
             "Swimmer-v5": [
+                *_AIS_MUJOCO_DEFAULT,
                 "gamma:0.9999",
                 "gae_lambda:0.98",
                 f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})",
@@ -171,6 +182,10 @@ VARIANTS = {
 # The factor-study variant that ais_ppo.yml's entry ships, per MuJoCo env (tests check that the two are the same
 # configuration): its jobs in results/factors_300k are the shipped defaults' results.
 SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm_net_rollout_features"}
+# The probe that ais_ppo.yml's entry ships since it passed its rule, per env (a test checks that the two are the same
+# configuration): its jobs in results/learning_300k are the shipped entry's results. The ais_ppo jobs that ran on the
+# MuJoCo default before are kept as `ais_ppo_mujoco_default`.
+ADOPTED_PROBES = {"Swimmer-v5": "ais_ppo_tuned_ppo_settings"}
 
 
 # Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline sb3-contrib's

@@ -31,7 +31,7 @@ from scipy.stats import trim_mean
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from learning import SHIPPED_VARIANTS, frame_stack_size  # noqa: E402
+from learning import ADOPTED_PROBES, SHIPPED_VARIANTS, frame_stack_size  # noqa: E402
 
 LABELS = {
     "ppo": "PPO (MLP)",
@@ -55,6 +55,7 @@ LABELS = {
     "ppo_ais_settings": "PPO (MLP) with AISPPO's settings",
     "ais_ppo_tuned_discount": "AISPPO with tuned PPO's γ and GAE λ",
     "ais_ppo_tuned_ppo_settings": "AISPPO with tuned PPO's settings",
+    "ais_ppo_mujoco_default": "AISPPO, the MuJoCo default entry (Swimmer's AISPPO row until its own entry)",
     "ais_ppo_tuned_discount_log_std_0": "AISPPO with tuned PPO's γ, GAE λ and initial log-std 0",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
@@ -116,6 +117,7 @@ COLORS = {
     "ppo_ais_settings": "black",
     "ais_ppo_tuned_discount": "tab:purple",
     "ais_ppo_tuned_ppo_settings": "tab:olive",
+    "ais_ppo_mujoco_default": "rosybrown",
     "ais_ppo_tuned_discount_log_std_0": "tab:cyan",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
@@ -176,6 +178,9 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
         for path in sorted(folder.glob("*.json")):
             record = json.loads(path.read_text())
             runs[(record["env"], record["budget"])][record["algo"]].append(record)
+            # A probe that became the env's shipped entry is also AISPPO's row (the same configuration, tested).
+            if ADOPTED_PROBES.get(record["env"]) == record["algo"]:
+                runs[(record["env"], record["budget"])]["ais_ppo"].append({**record, "algo": "ais_ppo"})
     # The shipped MuJoCo defaults were run as factor-study variants (the same configuration, tested): show them as
     # AISPPO's row of the 300k study.
     for path in sorted(factor_folder.glob("*.json")):

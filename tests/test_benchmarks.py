@@ -176,7 +176,8 @@ def test_readme_table_matches_committed_results():
         env, budget, *cells = (cell.strip() for cell in row.strip("|").split("|"))
         by_algo = runs[(env.split(" ")[0], int(budget.rstrip("k")) * 1000)]
         for algo, cell in zip(columns, cells):
-            if cell in ("not run", "—"):  # "—": no such configuration (the paper's on a memory task)
+            # "—": no such configuration (the paper's on a memory task); "running": not every seed has finished
+            if cell in ("not run", "—") or cell.startswith("running"):
                 assert algo not in by_algo, f"{env} {budget} {algo}: README says {cell}"
                 continue
             # A cell starts with the rounded median ("**1360**", "−14", "500 (165 with VecNormalize)").
@@ -293,16 +294,17 @@ def test_tuned_discount_variant_takes_tuned_ppos_values_on_swimmer():
     learning = _load_script("learning")
     ppo = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo.yml").read_text())["Swimmer-v5"]
     zoo_algo, overrides = learning.overrides_for("ais_ppo_tuned_discount", "Swimmer-v5")
-    assert zoo_algo == "ais_ppo"
-    assert dict(o.split(":") for o in overrides) == {"gamma": str(ppo["gamma"]), "gae_lambda": str(ppo["gae_lambda"])}
+    assert zoo_algo == "ais_ppo" and overrides[: len(learning._AIS_MUJOCO_DEFAULT)] == learning._AIS_MUJOCO_DEFAULT
+    changed = overrides[len(learning._AIS_MUJOCO_DEFAULT) :]
+    assert dict(o.split(":") for o in changed) == {"gamma": str(ppo["gamma"]), "gae_lambda": str(ppo["gae_lambda"])}
     # The third probe: the same two values and the shipped policy_kwargs with only the initial log-std changed (to 0).
     from torch import nn
 
-    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Swimmer-v5"]
+    default = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
     _, overrides = learning.overrides_for("ais_ppo_tuned_discount_log_std_0", "Swimmer-v5")
-    ran = dict(o.split(":", 1) for o in overrides)
+    ran = dict(o.split(":", 1) for o in overrides)  # later overrides win, as in rl-zoo's -params
     assert (float(ran["gamma"]), float(ran["gae_lambda"])) == (ppo["gamma"], ppo["gae_lambda"])
-    expected = {**eval(shipped["policy_kwargs"], {"dict": dict, "nn": nn}), "log_std_init": 0.0}
+    expected = {**eval(default["policy_kwargs"], {"dict": dict, "nn": nn}), "log_std_init": 0.0}
     assert eval(ran["policy_kwargs"], {"dict": dict, "nn": nn}) == expected
 
 
@@ -312,7 +314,6 @@ def test_tuned_ppo_settings_variant_is_tuned_ppos_swimmer_entry_with_the_shipped
 
     learning = _load_script("learning")
     ppo = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo.yml").read_text())["Swimmer-v5"]
-    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Swimmer-v5"]
     zoo_algo, overrides = learning.overrides_for("ais_ppo_tuned_ppo_settings", "Swimmer-v5")
     ran = {key: value for key, value in (o.split(":", 1) for o in overrides)}
     assert zoo_algo == "ais_ppo"
@@ -323,9 +324,37 @@ def test_tuned_ppo_settings_variant_is_tuned_ppos_swimmer_entry_with_the_shipped
     assert (ran["n_epochs"], ran["clip_range"], ran["ent_coef"]) == ("10", "0.2", "0.0")
     policy_kwargs = eval(ran["policy_kwargs"], {"dict": dict})
     assert policy_kwargs == {"gru_hidden_size": 256, "net_arch": {"pi": [64, 64], "vf": [64, 64]}}  # tanh, log-std 0
-    # The GRU and AIS values stay the shipped entry's.
-    assert eval(shipped["policy_kwargs"], {"dict": dict, "nn": nn})["gru_hidden_size"] == 256
-    assert (ran["ais_batch_size"], ran["ais_n_epochs"]) == (str(shipped["batch_size"]), str(shipped["n_epochs"]))
+    # The GRU and AIS values stay the MuJoCo default's.
+    default = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
+    assert eval(default["policy_kwargs"], {"dict": dict, "nn": nn})["gru_hidden_size"] == 256
+    assert (ran["ais_batch_size"], ran["ais_n_epochs"]) == (str(default["batch_size"]), str(default["n_epochs"]))
+
+
+def _entry_after(entry: dict, overrides: list[str]) -> dict:
+    """A yaml entry with rl-zoo -params overrides applied (later ones win), policy_kwargs evaluated."""
+    from torch import nn
+
+    entry = dict(entry)
+    for override in overrides:
+        key, value = override.split(":", 1)
+        entry[key] = eval(value, {"dict": dict, "nn": nn})
+    if isinstance(entry.get("policy_kwargs"), str):
+        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
+    return {key: value for key, value in entry.items() if value is not None}  # None: the constructor's default
+
+
+def test_adopted_probes_are_the_shipped_entries_and_the_mujoco_default_overrides_restore_the_default():
+    import yaml
+
+    learning = _load_script("learning")
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())
+    assert learning.ADOPTED_PROBES, "no adopted probe to check"
+    for env, probe in learning.ADOPTED_PROBES.items():
+        _, overrides = learning.overrides_for(probe, env)
+        assert _entry_after(shipped["default"], overrides) == _entry_after(shipped[env], []), env
+        # ... and the MuJoCo-default row of that env is the default entry run there.
+        _, overrides = learning.overrides_for("ais_ppo_mujoco_default", env)
+        assert _entry_after(shipped[env], overrides) == _entry_after(shipped["default"], []), env
 
 
 def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
@@ -377,6 +406,19 @@ def test_readme_popgym_table_matches_committed_results():
     expected = report.popgym_summary_table(report.MEMORY_FOLDER)
     assert expected, "no POPGym job files committed"
     assert "\n".join(expected) in (ROOT / "README.md").read_text()
+
+
+def test_report_shows_an_adopted_probe_as_aisppos_row(tmp_path, monkeypatch):
+    report = _load_script("report")
+    monkeypatch.setattr(report, "ADOPTED_PROBES", {"Fake-v0": "ais_ppo_tuned_ppo_settings"})
+    for seed in range(2):
+        _fake_result(tmp_path, "ppo", seed, 10.0)
+        _fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0)
+        _fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0, env="Other-v0")
+    runs, _ = report.load([tmp_path], tmp_path / "no_factors")
+    block = runs[("Fake-v0", 3000)]
+    assert [r["seed"] for r in block["ais_ppo"]] == [0, 1] and len(block["ais_ppo_tuned_ppo_settings"]) == 2
+    assert "ais_ppo" not in runs[("Other-v0", 3000)]  # adopted on its env only
 
 
 def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_ones(tmp_path):

@@ -3,8 +3,8 @@
 # and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
-# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs. The paper's exact configuration is
-# ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
+# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Swimmer-v5 tuned PPO's values (its entry
+# below says why). The paper's exact configuration is ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
 default: &mujoco
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e6
@@ -30,8 +30,23 @@ Walker2d-v5:
   <<: *mujoco
 Ant-v5:
   <<: *mujoco
+# Swimmer-v5: tuned PPO's values (rl-zoo's Swimmer entry on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256,
+# 10 epochs, lr 6e-4, γ 0.9999, GAE λ 0.98, 64-64 tanh nets, initial log-std 0) with the default's GRU and AIS (its AIS
+# update on 512-step minibatches for 12 epochs). With the default AISPPO reached 96 at 300k against tuned PPO's 346;
+# this entry passed the rule fixed before its runs (benchmarks/RESULTS.md; benchmarks/learning.py
+# ais_ppo_tuned_ppo_settings).
 Swimmer-v5:
   <<: *mujoco
+  n_envs: 4
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9999
+  gae_lambda: 0.98
+  learning_rate: !!float 6e-4
+  ais_batch_size: 512
+  ais_n_epochs: 12
+  policy_kwargs: "dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
 Humanoid-v5:
   <<: *mujoco

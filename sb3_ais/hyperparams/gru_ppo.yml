@@ -3,8 +3,8 @@
 # and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
-# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs. The paper's exact configuration is
-# gru_ppo_paper.yml (--conf-file sb3_ais/hyperparams/gru_ppo_paper.yml).
+# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Swimmer-v5 tuned PPO's values. The paper's
+# exact configuration is gru_ppo_paper.yml (--conf-file sb3_ais/hyperparams/gru_ppo_paper.yml).
 # Identical to ais_ppo.yml without the ais_* keys, so that the baseline differs only by the AIS loss.
 default: &mujoco
   policy: 'AISGRUPolicy'
@@ -28,8 +28,17 @@ Walker2d-v5:
   <<: *mujoco
 Ant-v5:
   <<: *mujoco
+# Swimmer-v5: ais_ppo.yml's Swimmer entry (tuned PPO's values with the default's GRU) without the AIS keys.
 Swimmer-v5:
   <<: *mujoco
+  n_envs: 4
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9999
+  gae_lambda: 0.98
+  learning_rate: !!float 6e-4
+  policy_kwargs: "dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
 Humanoid-v5:
   <<: *mujoco
