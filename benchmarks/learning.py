@@ -103,8 +103,8 @@ _AIS_MUJOCO_DEFAULT = [
     f"policy_kwargs:dict({_PPO_NET})",
 ]
 # Tuned PPO's Swimmer entry (benchmarks/hyperparams/ppo.yml) with SB3's PPO defaults for what it does not set, as
-# AISPPO overrides; the GRU width and the AIS update's minibatches and epochs (512, 12) stay the shipped entry's. A test
-# checks them against ppo.yml.
+# AISPPO overrides; the GRU width and the AIS update's minibatches and epochs (512, 12) stay the MuJoCo default's. A
+# test checks them against ppo.yml.
 _SWIMMER_PPO_SETTINGS = [
     "normalize:True", "n_envs:4", "n_steps:1024", "batch_size:256", "n_epochs:10", "gamma:0.9999", "gae_lambda:0.98",
     "clip_range:0.2", "ent_coef:0.0", "learning_rate:0.0006", "ais_batch_size:512", "ais_n_epochs:12",
@@ -135,22 +135,22 @@ VARIANTS = {
     # Swimmer needs a long horizon (rl-zoo's tuned PPO: γ 0.9999, GAE λ 0.98; Franceschetti et al. 2022, "Making
     # Reinforcement Learning Work on Swimmer"), the shipped MuJoCo default has γ 0.99: AISPPO with tuned PPO's two values.
     # Rule, fixed before the jobs ran: ais_ppo.yml's Swimmer entry takes them only if this row's median final return
-    # (300k, seeds 0-2) is above the shipped entry's and it is ahead on at least two of the three seeds. Outcome: not
-    # adopted (27 / 169 / 37, median 37, against the shipped entry's 98 / 96 / 63, median 96).
+    # (300k, seeds 0-2) is above the shipped entry's (then the MuJoCo default) and it is ahead on at least two of the three
+    # seeds. Outcome: not adopted (27 / 169 / 37, median 37, against the MuJoCo default's 98 / 96 / 63, median 96).
     "ais_ppo_tuned_discount": ("ais_ppo", {"Swimmer-v5": [*_AIS_MUJOCO_DEFAULT, "gamma:0.9999", "gae_lambda:0.98"]}),
     # Second Swimmer probe, from the other end: AISPPO with every PPO-side value of tuned PPO's Swimmer entry (rl-zoo's
     # values on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256, 10 epochs, lr 6e-4, γ 0.9999, GAE λ 0.98,
     # initial log-std 0, 64-64 tanh actor and critic, orthogonal init; tanh reaches the AIS predictors too), the GRU and
-    # AIS values of the shipped entry. If it reaches tuned PPO, the GRU and the AIS loss are not what loses on Swimmer
+    # AIS values of the MuJoCo default. If it reaches tuned PPO, the GRU and the AIS loss are not what loses on Swimmer
     # and the settings can be separated next; if not, they are. Rule, fixed before the jobs ran: as for the tuned
-    # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the shipped entry's and it is
-    # ahead on at least two of three seeds).
+    # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the MuJoCo default's and it is
+    # ahead on at least two of three seeds). Outcome: adopted (336 / 352 on seeds 0-1 decided it; ADOPTED_PROBES).
     "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
     # The MuJoCo default entry on Swimmer, the AISPPO row until the probe above was adopted.
     "ais_ppo_mujoco_default": ("ais_ppo", {"Swimmer-v5": _AIS_MUJOCO_DEFAULT}),
     # Third Swimmer probe, after the second reached tuned PPO's level (seed 0 at 140k): is a long discount plus
     # tuned PPO's exploration enough? The tuned discount with the initial log-std of SB3's default (0, tuned PPO's)
-    # instead of the shipped -2, all else the shipped entry's. Two seeds: an explanation, not an entry.
+    # instead of the default's -2, all else the MuJoCo default's. Two seeds: an explanation, not an entry.
     "ais_ppo_tuned_discount_log_std_0": (
         "ais_ppo",
         {
