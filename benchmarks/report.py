@@ -158,6 +158,7 @@ POPGYM_TIE = 0.05
 # The paper's six MuJoCo tasks, compared at this budget (the win/loss line).
 MUJOCO_TASKS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5", "Humanoid-v5", "Swimmer-v5")
 MUJOCO_BUDGET = 300_000
+MUJOCO_SEEDS = 3  # the six-task study's seeds (0, 1, 2): a task enters the win/loss line once both rows have them all
 
 
 Study = tuple[str, int]  # (env, budget): the rows of one table block share both
@@ -409,27 +410,33 @@ def ablation_section(folder: Path) -> list[str]:
 def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]]) -> list[str]:
     """
     On how many of the six MuJoCo tasks AISPPO's median final return (shipped defaults, 300k steps) beats each
-    baseline's, counting only tasks where both rows ran.
+    baseline's, counting only tasks where both rows have all ``MUJOCO_SEEDS`` seeds; tasks with fewer are named with
+    their medians so far.
 
     :param runs: the studies of ``load``
     :return: Markdown lines (one per baseline)
     """
     lines = []
     for baseline in ("ppo", "gru_ppo", "ppo_lstm"):
-        wins, losses = [], []
+        wins, losses, running = [], [], []
         for env in MUJOCO_TASKS:
             by_algo = runs.get((env, MUJOCO_BUDGET), {})
             if "ais_ppo" in by_algo and baseline in by_algo:
                 ours, theirs = np.median(final_returns(by_algo["ais_ppo"])), np.median(final_returns(by_algo[baseline]))
+                seeds = min(len(by_algo["ais_ppo"]), len(by_algo[baseline]))
+                if seeds < MUJOCO_SEEDS:
+                    running.append(f"{env} {ours:.0f} vs {theirs:.0f} on {seeds} seed{'s' if seeds > 1 else ''}")
+                    continue
                 (wins if ours > theirs else losses).append(f"{env} {ours:.0f} vs {theirs:.0f}")
-        not_run = len(MUJOCO_TASKS) - len(wins) - len(losses)
-        if not wins and not losses:
+        not_run = len(MUJOCO_TASKS) - len(wins) - len(losses) - len(running)
+        if not wins and not losses and not running:
             lines.append(f"- AISPPO vs {LABELS[baseline]}: not run on any of the six tasks for both yet.")
             continue
         lines.append(
             f"- AISPPO vs {LABELS[baseline]}: ahead on {len(wins)} of {len(wins) + len(losses)} tasks run"
             + (f" ({'; '.join(wins)})" if wins else "")
             + (f", behind on {len(losses)} ({'; '.join(losses)})" if losses else "")
+            + (f"; not all seeds yet: {'; '.join(running)}" if running else "")
             + (f"; {not_run} of the six not run for both yet" if not_run else "")
             + "."
         )

@@ -421,6 +421,27 @@ def test_report_shows_an_adopted_probe_as_aisppos_row(tmp_path, monkeypatch):
     assert "ais_ppo" not in runs[("Other-v0", 3000)]  # adopted on its env only
 
 
+def test_mujoco_win_loss_counts_tasks_with_every_seed_and_names_the_rest():
+    report = _load_script("report")
+
+    def rows(final: float, seeds: int) -> list[dict]:
+        return [{"seed": seed, "returns": [[final, final]]} for seed in range(seeds)]
+
+    budget = report.MUJOCO_BUDGET
+    runs = {
+        ("HalfCheetah-v5", budget): {"ais_ppo": rows(30.0, 3), "ppo": rows(20.0, 3)},
+        ("Hopper-v5", budget): {"ais_ppo": rows(10.0, 3), "ppo": rows(20.0, 3), "gru_ppo": rows(5.0, 3)},
+        ("Humanoid-v5", budget): {"ais_ppo": rows(50.0, 1), "ppo": rows(40.0, 1)},
+    }
+    ppo, gru_ppo, lstm = report.mujoco_win_loss(runs)
+    assert ppo == (
+        "- AISPPO vs PPO (MLP): ahead on 1 of 2 tasks run (HalfCheetah-v5 30 vs 20), behind on 1 (Hopper-v5 10 vs 20); "
+        "not all seeds yet: Humanoid-v5 50 vs 40 on 1 seed; 3 of the six not run for both yet."
+    )
+    assert gru_ppo.startswith("- AISPPO vs GRU-PPO: ahead on 1 of 1 tasks run (Hopper-v5 10 vs 5)")
+    assert lstm == "- AISPPO vs RecurrentPPO (LSTM): not run on any of the six tasks for both yet."
+
+
 def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_ones(tmp_path):
     report = _load_script("report")
     for seed in range(3):
