@@ -182,6 +182,13 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
             # A probe that became the env's shipped entry is also AISPPO's row (the same configuration, tested).
             if ADOPTED_PROBES.get(record["env"]) == record["algo"]:
                 runs[(record["env"], record["budget"])]["ais_ppo"].append({**record, "algo": "ais_ppo"})
+    for (env, budget), by_algo in runs.items():
+        seeds = [r["seed"] for r in by_algo.get("ais_ppo", [])]
+        if env in ADOPTED_PROBES and len(seeds) != len(set(seeds)):
+            raise ValueError(
+                f"{env} at {budget} steps: both ais_ppo and {ADOPTED_PROBES[env]} job files for seeds {sorted(seeds)}; "
+                f"the adopted probe's jobs are AISPPO's row there, remove the ais_ppo ones"
+            )
     # The shipped MuJoCo defaults were run as factor-study variants (the same configuration, tested): show them as
     # AISPPO's row of the 300k study.
     for path in sorted(factor_folder.glob("*.json")):

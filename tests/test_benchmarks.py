@@ -419,6 +419,9 @@ def test_report_shows_an_adopted_probe_as_aisppos_row(tmp_path, monkeypatch):
     block = runs[("Fake-v0", 3000)]
     assert [r["seed"] for r in block["ais_ppo"]] == [0, 1] and len(block["ais_ppo_tuned_ppo_settings"]) == 2
     assert "ais_ppo" not in runs[("Other-v0", 3000)]  # adopted on its env only
+    _fake_result(tmp_path, "ais_ppo", 0, 30.0)  # the same seed twice in AISPPO's row: an error, not a double count
+    with pytest.raises(ValueError, match="both ais_ppo and ais_ppo_tuned_ppo_settings job files"):
+        report.load([tmp_path], tmp_path / "no_factors")
 
 
 def test_mujoco_win_loss_counts_tasks_with_every_seed_and_names_the_rest():
