@@ -202,7 +202,7 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
         # A row without every seed of the block's fullest is left out until it is complete, instead of cutting the
         # complete rows down to its seeds (the same rule as the memory comparison's, complete_rows).
         complete = complete_rows({algo: by_algo[algo] for algo in main})
-        fullest = max((sorted({r["seed"] for r in by_algo[algo]}) for algo in complete), key=len, default=[])
+        fullest = sorted(fullest_seeds({algo: by_algo[algo] for algo in main}))
         for algo in [a for a in main if a not in complete]:
             finished = sorted(by_algo.pop(algo), key=lambda r: r["seed"])
             finals = ", ".join(f"{np.mean(r['returns'][-1]):.0f}" for r in finished)
@@ -455,6 +455,14 @@ def mmer(record: dict) -> float:
     return float(max(np.mean(returns) for returns in record["returns"]))
 
 
+def fullest_seeds(by_algo: dict[str, list[dict]]) -> set[int]:
+    """
+    :param by_algo: algo -> finished runs on one task
+    :return: the seeds of the row with the most finished seeds (empty without runs)
+    """
+    return max(({r["seed"] for r in runs} for runs in by_algo.values()), key=len, default=set())
+
+
 def complete_rows(by_algo: dict[str, list[dict]]) -> set[str]:
     """
     The rows of one task that have every seed the task's fullest row has: only they are compared (wins, ties,
@@ -463,9 +471,8 @@ def complete_rows(by_algo: dict[str, list[dict]]) -> set[str]:
     :param by_algo: algo -> finished runs on one task
     :return: the algorithms whose seeds include every seed of the fullest row
     """
-    seeds = {algo: {r["seed"] for r in runs} for algo, runs in by_algo.items()}
-    fullest = max(seeds.values(), key=len, default=set())
-    return {algo for algo, have in seeds.items() if have >= fullest}
+    fullest = fullest_seeds(by_algo)
+    return {algo for algo, runs in by_algo.items() if {r["seed"] for r in runs} >= fullest}
 
 
 def late_return(record: dict, last: int = SELECTION_LAST) -> float:

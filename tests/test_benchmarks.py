@@ -226,30 +226,35 @@ def test_throughput_times_the_parts_of_the_update():
     assert "gru_forward_s" not in throughput.time_phases(throughput.make_model("PPO", "Pendulum-v1", 4, 0), updates=1)
 
 
+def _entry_after(entry: dict, overrides: list[str], drop_none: bool = True) -> dict:
+    """A yaml entry with rl-zoo -params overrides applied (later ones win), policy_kwargs evaluated.
+
+    ``drop_none`` drops keys set to None (the constructor's default) for comparing entries that omit them.
+    """
+    from torch import nn
+
+    entry = dict(entry)
+    for override in overrides:
+        key, value = override.split(":", 1)
+        entry[key] = eval(value, {"dict": dict, "nn": nn})
+    if isinstance(entry.get("policy_kwargs"), str):
+        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
+    return {key: value for key, value in entry.items() if value is not None or not drop_none}
+
+
 def test_shipped_mujoco_defaults_are_the_factor_study_configurations_they_cite():
     # ais_ppo.yml's MuJoCo entries must be what the factor study ran (the paper's file plus the variant's overrides),
     # so that the study's rows are the shipped defaults' results.
     import yaml
-    from torch import nn
 
     learning = _load_script("learning")
     hyperparams = ROOT / "sb3_ais" / "hyperparams"
     shipped = yaml.safe_load((hyperparams / "ais_ppo.yml").read_text())
     paper = yaml.safe_load((hyperparams / "ais_ppo_paper.yml").read_text())
-
-    def resolved(entry: dict) -> dict:
-        entry = dict(entry)
-        if isinstance(entry.get("policy_kwargs"), str):
-            entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
-        return entry
-
     for env, variant in learning.SHIPPED_VARIANTS.items():
         _, overrides = learning.overrides_for(variant, env)
-        ran = dict(paper[env])
-        for override in overrides:  # rl-zoo's -params: key:python-expression
-            key, value = override.split(":", 1)
-            ran[key] = eval(value, {"dict": dict, "nn": nn})
-        assert resolved(shipped[env]) == resolved(ran), env
+        ran = _entry_after(paper[env], overrides, drop_none=False)
+        assert _entry_after(shipped[env], [], drop_none=False) == ran, env
 
 
 @pytest.mark.parametrize("task", ["HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid", "Swimmer"])
@@ -277,10 +282,7 @@ def test_ppo_with_ais_settings_has_the_ppo_side_values_of_the_shipped_mujoco_def
     learning = _load_script("learning")
     default = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
     zoo_algo, overrides = learning.overrides_for("ppo_ais_settings", "Ant-v5")
-    ran = {}
-    for override in overrides:  # rl-zoo's -params: key:python-expression
-        key, value = override.split(":", 1)
-        ran[key] = eval(value, {"dict": dict, "nn": nn})
+    ran = _entry_after({}, overrides, drop_none=False)
     expected = {k: v for k, v in default.items() if not k.startswith("ais_") and k not in ("policy", "n_timesteps")}
     expected.pop("sequence_length")  # sequences are the GRU's; PPO steps on single-step minibatches in both
     expected["policy_kwargs"] = eval(expected["policy_kwargs"], {"dict": dict, "nn": nn})
@@ -328,19 +330,6 @@ def test_tuned_ppo_settings_variant_is_tuned_ppos_swimmer_entry_with_the_shipped
     default = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
     assert eval(default["policy_kwargs"], {"dict": dict, "nn": nn})["gru_hidden_size"] == 256
     assert (ran["ais_batch_size"], ran["ais_n_epochs"]) == (str(default["batch_size"]), str(default["n_epochs"]))
-
-
-def _entry_after(entry: dict, overrides: list[str]) -> dict:
-    """A yaml entry with rl-zoo -params overrides applied (later ones win), policy_kwargs evaluated."""
-    from torch import nn
-
-    entry = dict(entry)
-    for override in overrides:
-        key, value = override.split(":", 1)
-        entry[key] = eval(value, {"dict": dict, "nn": nn})
-    if isinstance(entry.get("policy_kwargs"), str):
-        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
-    return {key: value for key, value in entry.items() if value is not None}  # None: the constructor's default
 
 
 def test_adopted_probes_are_the_shipped_entries_and_the_mujoco_default_overrides_restore_the_default():
