@@ -162,6 +162,13 @@ VARIANTS = {
             ]
         },
     ),
+    # Humanoid-v5 probe: GRU-PPO (the same settings, PPO's gradients train the GRU, no AIS loss) beat AISPPO on every
+    # seed at 300k (590 / 572 / 698 vs 550 / 505 / 528). Is the AIS loss or the detached GRU the difference (as on
+    # POPGym's CountRecall)? The shipped entry with PPO's gradients reaching the GRU as well (detach_ais=False), nothing
+    # else changed. Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes detach_ais=False if this row's
+    # median final return (300k, seeds 0-2) is above the shipped entry's (528) and it is ahead on at least two of three
+    # seeds; either way the row says which of the two the loss came from.
+    "ais_ppo_undetached_mujoco": ("ais_ppo", {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False)"]}),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",

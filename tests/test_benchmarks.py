@@ -452,3 +452,14 @@ def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_one
     runs, notes = report.load([tmp_path], tmp_path / "no_factors")
     assert sorted(runs[("Fake-v0", 3000)]) == ["ais_ppo", "ppo"]
     assert any("only seeds [0, 1, 3] finished" in n for n in notes)
+
+
+def test_undetached_humanoid_probe_changes_only_detach_ais_of_the_shipped_entry():
+    import yaml
+
+    learning = _load_script("learning")
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Humanoid-v5"]
+    zoo_algo, overrides = learning.overrides_for("ais_ppo_undetached_mujoco", "Humanoid-v5")
+    ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
+    assert zoo_algo == "ais_ppo" and ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), "detach_ais": False}
+    assert ran == expected
