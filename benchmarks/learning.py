@@ -62,6 +62,11 @@ _PPO_ROLLOUT = {
         "ent_coef:0.00229519", "clip_range:0.2", "max_grad_norm:0.7", "vf_coef:0.835671",
         "ais_batch_size:512", "ais_n_epochs:12",
     ],
+    "Walker2d-v5": [
+        "n_steps:512", "batch_size:32", "n_epochs:20", "gamma:0.99", "gae_lambda:0.95", "learning_rate:5.05041e-05",
+        "ent_coef:0.000585045", "clip_range:0.1", "max_grad_norm:1", "vf_coef:0.871923",
+        "ais_batch_size:512", "ais_n_epochs:12",
+    ],
 }  # fmt: skip
 FACTORS: dict[str, list[str] | dict[str, list[str]]] = {
     "paper_stored_states": ["sequence_start_states:'stored'"],
@@ -169,6 +174,15 @@ VARIANTS = {
     # median final return (300k, seeds 0-2) is above the shipped entry's (528) and it is ahead on at least two of three
     # seeds; either way the row says which of the two the loss came from.
     "ais_ppo_undetached_mujoco": ("ais_ppo", {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False)"]}),
+    # Walker2d-v5 probe: AISPPO (the MuJoCo default: 2048-step rollouts, PPO on 4 minibatches x 12 epochs) lags tuned
+    # PPO for most of the 300k steps (its curve stays near 260 for 100k steps; PPO's rises from the start) and draws
+    # level only at the end (989 vs 967). Tuned PPO's Walker2d entry updates on 512-step rollouts in minibatches of 32
+    # for 20 epochs, 27 times as many PPO steps per environment step; on Hopper taking those values (with the AIS on
+    # its own 512-step minibatches) was what made AISPPO stand. The shipped entry with tuned PPO's Walker2d rollout,
+    # minibatch, epoch and optimiser values, nothing else changed (the nets stay the shipped ones). Rule, fixed before
+    # the jobs ran: ais_ppo.yml's Walker2d entry takes them if this row's median final return (300k, seeds 0-2) is
+    # above the shipped entry's (989) and it is ahead on at least two of three seeds (1127 / 581 / 989).
+    "ais_ppo_tuned_rollout": ("ais_ppo", {"Walker2d-v5": _PPO_ROLLOUT["Walker2d-v5"]}),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",

@@ -58,6 +58,7 @@ LABELS = {
     "ais_ppo_mujoco_default": "AISPPO, the MuJoCo default entry (Swimmer's AISPPO row until its own entry)",
     "ais_ppo_tuned_discount_log_std_0": "AISPPO with tuned PPO's γ, GAE λ and initial log-std 0",
     "ais_ppo_undetached_mujoco": "AISPPO with PPO's gradients into the GRU (detach_ais=False)",
+    "ais_ppo_tuned_rollout": "AISPPO with tuned PPO's rollout and optimiser values",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -121,6 +122,7 @@ COLORS = {
     "ais_ppo_mujoco_default": "rosybrown",
     "ais_ppo_tuned_discount_log_std_0": "tab:cyan",
     "ais_ppo_undetached_mujoco": "tab:pink",
+    "ais_ppo_tuned_rollout": "tab:brown",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"

@@ -463,3 +463,19 @@ def test_undetached_humanoid_probe_changes_only_detach_ais_of_the_shipped_entry(
     ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
     assert zoo_algo == "ais_ppo" and ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), "detach_ais": False}
     assert ran == expected
+
+
+@pytest.mark.parametrize("env", ["HalfCheetah-v5", "Hopper-v5", "Walker2d-v5"])
+def test_tuned_rollout_values_are_tuned_ppos_entry(env):
+    # The rollout factors and the Walker2d probe take tuned PPO's values from ppo.yml, the AIS keeps 512-step minibatches.
+    import yaml
+
+    learning = _load_script("learning")
+    ppo = yaml.load((ROOT / "benchmarks" / "hyperparams" / "ppo.yml").read_text(), Loader=yaml.UnsafeLoader)[env]
+    values = dict(override.split(":", 1) for override in learning._PPO_ROLLOUT[env])
+    assert (values.pop("ais_batch_size"), values.pop("ais_n_epochs")) == ("512", "12")
+    assert {key: float(value) for key, value in values.items()} == {key: float(ppo[key]) for key in values}
+    keys = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "ent_coef", "clip_range"}
+    assert keys | {"max_grad_norm", "vf_coef"} == set(values)  # every rollout and optimiser value tuned PPO sets
+    if env == "Walker2d-v5":
+        assert learning.overrides_for("ais_ppo_tuned_rollout", env) == ("ais_ppo", learning._PPO_ROLLOUT[env])
