@@ -77,7 +77,7 @@ benchmark-factors: $(STAMP)
 # has no tuned PPO, feed-forward PPO with AISPPO's own settings (tells its memory apart from its settings); on
 # Swimmer-v5, AISPPO with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it). Probes:
 # on Humanoid-v5, AISPPO with PPO's gradients reaching the GRU (detach_ais=False); on Walker2d-v5, with tuned PPO's
-# rollout and optimiser values.
+# rollout and optimiser values, and with its initial log-std (0).
 MUJOCO_TASKS := HalfCheetah-v5 Hopper-v5 Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-v5
 MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
 benchmark-mujoco: $(STAMP)
@@ -92,7 +92,7 @@ benchmark-mujoco: $(STAMP)
 		--envs Swimmer-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount_log_std_0 --envs Swimmer-v5 $(MUJOCO_300K) --seeds 0 1
 	$(PY) benchmarks/learning.py --algos ais_ppo_undetached_mujoco --envs Humanoid-v5 $(MUJOCO_300K)
-	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_rollout --envs Walker2d-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_rollout ais_ppo_log_std_0 --envs Walker2d-v5 $(MUJOCO_300K)
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).

@@ -183,6 +183,16 @@ VARIANTS = {
     # the jobs ran: ais_ppo.yml's Walker2d entry takes them if this row's median final return (300k, seeds 0-2) is
     # above the shipped entry's (989) and it is ahead on at least two of three seeds (1127 / 581 / 989).
     "ais_ppo_tuned_rollout": ("ais_ppo", {"Walker2d-v5": _PPO_ROLLOUT["Walker2d-v5"]}),
+    # Second Walker2d-v5 probe, after the first rose earlier but ended lower (seed 0: 578 vs 1127): the shipped
+    # entry's curve sits near 260 (the walker falls after ~200 steps) for its first 100k steps, tuned PPO's does not.
+    # Tuned PPO's Walker2d entry keeps SB3's initial log-std 0 (action std 1); the shipped entry starts at -2 (std
+    # 0.14). Is it too little exploration early? The shipped entry with initial log-std 0, nothing else changed. Rule,
+    # fixed before the jobs ran: as for the first probe (the Walker2d entry takes it if the median final return, 300k,
+    # seeds 0-2, is above 989 and it is ahead on at least two of three seeds).
+    "ais_ppo_log_std_0": (
+        "ais_ppo",
+        {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})"]},
+    ),
     # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
     "popgym_ais_and_features": (
         "ais_ppo",

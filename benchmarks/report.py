@@ -59,6 +59,7 @@ LABELS = {
     "ais_ppo_tuned_discount_log_std_0": "AISPPO with tuned PPO's γ, GAE λ and initial log-std 0",
     "ais_ppo_undetached_mujoco": "AISPPO with PPO's gradients into the GRU (detach_ais=False)",
     "ais_ppo_tuned_rollout": "AISPPO with tuned PPO's rollout and optimiser values",
+    "ais_ppo_log_std_0": "AISPPO with initial log-std 0",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -123,6 +124,7 @@ COLORS = {
     "ais_ppo_tuned_discount_log_std_0": "tab:cyan",
     "ais_ppo_undetached_mujoco": "tab:pink",
     "ais_ppo_tuned_rollout": "tab:brown",
+    "ais_ppo_log_std_0": "tab:cyan",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"
