@@ -181,7 +181,8 @@ VARIANTS = {
     # its own 512-step minibatches) was what made AISPPO stand. The shipped entry with tuned PPO's Walker2d rollout,
     # minibatch, epoch and optimiser values, nothing else changed (the nets stay the shipped ones). Rule, fixed before
     # the jobs ran: ais_ppo.yml's Walker2d entry takes them if this row's median final return (300k, seeds 0-2) is
-    # above the shipped entry's (989) and it is ahead on at least two of three seeds (1127 / 581 / 989).
+    # above the shipped entry's (989) and it is ahead on at least two of three seeds (1127 / 581 / 989). Outcome: not
+    # adopted (578 / 832 on seeds 0-1 decided it: two of three below 989; seed 2 not run).
     "ais_ppo_tuned_rollout": ("ais_ppo", {"Walker2d-v5": _PPO_ROLLOUT["Walker2d-v5"]}),
     # Second Walker2d-v5 probe, after the first rose earlier but ended lower (seed 0: 578 vs 1127): the shipped
     # entry's curve sits near 260 (the walker falls after ~200 steps) for its first 100k steps, tuned PPO's does not.
