@@ -307,6 +307,14 @@ def final_returns(records: list[dict]) -> np.ndarray:
 
 
 def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
+    """
+    Markdown rows of the learning table: per algorithm the final return (median, IQR, IQM) and, less noisy than one
+    evaluation, the median over seeds of the mean of the last ``SELECTION_LAST`` evaluations.
+
+    :param env: the task
+    :param by_algo: algo -> finished runs on ``env`` at one budget
+    :return: one row per algorithm, in LABELS order
+    """
     rows = []
     for algo in LABELS:
         if algo not in by_algo:
@@ -320,7 +328,8 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
         length = f"{np.median(lengths):.0f}" if len(lengths) == len(records) else "not recorded"
         rows.append(
             f"| {env} | {LABELS[algo]} | {len(records)} | {np.median(finals):.1f} | {q1:.1f} – {q3:.1f} | "
-            f"{iqm:.1f} [{low:.1f}, {high:.1f}] | {length} | {records[0]['budget']} |"
+            f"{iqm:.1f} [{low:.1f}, {high:.1f}] | {np.median([late_return(r) for r in records]):.1f} | {length} | "
+            f"{records[0]['budget']} |"
         )
     return rows
 
@@ -726,9 +735,9 @@ def main() -> None:
     largest = {env: max(b for e, b in studies if e == env) for env, _ in studies}
     overview = [(env, budget) for env, budget in studies if budget == largest[env]]
     header = [
-        "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] | episode length, median "
-        "| budget (steps) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] "
+        f"| mean of the last {SELECTION_LAST} evaluations, median | episode length, median | budget (steps) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     table, variant_table, commands = list(header), list(header), []
     n_columns = min(3, len(overview))
@@ -739,14 +748,14 @@ def main() -> None:
     variant_figures = []
     for study in studies:
         main_runs = {algo: records for algo, records in runs[study].items() if algo in MAIN_ALGOS}
-        # Variants are shown against AISPPO's main configuration (the paper's, where the variants changed that).
-        reference = "ais_ppo_paper" if "ais_ppo_paper" in runs[study] else "ais_ppo"
-        variant_runs = {algo: records for algo, records in runs[study].items() if algo not in MAIN_ALGOS or algo == reference}
+        # Variants are shown beside AISPPO's shipped and paper's configurations (a variant changes one of the two).
+        references = ("ais_ppo", "ais_ppo_paper")
+        variant_runs = {algo: records for algo, records in runs[study].items() if algo not in MAIN_ALGOS or algo in references}
         if study in overview:
             plot_env(axes.flat[overview.index(study)], study, main_runs)
         _save_single(args.figures / f"learning_{_name(study)}.png", study, main_runs)
         table += final_table(study[0], main_runs)
-        if len(variant_runs) > 1:
+        if any(algo not in MAIN_ALGOS for algo in variant_runs):
             _save_single(args.figures / f"variants_{_name(study)}.png", study, variant_runs)
             variant_table += final_table(study[0], variant_runs)
             variant_figures.append(f"![{study[0]}, {study[1]} steps](figures/variants_{_name(study)}.png)")
@@ -875,7 +884,7 @@ def main() -> None:
                 *ablation_section(ABLATION_FOLDER),
             ],
         ),
-        "## Ablations and variants (AISPPO's main configuration repeated for reference)",
+        "## Ablations and variants (AISPPO's shipped and paper's configurations repeated for reference)",
         "",
         *variant_table,
         "",

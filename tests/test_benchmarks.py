@@ -490,3 +490,14 @@ def test_log_std_probe_changes_only_the_initial_log_std_of_the_shipped_walker2d_
     ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
     assert zoo_algo == "ais_ppo" and expected["policy_kwargs"]["log_std_init"] == -2
     assert ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), "log_std_init": 0.0} and ran == expected
+
+
+def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_return(tmp_path):
+    report = _load_script("report")
+    for seed in range(3):
+        _fake_result(tmp_path, "ais_ppo", seed, 20.0 + seed)
+    records = [json.loads(path.read_text()) for path in sorted(tmp_path.glob("*.json"))]
+    # Seed s: evaluation means 1, (20 + s) / 2, 20.5 + s; all three are within the last SELECTION_LAST (5).
+    (row,) = report.final_table("Fake-v0", {"ais_ppo": records})
+    cells = [cell.strip() for cell in row.strip("|").split("|")]
+    assert cells[3] == "21.5" and cells[6] == "11.0", cells
