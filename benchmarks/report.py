@@ -303,7 +303,12 @@ def final_returns(records: list[dict]) -> np.ndarray:
     :param records: the job files of one algorithm in one study
     :return: each run's final return: the mean over the episodes of its last evaluation, shape ``(runs,)``
     """
-    return np.array([np.mean(r["returns"][-1]) for r in records])
+    return np.array([final_return(r) for r in records])
+
+
+def final_return(record: dict) -> float:
+    """The mean return of a run's last evaluation."""
+    return float(np.mean(record["returns"][-1]))
 
 
 def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
@@ -429,13 +434,14 @@ def ablation_section(folder: Path) -> list[str]:
     return configuration_table(records, ABLATION_LABELS) if records else []
 
 
-def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]]) -> list[str]:
+def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]], score: Callable[[dict], float] = final_return) -> list[str]:
     """
-    On how many of the six MuJoCo tasks AISPPO's median final return (shipped defaults, 300k steps) beats each
-    baseline's, counting only tasks where both rows have all ``MUJOCO_SEEDS`` seeds; tasks with fewer are named with
-    their medians so far.
+    On how many of the six MuJoCo tasks AISPPO's median score (shipped defaults, 300k steps) beats each baseline's,
+    counting only tasks where both rows have all ``MUJOCO_SEEDS`` seeds; tasks with fewer are named with their medians
+    so far.
 
     :param runs: the studies of ``load``
+    :param score: a run's score: its final return, or e.g. ``late_return`` (less noisy)
     :return: Markdown lines (one per baseline)
     """
     lines = []
@@ -444,7 +450,7 @@ def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]]) -> list[str]:
         for env in MUJOCO_TASKS:
             by_algo = runs.get((env, MUJOCO_BUDGET), {})
             if "ais_ppo" in by_algo and baseline in by_algo:
-                ours, theirs = np.median(final_returns(by_algo["ais_ppo"])), np.median(final_returns(by_algo[baseline]))
+                ours, theirs = (float(np.median([score(r) for r in by_algo[algo]])) for algo in ("ais_ppo", baseline))
                 seeds = min(len(by_algo["ais_ppo"]), len(by_algo[baseline]))
                 if seeds < MUJOCO_SEEDS:
                     running.append(f"{env} {ours:.0f} vs {theirs:.0f} on {seeds} seed{'s' if seeds > 1 else ''}")
@@ -790,6 +796,10 @@ def main() -> None:
         f"MuJoCo at {MUJOCO_BUDGET // 1000}k steps, median final return of AISPPO (shipped defaults) against each row:",
         "",
         *mujoco_win_loss(runs),
+        "",
+        f"The same on the mean of each run's last {SELECTION_LAST} evaluations (less noisy than one evaluation):",
+        "",
+        *mujoco_win_loss(runs, score=late_return),
         "",
         *_if_jobs(
             args.memory,

@@ -432,6 +432,12 @@ def test_mujoco_win_loss_counts_tasks_with_every_seed_and_names_the_rest():
     )
     assert gru_ppo.startswith("- AISPPO vs GRU-PPO: ahead on 1 of 1 tasks run (Hopper-v5 10 vs 5)")
     assert lstm == "- AISPPO vs RecurrentPPO (LSTM): not run on any of the six tasks for both yet."
+    # Scored by the last evaluations instead: a late lead that the final evaluation hides counts.
+    runs[("HalfCheetah-v5", budget)]["ppo"] = [{"seed": r["seed"], "returns": [[90.0], [90.0], [1.0]]} for r in rows(0, 3)]
+    final = report.mujoco_win_loss(runs)[0]
+    assert final.startswith("- AISPPO vs PPO (MLP): ahead on 1 of 2 tasks run (HalfCheetah-v5 30 vs 1)")
+    late = report.mujoco_win_loss(runs, score=report.late_return)[0]
+    assert late.startswith("- AISPPO vs PPO (MLP): ahead on 0 of 2 tasks run, behind on 2 (HalfCheetah-v5 30 vs 60; ")
 
 
 def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_ones(tmp_path):
