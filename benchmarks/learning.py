@@ -151,8 +151,10 @@ VARIANTS = {
     # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the MuJoCo default's and it is
     # ahead on at least two of three seeds). Outcome: adopted (336 / 352 on seeds 0-1 decided it; ADOPTED_PROBES).
     "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
-    # The MuJoCo default entry on Swimmer, the AISPPO row until the probe above was adopted.
-    "ais_ppo_mujoco_default": ("ais_ppo", {"Swimmer-v5": _AIS_MUJOCO_DEFAULT}),
+    # The MuJoCo default entry on Swimmer and Walker2d, the AISPPO rows until their probes were adopted, and GRU-PPO's
+    # default entry on Walker2d (its GRU-PPO row until then).
+    "ais_ppo_mujoco_default": ("ais_ppo", {"Swimmer-v5": _AIS_MUJOCO_DEFAULT, "Walker2d-v5": _AIS_MUJOCO_DEFAULT}),
+    "gru_ppo_mujoco_default": ("gru_ppo", {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET})"]}),
     # Third Swimmer probe, after the second reached tuned PPO's level (seed 0 at 140k): is a long discount plus
     # tuned PPO's exploration enough? The tuned discount with the initial log-std of SB3's default (0, tuned PPO's)
     # instead of the default's -2, all else the MuJoCo default's. Two seeds: an explanation, not an entry.
@@ -183,13 +185,14 @@ VARIANTS = {
     # the jobs ran: ais_ppo.yml's Walker2d entry takes them if this row's median final return (300k, seeds 0-2) is
     # above the shipped entry's (989) and it is ahead on at least two of three seeds (1127 / 581 / 989). Outcome: not
     # adopted (578 / 832 on seeds 0-1 decided it: two of three below 989; seed 2 not run).
-    "ais_ppo_tuned_rollout": ("ais_ppo", {"Walker2d-v5": _PPO_ROLLOUT["Walker2d-v5"]}),
+    # (From the MuJoCo default explicitly: Walker2d's own entry is the second probe's since that passed its rule.)
+    "ais_ppo_tuned_rollout": ("ais_ppo", {"Walker2d-v5": [*_AIS_MUJOCO_DEFAULT, *_PPO_ROLLOUT["Walker2d-v5"]]}),
     # Second Walker2d-v5 probe, after the first rose earlier but ended lower (seed 0: 578 vs 1127): the shipped
     # entry's curve sits near 260 (the walker falls after ~200 steps) for its first 100k steps, tuned PPO's does not.
     # Tuned PPO's Walker2d entry keeps SB3's initial log-std 0 (action std 1); the shipped entry starts at -2 (std
     # 0.14). Is it too little exploration early? The shipped entry with initial log-std 0, nothing else changed. Rule,
     # fixed before the jobs ran: as for the first probe (the Walker2d entry takes it if the median final return, 300k,
-    # seeds 0-2, is above 989 and it is ahead on at least two of three seeds).
+    # seeds 0-2, is above 989 and it is ahead on at least two of three seeds). Outcome: adopted (ADOPTED_PROBES).
     "ais_ppo_log_std_0": (
         "ais_ppo",
         {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})"]},
@@ -217,7 +220,7 @@ SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm
 # The probe that ais_ppo.yml's entry ships since it passed its rule, per env (a test checks that the two are the same
 # configuration): its jobs in results/learning_300k are the shipped entry's results. The ais_ppo jobs that ran on the
 # MuJoCo default before are kept as `ais_ppo_mujoco_default`.
-ADOPTED_PROBES = {"Swimmer-v5": "ais_ppo_tuned_ppo_settings"}
+ADOPTED_PROBES = {"Swimmer-v5": "ais_ppo_tuned_ppo_settings", "Walker2d-v5": "ais_ppo_log_std_0"}
 
 
 # Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline sb3-contrib's

@@ -484,14 +484,16 @@ def test_tuned_rollout_values_are_tuned_ppos_entry(env):
     keys = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "ent_coef", "clip_range"}
     assert keys | {"max_grad_norm", "vf_coef"} == set(values)  # every rollout and optimiser value tuned PPO sets
     if env == "Walker2d-v5":
-        assert learning.overrides_for("ais_ppo_tuned_rollout", env) == ("ais_ppo", learning._PPO_ROLLOUT[env])
+        zoo_algo, overrides = learning.overrides_for("ais_ppo_tuned_rollout", env)
+        assert zoo_algo == "ais_ppo" and overrides == [*learning._AIS_MUJOCO_DEFAULT, *learning._PPO_ROLLOUT[env]]
 
 
-def test_log_std_probe_changes_only_the_initial_log_std_of_the_shipped_walker2d_entry():
+def test_log_std_probe_changes_only_the_initial_log_std_of_the_mujoco_default():
+    # (Walker2d's entry is this probe since it passed its rule; test_adopted_probes... checks that.)
     import yaml
 
     learning = _load_script("learning")
-    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Walker2d-v5"]
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
     zoo_algo, overrides = learning.overrides_for("ais_ppo_log_std_0", "Walker2d-v5")
     ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
     assert zoo_algo == "ais_ppo" and expected["policy_kwargs"]["log_std_init"] == -2

@@ -3,8 +3,8 @@
 # and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
-# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Swimmer-v5 tuned PPO's values (its entry
-# below says why). The paper's exact configuration is ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
+# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0, on
+# Swimmer-v5 tuned PPO's values (their entries below say why). The paper's exact configuration is ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
 default: &mujoco
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e6
@@ -26,8 +26,12 @@ default: &mujoco
 
 HalfCheetah-v5:
   <<: *mujoco
+# Walker2d-v5: the default with SB3's initial log-std 0 (action std 1, as tuned PPO's Walker2d entry) instead of -2. With
+# -2 AISPPO's walker kept falling after ~200 steps for its first ~100k steps; this entry passed the rule fixed before
+# its runs (benchmarks/RESULTS.md; benchmarks/learning.py ais_ppo_log_std_0).
 Walker2d-v5:
   <<: *mujoco
+  policy_kwargs: "dict(log_std_init=0.0, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
 Ant-v5:
   <<: *mujoco
 # Swimmer-v5: tuned PPO's values (rl-zoo's Swimmer entry on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256,

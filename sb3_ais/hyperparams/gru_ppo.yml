@@ -3,7 +3,8 @@
 # and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
-# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Swimmer-v5 tuned PPO's values. The paper's
+# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0; on
+# Swimmer-v5 tuned PPO's values. The paper's
 # exact configuration is gru_ppo_paper.yml (--conf-file sb3_ais/hyperparams/gru_ppo_paper.yml).
 # Identical to ais_ppo.yml without the ais_* keys, so that the baseline differs only by the AIS loss.
 default: &mujoco
@@ -24,8 +25,10 @@ default: &mujoco
 
 HalfCheetah-v5:
   <<: *mujoco
+# Walker2d-v5: ais_ppo.yml's Walker2d entry (initial log-std 0) without the AIS keys.
 Walker2d-v5:
   <<: *mujoco
+  policy_kwargs: "dict(log_std_init=0.0, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
 Ant-v5:
   <<: *mujoco
 # Swimmer-v5: ais_ppo.yml's Swimmer entry (tuned PPO's values with the default's GRU) without the AIS keys.
