@@ -82,16 +82,16 @@ MUJOCO_TASKS := HalfCheetah-v5 Hopper-v5 Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-
 MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
 benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo gru_ppo ais_ppo_paper --envs $(MUJOCO_TASKS) $(MUJOCO_300K)
-	# The AISPPO rows of Swimmer-v5 and Walker2d-v5 are their adopted probes' jobs (ais_ppo_tuned_ppo_settings,
-	# ais_ppo_log_std_0, below; learning.py ADOPTED_PROBES).
-	$(PY) benchmarks/learning.py --algos ais_ppo --envs Ant-v5 Humanoid-v5 $(MUJOCO_300K)
+	# The AISPPO rows of Swimmer-v5, Walker2d-v5 and Humanoid-v5 are their adopted probes' jobs (ais_ppo_tuned_ppo_settings,
+	# ais_ppo_log_std_0, ais_ppo_undetached_mujoco, below; learning.py ADOPTED_PROBES).
+	$(PY) benchmarks/learning.py --algos ais_ppo --envs Ant-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos ppo_lstm --envs HalfCheetah-v5 Hopper-v5 Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ppo_ais_settings --envs Ant-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_mujoco_default ais_ppo_tuned_discount ais_ppo_tuned_ppo_settings \
 		--envs Swimmer-v5 $(MUJOCO_300K)
-	$(PY) benchmarks/learning.py --algos ais_ppo_mujoco_default --envs Walker2d-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo_mujoco_default --envs Walker2d-v5 Humanoid-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos gru_ppo_mujoco_default --envs Walker2d-v5 $(MUJOCO_300K) --seeds 0
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount_log_std_0 --envs Swimmer-v5 $(MUJOCO_300K) --seeds 0 1
 	$(PY) benchmarks/learning.py --algos ais_ppo_undetached_mujoco --envs Humanoid-v5 $(MUJOCO_300K)

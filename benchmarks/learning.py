@@ -151,9 +151,9 @@ VARIANTS = {
     # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the MuJoCo default's and it is
     # ahead on at least two of three seeds). Outcome: adopted (336 / 352 on seeds 0-1 decided it; ADOPTED_PROBES).
     "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
-    # The MuJoCo default entry on Swimmer and Walker2d, the AISPPO rows until their probes were adopted, and GRU-PPO's
-    # default entry on Walker2d (its GRU-PPO row until then).
-    "ais_ppo_mujoco_default": ("ais_ppo", {"Swimmer-v5": _AIS_MUJOCO_DEFAULT, "Walker2d-v5": _AIS_MUJOCO_DEFAULT}),
+    # The MuJoCo default entry on Swimmer, Walker2d and Humanoid, the AISPPO rows until their probes were adopted, and
+    # GRU-PPO's default entry on Walker2d (its GRU-PPO row until then).
+    "ais_ppo_mujoco_default": ("ais_ppo", {env: _AIS_MUJOCO_DEFAULT for env in ("Swimmer-v5", "Walker2d-v5", "Humanoid-v5")}),
     "gru_ppo_mujoco_default": ("gru_ppo", {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET})"]}),
     # Third Swimmer probe, after the second reached tuned PPO's level (seed 0 at 140k): is a long discount plus
     # tuned PPO's exploration enough? The tuned discount with the initial log-std of SB3's default (0, tuned PPO's)
@@ -174,7 +174,8 @@ VARIANTS = {
     # POPGym's CountRecall)? The shipped entry with PPO's gradients reaching the GRU as well (detach_ais=False), nothing
     # else changed. Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes detach_ais=False if this row's
     # median final return (300k, seeds 0-2) is above the shipped entry's (528) and it is ahead on at least two of three
-    # seeds; either way the row says which of the two the loss came from.
+    # seeds; either way the row says which of the two the loss came from. Outcome: adopted (552 / 499 / 551, median
+    # 551; ADOPTED_PROBES).
     "ais_ppo_undetached_mujoco": ("ais_ppo", {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False)"]}),
     # Walker2d-v5 probe: AISPPO (the MuJoCo default: 2048-step rollouts, PPO on 4 minibatches x 12 epochs) lags tuned
     # PPO for most of the 300k steps (its curve stays near 260 for 100k steps; PPO's rises from the start) and draws
@@ -220,7 +221,11 @@ SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm
 # The probe that ais_ppo.yml's entry ships since it passed its rule, per env (a test checks that the two are the same
 # configuration): its jobs in results/learning_300k are the shipped entry's results. The ais_ppo jobs that ran on the
 # MuJoCo default before are kept as `ais_ppo_mujoco_default`.
-ADOPTED_PROBES = {"Swimmer-v5": "ais_ppo_tuned_ppo_settings", "Walker2d-v5": "ais_ppo_log_std_0"}
+ADOPTED_PROBES = {
+    "Swimmer-v5": "ais_ppo_tuned_ppo_settings",
+    "Walker2d-v5": "ais_ppo_log_std_0",
+    "Humanoid-v5": "ais_ppo_undetached_mujoco",
+}
 
 
 # Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline sb3-contrib's

@@ -460,11 +460,12 @@ def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_one
     assert any("only seeds [0, 1, 3] finished" in n for n in notes)
 
 
-def test_undetached_humanoid_probe_changes_only_detach_ais_of_the_shipped_entry():
+def test_undetached_humanoid_probe_changes_only_detach_ais_of_the_mujoco_default():
+    # (Humanoid's entry is this probe since it passed its rule; test_adopted_probes... checks that.)
     import yaml
 
     learning = _load_script("learning")
-    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["Humanoid-v5"]
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
     zoo_algo, overrides = learning.overrides_for("ais_ppo_undetached_mujoco", "Humanoid-v5")
     ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
     assert zoo_algo == "ais_ppo" and ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), "detach_ais": False}
