@@ -75,15 +75,15 @@ benchmark-factors: $(STAMP)
 # its HalfCheetah and Hopper rows are the factor study's jobs), AISPPO in the paper's configuration, and RecurrentPPO
 # (one shared LSTM of 256) on three tasks; seeds 0-2. Resumable like the learning study. Two controls: on Ant-v5, which
 # has no tuned PPO, feed-forward PPO with AISPPO's own settings (tells its memory apart from its settings); on
-# Swimmer-v5, AISPPO with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it). Probes:
-# on Humanoid-v5, AISPPO with PPO's gradients reaching the GRU (detach_ais=False); on Walker2d-v5, with tuned PPO's
-# rollout and optimiser values, and with its initial log-std (0).
+# Swimmer-v5, AISPPO with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it). Probes
+# (two now the shipped entries): on Humanoid-v5, AISPPO with PPO's gradients reaching the GRU (detach_ais=False); on
+# Walker2d-v5, with tuned PPO's rollout and optimiser values, and with its initial log-std (0).
 MUJOCO_TASKS := HalfCheetah-v5 Hopper-v5 Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-v5
 MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
 benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo gru_ppo ais_ppo_paper --envs $(MUJOCO_TASKS) $(MUJOCO_300K)
-	# The AISPPO rows of Swimmer-v5, Walker2d-v5 and Humanoid-v5 are their adopted probes' jobs (ais_ppo_tuned_ppo_settings,
-	# ais_ppo_log_std_0, ais_ppo_undetached_mujoco, below; learning.py ADOPTED_PROBES).
+	# The AISPPO rows of Swimmer-v5, Walker2d-v5 and Humanoid-v5 are their adopted probes' jobs
+	# (ais_ppo_tuned_ppo_settings, ais_ppo_log_std_0, ais_ppo_undetached_mujoco, below; learning.py ADOPTED_PROBES).
 	$(PY) benchmarks/learning.py --algos ais_ppo --envs Ant-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)

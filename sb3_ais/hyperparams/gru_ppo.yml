@@ -43,8 +43,10 @@ Swimmer-v5:
   learning_rate: !!float 6e-4
   policy_kwargs: "dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
+# Humanoid-v5: ais_ppo.yml's Humanoid entry; detach_ais=False is GRU-PPO's own default, written out to keep the two equal.
 Humanoid-v5:
   <<: *mujoco
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), detach_ais=False)"
 Hopper-v5:
   <<: *mujoco
   n_steps: 512
