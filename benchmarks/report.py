@@ -213,7 +213,7 @@ def load(folders: list[Path], factor_folder: Path = FACTOR_FOLDER) -> tuple[dict
         fullest = sorted(fullest_seeds({algo: by_algo[algo] for algo in main}))
         for algo in [a for a in main if a not in complete]:
             finished = sorted(by_algo.pop(algo), key=lambda r: r["seed"])
-            finals = ", ".join(f"{np.mean(r['returns'][-1]):.0f}" for r in finished)
+            finals = ", ".join(f"{final_return(r):.0f}" for r in finished)
             notes.append(
                 f"{env} at {budget} steps / {LABELS[algo]}: only seeds {[r['seed'] for r in finished]} finished "
                 f"(final returns {finals}), left out until the row has seeds {fullest}"
