@@ -176,7 +176,20 @@ VARIANTS = {
     # median final return (300k, seeds 0-2) is above the shipped entry's (528) and it is ahead on at least two of three
     # seeds; either way the row says which of the two the loss came from. Outcome: adopted (552 / 499 / 551, median
     # 551; ADOPTED_PROBES).
-    "ais_ppo_undetached_mujoco": ("ais_ppo", {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False)"]}),
+    # The same question on Walker2d-v5, after its entry took initial log-std 0: GRU-PPO with that entry beat AISPPO
+    # (3188 / 2160 / 1095, median 2160, against 904 / 3975 / 1749, median 1749). The shipped Walker2d entry with
+    # detach_ais=False, nothing else changed. Rule, fixed before the jobs ran: ais_ppo.yml's Walker2d entry takes
+    # detach_ais=False if this row's median final return (300k, seeds 0-2) is above 1749 and it is ahead on at least
+    # two of the three seeds.
+    "ais_ppo_undetached_mujoco": (
+        "ais_ppo",
+        {
+            "Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False)"],
+            "Walker2d-v5": [
+                f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')}, detach_ais=False)"
+            ],
+        },
+    ),
     # Walker2d-v5 probe: AISPPO (the MuJoCo default: 2048-step rollouts, PPO on 4 minibatches x 12 epochs) lags tuned
     # PPO for most of the 300k steps (its curve stays near 260 for 100k steps; PPO's rises from the start) and draws
     # level only at the end (989 vs 967). Tuned PPO's Walker2d entry updates on 512-step rollouts in minibatches of 32

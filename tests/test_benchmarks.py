@@ -460,18 +460,6 @@ def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_one
     assert any("only seeds [0, 1, 3] finished" in n for n in notes)
 
 
-def test_undetached_humanoid_probe_changes_only_detach_ais_of_the_mujoco_default():
-    # (Humanoid's entry is this probe since it passed its rule; test_adopted_probes... checks that.)
-    import yaml
-
-    learning = _load_script("learning")
-    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
-    zoo_algo, overrides = learning.overrides_for("ais_ppo_undetached_mujoco", "Humanoid-v5")
-    ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
-    assert zoo_algo == "ais_ppo" and ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), "detach_ais": False}
-    assert ran == expected
-
-
 @pytest.mark.parametrize("env", ["HalfCheetah-v5", "Hopper-v5", "Walker2d-v5"])
 def test_tuned_rollout_values_are_tuned_ppos_entry(env):
     # The rollout factors and the Walker2d probe take tuned PPO's values from ppo.yml, the AIS keeps 512-step minibatches.
@@ -489,16 +477,25 @@ def test_tuned_rollout_values_are_tuned_ppos_entry(env):
         assert zoo_algo == "ais_ppo" and overrides == [*learning._AIS_MUJOCO_DEFAULT, *learning._PPO_ROLLOUT[env]]
 
 
-def test_log_std_probe_changes_only_the_initial_log_std_of_the_mujoco_default():
-    # (Walker2d's entry is this probe since it passed its rule; test_adopted_probes... checks that.)
+@pytest.mark.parametrize(
+    "probe, env, base, changed",
+    [
+        ("ais_ppo_log_std_0", "Walker2d-v5", "default", {"log_std_init": 0.0}),
+        ("ais_ppo_undetached_mujoco", "Humanoid-v5", "default", {"detach_ais": False}),
+        ("ais_ppo_undetached_mujoco", "Walker2d-v5", "Walker2d-v5", {"detach_ais": False}),
+    ],
+)
+def test_probe_changes_only_one_policy_setting_of_the_entry_it_starts_from(probe, env, base, changed):
+    # Each probe is one factor on the entry it was measured against (the env's entry, or the MuJoCo default where the
+    # env's entry is the probe since it passed its rule; test_adopted_probes... checks those).
     import yaml
 
     learning = _load_script("learning")
-    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
-    zoo_algo, overrides = learning.overrides_for("ais_ppo_log_std_0", "Walker2d-v5")
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())[base]
+    zoo_algo, overrides = learning.overrides_for(probe, env)
     ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
-    assert zoo_algo == "ais_ppo" and expected["policy_kwargs"]["log_std_init"] == -2
-    assert ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), "log_std_init": 0.0} and ran == expected
+    assert zoo_algo == "ais_ppo" and all(expected["policy_kwargs"].get(key) != value for key, value in changed.items())
+    assert ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), **changed} and ran == expected
 
 
 def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_return(tmp_path):
