@@ -19,7 +19,7 @@ import re
 import shlex
 import sys
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import matplotlib
@@ -354,6 +354,18 @@ def display_command(record: dict) -> str:
     return command.split(" -params ")[0] + " -params " + " ".join(_shell_word(o) for o in record["overrides"])
 
 
+def command_lines(records: Iterable[dict]) -> list[str]:
+    """
+    One Markdown list item per job: its command as a reader runs it, the commit and the wall seconds. A job shown
+    under two names (an adopted probe is also AISPPO's row) is listed once.
+
+    :param records: job records, in the order to list them
+    :return: Markdown lines
+    """
+    lines = (f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)" for r in records)
+    return list(dict.fromkeys(lines))
+
+
 def _shell_word(text: str) -> str:
     # Double quotes read better than shlex's '"'"' around Python strings in single quotes; both are what bash needs.
     if shlex.quote(text) == text or "'" not in text:
@@ -398,13 +410,13 @@ def configuration_table(
             seeds = ", ".join(f"{f:.{digits}f}" for f in finals)
             cells.append(f"{np.median(finals):.{digits}f} ({q1:.{digits}f} – {q3:.{digits}f}) [{seeds}]")
         lines.append(f"| `{name}`: {label} | " + " | ".join(cells) + " |")
-    commands = [
-        f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
+    commands = command_lines(
+        r
         for name in labels
         if name in records and name not in references
         for env in envs
         for r in sorted(records[name].get(env, []), key=lambda r: r["seed"])
-    ]
+    )
     return [*lines, "", "Commands:", "", *commands, ""]
 
 
@@ -715,12 +727,9 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path) -> list[str]:
     lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
               "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
     lines += memory_win_tie_loss(medians, envs, rows)
-    commands = [
-        f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
-        for env in popgym_envs
-        for algo in rows
-        for r in sorted(by_env[env].get(algo, []), key=lambda r: r["seed"])
-    ]
+    commands = command_lines(
+        r for env in popgym_envs for algo in rows for r in sorted(by_env[env].get(algo, []), key=lambda r: r["seed"])
+    )
     return [*lines, "", f"![memory tasks](figures/{figure.name})", "", "Commands (POPGym jobs):", "", *commands, ""]
 
 
@@ -767,11 +776,7 @@ def main() -> None:
             _save_single(args.figures / f"variants_{_name(study)}.png", study, variant_runs)
             variant_table += final_table(study[0], variant_runs)
             variant_figures.append(f"![{study[0]}, {study[1]} steps](figures/variants_{_name(study)}.png)")
-        commands += [
-            f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)"
-            for algo in runs[study]
-            for r in runs[study][algo]
-        ]
+        commands += [r for algo in runs[study] for r in runs[study][algo]]
     fig.tight_layout()
     fig.savefig(args.figures / "learning_overview.png", dpi=110)
 
@@ -904,7 +909,7 @@ def main() -> None:
         "",
         "## Commands (one per job)",
         "",
-        *commands,
+        *command_lines(commands),
         "",
     ]
     args.output.write_text("\n".join(text))

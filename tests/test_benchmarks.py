@@ -507,3 +507,15 @@ def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_re
     (row,) = report.final_table("Fake-v0", {"ais_ppo": records})
     cells = [cell.strip() for cell in row.strip("|").split("|")]
     assert cells[3] == "21.5" and cells[6] == "11.0", cells
+
+
+def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
+    # An adopted probe's job files are also AISPPO's row (report.load): RESULTS.md lists each job's command once.
+    report = _load_script("report")
+    _fake_result(tmp_path, "ais_ppo_log_std_0", 0, 10.0)
+    _fake_result(tmp_path, "ais_ppo_log_std_0", 1, 12.0)
+    records = [json.loads(path.read_text()) for path in sorted(tmp_path.glob("*.json"))]
+    aliases = [{**record, "algo": "ais_ppo"} for record in records]
+    lines = report.command_lines([*records, *aliases])
+    assert lines == report.command_lines(records) and len(lines) == 2
+    assert "--seed 0" in lines[0] and "--seed 1" in lines[1] and "(commit ?, 1 s)" in lines[0]
