@@ -1,0 +1,138 @@
+"""
+AISPPO on a POPGym memory task with the plain SB3 API (no rl-zoo): the observation wrapper, VecNormalize, the AIS
+diagnostics of the paper's theorem (ε, δ) logged during training, acting with a recurrent state, and save/load.
+
+``popgym-RepeatPreviousEasy-v0``: each step shows a card's suit; the reward is for naming the suit shown 4 steps ago,
+so a memoryless policy is at chance. The values below are the shipped POPGym entry of ``sb3_ais/hyperparams/ais_ppo.yml``
+(a test checks that they are), which reaches POPGym's MMER 1.00 here on every seed at 500k steps (benchmarks/RESULTS.md).
+
+    python examples/memory_task.py                                   # 200k steps, a few minutes on one core
+    python examples/memory_task.py --env popgym-CountRecallEasy-v0 --undetached   # PPO's gradients into the GRU too
+    tensorboard --logdir memory_task_output/tensorboard               # train/ais_* losses, ais/epsilon, ais/delta
+
+Needs the memory extra: ``pip install 'sb3-ais[memory]'``.
+"""
+
+import argparse
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import popgym  # noqa: F401  (registers the popgym-* ids)
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+from sb3_ais import AISPPO
+from sb3_ais.common.wrappers import OneHotObservation
+from sb3_ais.theory import AISDiagnosticsCallback
+
+# The shipped POPGym entry (ais_ppo.yml): 8 envs x 128 steps, PPO on minibatches of 256 for 10 epochs, the AIS
+# optimiser at 1e-3 with λ 0.7 (the reward loss weighted more: the next card is random, the reward is what to remember).
+HYPERPARAMETERS = {
+    "n_steps": 128,
+    "batch_size": 256,
+    "n_epochs": 10,
+    "gamma": 0.99,
+    "gae_lambda": 0.95,
+    "clip_range": 0.2,
+    "ent_coef": 0.01,
+    "learning_rate": 3e-4,
+    "ais_learning_rate": 1e-3,
+    "ais_lambda": 0.7,
+    "sequence_length": 32,
+}
+POLICY_KWARGS = {"gru_hidden_size": 128, "net_arch": {"pi": [64], "vf": [64]}}
+N_ENVS = 8
+
+
+def make_env(env_id: str, n_envs: int, seed: int) -> VecEnv:
+    """
+    The task vectorised; discrete observations (POPGym's Discrete, MultiDiscrete and Tuple spaces; SB3 takes no Tuple)
+    as one-hot vectors, with the previous action where the task says its observation needs it (Battleship).
+    """
+    task = gym.make(env_id).unwrapped
+    if isinstance(task.observation_space, gym.spaces.Box):
+        return make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    previous_action = bool(getattr(task, "obs_requires_prev_action", False))
+    return make_vec_env(
+        env_id, n_envs=n_envs, seed=seed, wrapper_class=OneHotObservation, wrapper_kwargs={"previous_action": previous_action}
+    )
+
+
+def evaluate(model: AISPPO, env: VecEnv, n_episodes: int) -> list[float]:
+    """Deterministic episodes with the recurrent state carried step to step, as RecurrentPPO users write the loop."""
+    returns: list[float] = []
+    obs, state, starts = env.reset(), None, np.ones(env.num_envs, dtype=bool)
+    episode_return = np.zeros(env.num_envs)
+    while len(returns) < n_episodes:
+        action, state = model.predict(obs, state=state, episode_start=starts, deterministic=True)
+        obs, rewards, starts, _ = env.step(action)
+        episode_return += env.get_original_reward() if isinstance(env, VecNormalize) else rewards
+        returns += episode_return[starts].tolist()
+        episode_return[starts] = 0.0
+    return returns[:n_episodes]
+
+
+def acts_the_same(model: AISPPO, other: AISPPO, env: VecEnv, n_steps: int) -> bool:
+    """Whether two models choose the same deterministic actions along one trajectory, each with its own state."""
+    obs, starts = env.reset(), np.ones(env.num_envs, dtype=bool)
+    state = other_state = None
+    for _ in range(n_steps):
+        action, state = model.predict(obs, state=state, episode_start=starts, deterministic=True)
+        other_action, other_state = other.predict(obs, state=other_state, episode_start=starts, deterministic=True)
+        if not np.array_equal(action, other_action):
+            return False
+        obs, _, starts, _ = env.step(action)
+    return True
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="popgym-RepeatPreviousEasy-v0")
+    parser.add_argument("--timesteps", type=int, default=200_000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--undetached", action="store_true", help="policy_kwargs detach_ais=False")
+    parser.add_argument("--diagnostics-every", type=int, default=20, help="estimate ε and δ every this many rollouts")
+    parser.add_argument("--output", type=Path, default=Path("memory_task_output"))
+    args = parser.parse_args()
+    if not args.env.startswith("popgym-") or args.env not in gym.registry:
+        parser.error(f"--env must be a registered popgym-* id, got {args.env!r}")
+    if args.timesteps < N_ENVS * HYPERPARAMETERS["n_steps"]:
+        parser.error(f"--timesteps must be at least one rollout ({N_ENVS * HYPERPARAMETERS['n_steps']}), got {args.timesteps}")
+    th.set_num_threads(1)
+    args.output.mkdir(parents=True, exist_ok=True)
+
+    # Rewards normalised for training only; the diagnostics env shares the training env's running statistics, so that
+    # ε is measured on the scale the reward head was trained on.
+    env = VecNormalize(make_env(args.env, N_ENVS, args.seed), norm_obs=False, norm_reward=True, gamma=HYPERPARAMETERS["gamma"])
+    diagnostics_env = VecNormalize(make_env(args.env, 1, args.seed + 1000), norm_obs=False, training=False)
+    diagnostics_env.ret_rms = env.ret_rms
+    diagnostics = AISDiagnosticsCallback(diagnostics_env, n_steps=500, eval_freq=args.diagnostics_every, verbose=1)
+
+    policy_kwargs = {**POLICY_KWARGS, "detach_ais": not args.undetached}
+    model = AISPPO(
+        "AISGRUPolicy",
+        env,
+        seed=args.seed,
+        policy_kwargs=policy_kwargs,
+        tensorboard_log=str(args.output / "tensorboard"),
+        **HYPERPARAMETERS,
+    )
+    model.learn(args.timesteps, callback=diagnostics, progress_bar=True)
+
+    eval_env = make_env(args.env, 1, args.seed + 2000)
+    returns = evaluate(model, eval_env, n_episodes=10)
+    print(f"{args.env} after {args.timesteps} steps: return {np.mean(returns):.3f} ± {np.std(returns):.3f} (10 episodes)")
+    if diagnostics.last_diagnostics:
+        epsilon, delta = diagnostics.last_diagnostics["epsilon"], diagnostics.last_diagnostics["delta"]
+        print(f"last AIS diagnostics (normalised reward scale): ε = {epsilon:.3g}, δ = {delta:.3g}")
+
+    path = args.output / f"aisppo_{args.env}"
+    model.save(path)
+    loaded = AISPPO.load(path, env=eval_env)
+    print(f"saved {path}.zip; the loaded model acts the same over 200 steps: {acts_the_same(model, loaded, eval_env, 200)}")
+
+
+if __name__ == "__main__":
+    main()
