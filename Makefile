@@ -94,7 +94,7 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo_mujoco_default --envs Walker2d-v5 Humanoid-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos gru_ppo_mujoco_default --envs Walker2d-v5 $(MUJOCO_300K) --seeds 0
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_discount_log_std_0 --envs Swimmer-v5 $(MUJOCO_300K) --seeds 0 1
-	$(PY) benchmarks/learning.py --algos ais_ppo_undetached_mujoco --envs Humanoid-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo_undetached_mujoco --envs Humanoid-v5 Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_log_std_0 --envs Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_rollout --envs Walker2d-v5 $(MUJOCO_300K) --seeds 0 1
 
@@ -118,6 +118,9 @@ benchmark-memory: $(STAMP)
 POPGYM_SELECTION_ENVS := popgym-RepeatPreviousEasy-v0 popgym-PositionOnlyCartPoleEasy-v0 \
 	popgym-NoisyPositionOnlyPendulumEasy-v0
 benchmark-memory-selection: $(STAMP)
+	# The pilot before it (RESULTS.md, "POPGym pilot"; its jobs ran at commit e77f576, with the first POPGym entry).
+	$(PY) benchmarks/learning.py --algos ppo ais_ppo --envs popgym-RepeatPreviousEasy-v0 popgym-CountRecallEasy-v0 \
+		--seeds 0 --budget 100000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/pilot_memory_100k
 	$(PY) benchmarks/learning.py --algos ais_ppo popgym_ais_and_features popgym_lambda_07 popgym_sequence_64 \
 		--envs $(POPGYM_SELECTION_ENVS) --seeds 0 1 --budget 200000 --eval-freq 10000 --eval-episodes 10 \
 		--results benchmarks/results/select_memory_200k

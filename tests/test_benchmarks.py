@@ -1,6 +1,8 @@
 """The benchmark scripts: job bookkeeping of the learning runner and the report on synthetic results."""
 
+import itertools
 import json
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -519,3 +521,41 @@ def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
     lines = report.command_lines([*records, *aliases])
     assert lines == report.command_lines(records) and len(lines) == 2
     assert "--seed 0" in lines[0] and "--seed 1" in lines[1] and "(commit ?, 1 s)" in lines[0]
+
+
+def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
+    """(algo, env, seed, budget, results folder) of every job the Makefile's benchmark targets run (``make -n``)."""
+    targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-memory"]
+    targets += ["benchmark-memory-selection", "benchmark-memory-probes"]
+    printed = subprocess.run(["make", "-n", *targets], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    jobs = set()
+    for command in printed.replace("\\\n", " ").splitlines():
+        if "benchmarks/learning.py" not in command or command.lstrip().startswith("#"):
+            continue
+        words = shlex.split(command)
+        options: dict[str, list[str]] = {}  # a repeated option: the later one wins, as in argparse
+        for word in words[words.index("benchmarks/learning.py") + 1 :]:
+            if word.startswith("--"):
+                key = word
+                options[key] = []
+            else:
+                options[key].append(word)
+        algos = options.get("--algos", ["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"])
+        folder = options.get("--results", ["benchmarks/results/learning"])[0]
+        for algo, env, seed in itertools.product(algos, options["--envs"], options.get("--seeds", ["0", "1", "2"])):
+            jobs.add((algo, env, int(seed), int(options.get("--budget", ["300000"])[0]), folder))
+    return jobs
+
+
+def test_every_committed_job_is_one_the_makefile_runs():
+    # "How to reproduce": each result file is the output of a job a `make benchmark-*` target would run.
+    jobs = _makefile_jobs()
+    missing = []
+    for path in sorted((ROOT / "benchmarks" / "results").glob("*/*.json")):
+        record = json.loads(path.read_text())
+        if "algo" not in record:  # throughput and four-state files
+            continue
+        key = (record["algo"], record["env"], record["seed"], record["budget"], str(path.parent.relative_to(ROOT)))
+        if key not in jobs:
+            missing.append(key)
+    assert not missing, f"job files no Makefile target produces: {missing}"
