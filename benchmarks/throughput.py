@@ -6,7 +6,8 @@ Configuration (the paper's): n_steps 2048, batch_size 512, n_epochs 12, recurren
 enable_critic_lstm=False``), as the learning benchmark runs it; ``RecurrentPPO-two-LSTMs`` is sb3-contrib's default
 (an actor LSTM and a critic LSTM, 256 each).
 ``AISPPO-stored`` and ``AISPPO-exact`` are AISPPO with ``sequence_start_states="stored"`` / ``"exact"`` (the default is
-``"chained"``): the cost of refreshing the sequence-start states.
+``"chained"``): the cost of refreshing the sequence-start states. ``AISPPO-undetached`` is AISPPO with
+``policy_kwargs=dict(detach_ais=False)`` (PPO's gradients into the GRU as well).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
 drifts of the machine hit all of them alike. Reports min/median/max steps/s, the ratio to PPO of each repeat,
 the time split into rollout collection and update (and, for AISPPO, the update split into AIS and PPO work is
@@ -33,6 +34,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from sb3_ais import AISPPO, GRUPPO
 
+ALGORITHMS = (
+    "PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact", "AISPPO-undetached",
+)  # fmt: skip
 COMMON = dict(n_steps=2048, batch_size=512, n_epochs=12, gamma=0.99, ent_coef=0.0, clip_range=0.2)
 
 
@@ -53,6 +57,9 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
     if name in ("AISPPO-stored", "AISPPO-exact"):
         # The other sequence-start state strategies (AISPPO's default is "chained"): the cost of the refresh.
         return AISPPO("AISGRUPolicy", env, sequence_start_states=name.split("-")[1], **kwargs)
+    if name == "AISPPO-undetached":
+        # PPO's gradients into the GRU as well (Humanoid-v5's entry, the setting for recall tasks): one shared pass.
+        return AISPPO("AISGRUPolicy", env, policy_kwargs=dict(detach_ais=False), **kwargs)
     raise ValueError(f"unknown algorithm {name!r}")
 
 
@@ -148,7 +155,7 @@ def main() -> None:
         "--algos",
         nargs="+",
         default=["PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO"],
-        choices=["PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact"],
+        choices=list(ALGORITHMS),
     )
     parser.add_argument("--n-envs", nargs="+", type=int, default=[1])
     parser.add_argument("--repeats", type=int, default=3)

@@ -200,9 +200,11 @@ def test_throughput_models_share_the_papers_configuration():
     import pytest
 
     throughput = _load_script("throughput")
-    for name in ("PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO"):
+    for name in throughput.ALGORITHMS:
         model = throughput.make_model(name, "Pendulum-v1", 1, seed=0)
         assert (model.n_steps, model.batch_size, model.n_epochs) == (2048, 512, 12), name
+        if name.startswith("AISPPO"):
+            assert model.policy.detach_ais == (name != "AISPPO-undetached"), name
     # The headline RecurrentPPO is matched to the GRU methods: one recurrent layer of 256 for actor and critic.
     matched = throughput.make_model("RecurrentPPO", "Pendulum-v1", 1, 0).policy
     assert matched.lstm_actor.hidden_size == 256 and matched.shared_lstm and matched.lstm_critic is None
