@@ -176,8 +176,8 @@ VARIANTS = {
     # median final return (300k, seeds 0-2) is above the shipped entry's (528) and it is ahead on at least two of three
     # seeds; either way the row says which of the two the loss came from. Outcome: adopted (552 / 499 / 551, median
     # 551; ADOPTED_PROBES).
-    # The same question on Walker2d-v5, after its entry took initial log-std 0: GRU-PPO with that entry beat AISPPO
-    # (3188 / 2160 / 1095, median 2160, against 904 / 3975 / 1749, median 1749). The shipped Walker2d entry with
+    # The same question on Walker2d-v5, after its entry took initial log-std 0: GRU-PPO with that entry beat AISPPO on
+    # the median (3188 / 2160 / 1095, median 2160, against 904 / 3975 / 1749, median 1749). The shipped Walker2d entry with
     # detach_ais=False, nothing else changed. Rule, fixed before the jobs ran: ais_ppo.yml's Walker2d entry takes
     # detach_ais=False if this row's median final return (300k, seeds 0-2) is above 1749 and it is ahead on at least
     # two of the three seeds. Outcome: not adopted (1171 / 3777 / 844, median 1171; ahead on seed 0 only).
