@@ -4,7 +4,8 @@ diagnostics of the paper's theorem (ε, δ) logged during training, acting with 
 
 ``popgym-RepeatPreviousEasy-v0``: each step shows a card's suit; the reward is for naming the suit shown 4 steps ago,
 so a memoryless policy is at chance. The values below are the shipped POPGym entry of ``sb3_ais/hyperparams/ais_ppo.yml``
-(a test checks that they are), which reaches POPGym's MMER 1.00 here on every seed at 500k steps (benchmarks/RESULTS.md).
+(a test checks that they are); with them AISPPO reaches POPGym's MMER 0.99-1.00 here at 500k steps, seeds 0-2
+(benchmarks/RESULTS.md).
 
     python examples/memory_task.py                                   # 200k steps, a few minutes on one core
     python examples/memory_task.py --env popgym-CountRecallEasy-v0 --undetached   # PPO's gradients into the GRU too
