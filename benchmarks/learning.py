@@ -339,7 +339,8 @@ def _commit() -> str:
     return result.stdout.strip() or "unknown"
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line (also read by the test that checks the Makefile's jobs against the committed results)."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument(
         "--algos",
@@ -355,6 +356,11 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: one per CPU core)")
     parser.add_argument("--results", type=Path, default=RESULTS)
+    return parser
+
+
+def main() -> None:
+    parser = build_parser()
     args = parser.parse_args()
     if args.budget <= 0 or args.eval_freq <= 0 or args.eval_freq > args.budget:
         parser.error("need 0 < --eval-freq <= --budget")

@@ -530,22 +530,17 @@ def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
     targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-memory"]
     targets += ["benchmark-memory-selection", "benchmark-memory-probes"]
     printed = subprocess.run(["make", "-n", *targets], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    jobs = set()
+    learning = _load_script("learning")
+    jobs: set[tuple[str, str, int, int, str]] = set()
     for command in printed.replace("\\\n", " ").splitlines():
         if "benchmarks/learning.py" not in command or command.lstrip().startswith("#"):
             continue
         words = shlex.split(command)
-        options: dict[str, list[str]] = {}  # a repeated option: the later one wins, as in argparse
-        for word in words[words.index("benchmarks/learning.py") + 1 :]:
-            if word.startswith("--"):
-                key = word
-                options[key] = []
-            else:
-                options[key].append(word)
-        algos = options.get("--algos", ["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"])
-        folder = options.get("--results", ["benchmarks/results/learning"])[0]
-        for algo, env, seed in itertools.product(algos, options["--envs"], options.get("--seeds", ["0", "1", "2"])):
-            jobs.add((algo, env, int(seed), int(options.get("--budget", ["300000"])[0]), folder))
+        args = learning.build_parser().parse_args(words[words.index("benchmarks/learning.py") + 1 :])
+        folder = str((ROOT / args.results).resolve().relative_to(ROOT))
+        jobs |= {
+            (algo, env, seed, args.budget, folder) for algo, env, seed in itertools.product(args.algos, args.envs, args.seeds)
+        }
     return jobs
 
 
