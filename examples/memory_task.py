@@ -53,8 +53,7 @@ def make_env(env_id: str, n_envs: int, seed: int) -> VecEnv:
     as one-hot vectors, with the previous action where the task says its observation needs it (Battleship).
     """
     task = gym.make(env_id).unwrapped
-    # (POPGym's tasks do not render; SB3's make_vec_env asks for "rgb_array" unless told otherwise.)
-    kwargs = {"n_envs": n_envs, "seed": seed, "env_kwargs": {"render_mode": None}}
+    kwargs = {"n_envs": n_envs, "seed": seed}
     if isinstance(task.observation_space, gym.spaces.Box):
         return make_vec_env(env_id, **kwargs)
     previous_action = bool(getattr(task, "obs_requires_prev_action", False))
