@@ -22,6 +22,7 @@ import numpy as np
 import popgym  # noqa: F401  (registers the popgym-* ids)
 import torch as th
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_ais import AISPPO
@@ -58,20 +59,6 @@ def make_env(env_id: str, n_envs: int, seed: int) -> VecEnv:
         return make_vec_env(env_id, **kwargs)
     previous_action = bool(getattr(task, "obs_requires_prev_action", False))
     return make_vec_env(env_id, wrapper_class=OneHotObservation, wrapper_kwargs={"previous_action": previous_action}, **kwargs)
-
-
-def evaluate(model: AISPPO, env: VecEnv, n_episodes: int) -> list[float]:
-    """Deterministic episodes with the recurrent state carried step to step, as RecurrentPPO users write the loop."""
-    returns: list[float] = []
-    obs, state, starts = env.reset(), None, np.ones(env.num_envs, dtype=bool)
-    episode_return = np.zeros(env.num_envs)
-    while len(returns) < n_episodes:
-        action, state = model.predict(obs, state=state, episode_start=starts, deterministic=True)
-        obs, rewards, starts, _ = env.step(action)
-        episode_return += env.get_original_reward() if isinstance(env, VecNormalize) else rewards
-        returns += episode_return[starts].tolist()
-        episode_return[starts] = 0.0
-    return returns[:n_episodes]
 
 
 def acts_the_same(model: AISPPO, other: AISPPO, env: VecEnv, n_steps: int) -> bool:
@@ -122,7 +109,8 @@ def main() -> None:
     model.learn(args.timesteps, callback=diagnostics, progress_bar=True)
 
     eval_env = make_env(args.env, 1, args.seed + 2000)
-    returns = evaluate(model, eval_env, n_episodes=10)
+    # SB3's evaluate_policy carries the recurrent state (and resets it at episode starts) for AISPPO as for RecurrentPPO.
+    returns, _ = evaluate_policy(model, eval_env, n_eval_episodes=10, deterministic=True, return_episode_rewards=True)
     print(f"{args.env} after {args.timesteps} steps: return {np.mean(returns):.3f} ± {np.std(returns):.3f} (10 episodes)")
     if diagnostics.last_diagnostics:
         epsilon, delta = diagnostics.last_diagnostics["epsilon"], diagnostics.last_diagnostics["delta"]
