@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-memory benchmark-memory-selection benchmark-memory-probes report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -97,6 +97,13 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo_undetached_mujoco --envs Humanoid-v5 Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_log_std_0 --envs Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_rollout --envs Walker2d-v5 $(MUJOCO_300K) --seeds 0 1
+
+# Walker2d-v5, AISPPO (the shipped entry, whose seeds 0-2 are the ais_ppo_log_std_0 jobs) against GRU-PPO on two more
+# seeds (3, 4), in a folder of their own so that the six-task table stays on seeds 0-2 (RESULTS.md, "Walker2d-v5 on
+# five seeds"; the reading's rule is report.py's WALKER2D_SEEDS_RULE, written before these jobs ran).
+benchmark-walker2d-seeds: $(STAMP)
+	$(PY) benchmarks/learning.py --algos ais_ppo_log_std_0 gru_ppo --envs Walker2d-v5 --seeds 3 4 --budget 300000 \
+		$(LEARNING_EVAL) --results benchmarks/results/walker2d_seeds_300k
 
 # The memory study (benchmarks/RESULTS.md, "Memory tasks"): POPGym at 500k steps and the two rl-zoo NoVel tasks at
 # their 100k budget, every row with the same rollout settings (the shared POPGym entry of each config file).

@@ -156,6 +156,17 @@ PROBE_LABELS = {
     "ais_ppo": "AISPPO, shipped entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)",
     "popgym_undetached": "AISPPO with PPO's gradients into the GRU too (`detach_ais=False`): GRU-PPO plus the AIS loss",
 }
+# Walker2d-v5 on five seeds (make benchmark-walker2d-seeds): the six-task study's AISPPO and GRU-PPO rows (seeds 0-2)
+# with seeds 3 and 4 from a folder of their own. AISPPO's Walker2d row is the adopted probe's jobs (ADOPTED_PROBES).
+WALKER2D_SEEDS_FOLDER = HERE / "results" / "walker2d_seeds_300k"
+WALKER2D_SEEDS_LABELS = {
+    "ais_ppo_log_std_0": "AISPPO, the shipped Walker2d-v5 entry (initial log-std 0)",
+    "gru_ppo": "GRU-PPO, the same entry without the AIS loss",
+}
+# The reading's rule, written before the seed-3 and seed-4 jobs ran: over seeds 0-4, AISPPO is ahead of (behind)
+# GRU-PPO if both its median final return and its median mean of the last SELECTION_LAST evaluations are above (below)
+# GRU-PPO's; if the two disagree, five seeds do not separate them either.
+WALKER2D_SEEDS = (0, 1, 2, 3, 4)
 # The rule, fixed before the selection jobs ran: a change replaces the shipped value only if its score (the mean over
 # tasks and seeds of the mean return of the last SELECTION_LAST evaluations) beats that of the entry as it was by more than
 # SELECTION_MARGIN; of several such changes the best one.
@@ -596,6 +607,55 @@ def probe_section(folder: Path, memory_folder: Path) -> list[str]:
     return [*lines, *configuration_table(records, PROBE_LABELS, references=references, digits=2)]
 
 
+def more_seeds_section(folder: Path, study_folder: Path, env: str = "Walker2d-v5") -> list[str]:
+    """
+    AISPPO against GRU-PPO on one task with more seeds: the study's seeds 0-2 and the extra seeds, per seed the final
+    return and the mean of the last ``SELECTION_LAST`` evaluations, and the reading by the rule above
+    (``WALKER2D_SEEDS``): on the seeds both rows have, and only once they have them all.
+
+    :param folder: job files of the extra seeds
+    :param study_folder: the six-task study's job files (seeds 0-2)
+    :param env: the task
+    :return: Markdown lines
+    """
+    records: dict[str, dict[str, list[dict]]] = defaultdict(dict)
+    for source in (study_folder, folder):
+        for algo, by_env in _read_by_algo_and_env(source).items():
+            if algo in WALKER2D_SEEDS_LABELS and by_env.get(env):
+                records[algo][env] = records[algo].get(env, []) + by_env[env]
+    if set(records) != set(WALKER2D_SEEDS_LABELS):
+        return []
+    common = set.intersection(*({r["seed"] for r in records[algo][env]} for algo in WALKER2D_SEEDS_LABELS))
+    for algo in WALKER2D_SEEDS_LABELS:
+        records[algo][env] = sorted((r for r in records[algo][env] if r["seed"] in common), key=lambda r: r["seed"])
+    finals = {algo: float(np.median([final_return(r) for r in records[algo][env]])) for algo in WALKER2D_SEEDS_LABELS}
+    lates = {algo: float(np.median([late_return(r) for r in records[algo][env]])) for algo in WALKER2D_SEEDS_LABELS}
+    ours, theirs = WALKER2D_SEEDS_LABELS
+    lines = [
+        f"Mean of the last {SELECTION_LAST} evaluations per seed (seed 0 first): "
+        + "; ".join(
+            f"`{algo}` " + ", ".join(f"{late_return(r):.0f}" for r in records[algo][env]) + f" (median {lates[algo]:.0f})"
+            for algo in WALKER2D_SEEDS_LABELS
+        )
+        + ".",
+        "",
+    ]
+    if common != set(WALKER2D_SEEDS):
+        reading = f"seeds {sorted(common)} so far; the rule reads the rows once both have seeds {list(WALKER2D_SEEDS)}."
+    elif finals[ours] > finals[theirs] and lates[ours] > lates[theirs]:
+        reading = "AISPPO is ahead of GRU-PPO (median final return and median of the last evaluations both higher)."
+    elif finals[ours] < finals[theirs] and lates[ours] < lates[theirs]:
+        reading = "AISPPO is behind GRU-PPO (median final return and median of the last evaluations both lower)."
+    else:
+        reading = "not separated: the median final return and the median of the last evaluations disagree."
+    lines += [
+        f"Reading (median final return {finals[ours]:.0f} vs {finals[theirs]:.0f}, last {SELECTION_LAST} evaluations "
+        f"{lates[ours]:.0f} vs {lates[theirs]:.0f}): {reading}",
+        "",
+    ]
+    return [*lines, *configuration_table(records, WALKER2D_SEEDS_LABELS)]
+
+
 def popgym_summary_table(folder: Path) -> list[str]:
     """
     One row per POPGym task, one column per memory-study row: the median MMER over the seeds run and the median wall
@@ -808,6 +868,20 @@ def main() -> None:
         "",
         *mujoco_win_loss(runs, score=late_return),
         "",
+        *_if_jobs(
+            WALKER2D_SEEDS_FOLDER,
+            lambda: [
+                "## Walker2d-v5 on five seeds: AISPPO against GRU-PPO",
+                "",
+                "On seeds 0-2 GRU-PPO is ahead on the median and AISPPO on two of the three seeds; seeds 3 and 4 of the",
+                "same two rows (`make benchmark-walker2d-seeds`), the same budget and evaluation, join them here. The",
+                "reading's rule was written before those jobs ran: AISPPO is ahead (behind) if its median final return",
+                f"and its median mean of the last {SELECTION_LAST} evaluations over the five seeds are both above (below)",
+                "GRU-PPO's; otherwise the rows are not separated. The six-task table above stays on seeds 0-2.",
+                "",
+                *more_seeds_section(WALKER2D_SEEDS_FOLDER, HERE / "results" / "learning_300k"),
+            ],
+        ),
         *_if_jobs(
             args.memory,
             lambda: [

@@ -108,6 +108,36 @@ def test_probe_section_shows_probes_beside_the_memory_studys_rows(tmp_path):
     assert report.probe_section(tmp_path / "none", memory) == []
 
 
+def test_more_seeds_section_joins_the_studys_seeds_and_reads_only_the_full_set(tmp_path):
+    report = _load_script("report")
+    study, extra = tmp_path / "study", tmp_path / "extra"
+    study.mkdir(), extra.mkdir()
+
+    def write(folder, seeds, ais=(30.0, 0.0), gru=(20.0, 41.0)):  # (final, best) of each row's fake runs
+        for seed in seeds:
+            _fake_result(folder, "ais_ppo_log_std_0", seed, ais[0], env="Walker2d-v5", best=ais[1])
+            _fake_result(folder, "gru_ppo", seed, gru[0], env="Walker2d-v5", best=gru[1])
+
+    write(study, range(3))
+    _fake_result(study, "ppo", 0, 99.0, env="Walker2d-v5")  # not one of the two rows
+    _fake_result(extra, "ais_ppo_log_std_0", 3, 30.0, env="Walker2d-v5")  # GRU-PPO's seed 3 has not run yet
+    text = "\n".join(report.more_seeds_section(extra, study))
+    assert "seeds [0, 1, 2] so far" in text and "[30, 30, 30] |" in text and "--algo ppo " not in text
+    # Final returns 30.5 vs 20.5, but the means of the last evaluations, (0 + 15 + 30.5) / 3 against
+    # (41 + 10 + 20.5) / 3, disagree with them.
+    write(extra, (3, 4))
+    text = "\n".join(report.more_seeds_section(extra, study))
+    assert "(median final return 30 vs 20, last 5 evaluations 15 vs 24): not separated" in text
+    assert "[30, 30, 30, 30, 30] |" in text and text.count("--algo gru_ppo") == 5
+    for folder, seeds in ((study, range(3)), (extra, (3, 4))):
+        write(folder, seeds, ais=(30.0, 41.0), gru=(20.0, 0.0))
+    assert "AISPPO is ahead of GRU-PPO" in "\n".join(report.more_seeds_section(extra, study))
+    for folder, seeds in ((study, range(3)), (extra, (3, 4))):
+        write(folder, seeds, ais=(20.0, 0.0), gru=(30.0, 41.0))
+    assert "AISPPO is behind GRU-PPO" in "\n".join(report.more_seeds_section(extra, study))
+    assert report.more_seeds_section(tmp_path / "none", tmp_path / "none") == []
+
+
 def test_learning_runner_skips_finished_jobs(tmp_path):
     _fake_result(tmp_path, "ppo", 0, 1.0)
     done = subprocess.run(
@@ -527,7 +557,7 @@ def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
 
 def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
     """(algo, env, seed, budget, results folder) of every job the Makefile's benchmark targets run (``make -n``)."""
-    targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-memory"]
+    targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-walker2d-seeds", "benchmark-memory"]
     targets += ["benchmark-memory-selection", "benchmark-memory-probes"]
     printed = subprocess.run(["make", "-n", *targets], cwd=ROOT, capture_output=True, text=True, check=True).stdout
     learning = _load_script("learning")
