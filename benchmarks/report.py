@@ -298,7 +298,9 @@ def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[fl
     """
     rng = np.random.default_rng(seed)
     iqm = float(trim_mean(scores.reshape(-1), 0.25))
-    resampled = [trim_mean(scores[rng.integers(0, len(scores), len(scores))].reshape(-1), 0.25) for _ in range(reps)]
+    # All resamples in one call: scipy's trim_mean costs milliseconds per call, reps calls per row dominated the report.
+    runs = rng.integers(0, len(scores), (reps, len(scores)))
+    resampled = trim_mean(scores[runs].reshape(reps, -1), 0.25, axis=1)
     low, high = np.percentile(resampled, [2.5, 97.5])
     return iqm, float(low), float(high)
 
