@@ -100,7 +100,7 @@ benchmark-mujoco: $(STAMP)
 
 # Walker2d-v5, AISPPO (the shipped entry, whose seeds 0-2 are the ais_ppo_log_std_0 jobs) against GRU-PPO on two more
 # seeds (3, 4), in a folder of their own so that the six-task table stays on seeds 0-2 (RESULTS.md, "Walker2d-v5 on
-# five seeds"; the reading's rule is report.py's WALKER2D_SEEDS_RULE, written before these jobs ran).
+# five seeds"; the reading's rule is at report.py's WALKER2D_SEEDS, written before these jobs ran).
 benchmark-walker2d-seeds: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo_log_std_0 gru_ppo --envs Walker2d-v5 --seeds 3 4 --budget 300000 \
 		$(LEARNING_EVAL) --results benchmarks/results/walker2d_seeds_300k
