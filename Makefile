@@ -97,6 +97,7 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo_undetached_mujoco --envs Humanoid-v5 Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_log_std_0 --envs Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_rollout --envs Walker2d-v5 $(MUJOCO_300K) --seeds 0 1
+	$(PY) benchmarks/learning.py --algos ais_ppo_state_target --envs Humanoid-v5 $(MUJOCO_300K)
 
 # Walker2d-v5, AISPPO (the shipped entry, whose seeds 0-2 are the ais_ppo_log_std_0 jobs) against GRU-PPO on two more
 # seeds (3, 4), in a folder of their own so that the six-task table stays on seeds 0-2 (RESULTS.md, "Walker2d-v5 on

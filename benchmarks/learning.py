@@ -190,6 +190,18 @@ VARIANTS = {
             ],
         },
     ),
+    # Second Humanoid-v5 probe: GRU-PPO is still ahead of the shipped entry on every seed (finals 590 / 572 / 698 vs
+    # 552 / 499 / 551). Humanoid-v5's 348 observation entries are qpos[2:] and qvel (45: the simulator's state without
+    # the x-y position), then 303 quantities computed from that state (body inertias, body velocities, actuator and
+    # contact forces). The next-state head has to predict all 348, so the transition loss is mostly about the derived
+    # ones. The shipped entry with the next-state target restricted to the 45 state entries, nothing else changed.
+    # Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes next_state_indices=list(range(45)) if this
+    # row's median final return (300k, seeds 0-2) is above the shipped entry's (551) and it is ahead of the shipped
+    # entry on at least two of the three seeds.
+    "ais_ppo_state_target": (
+        "ais_ppo",
+        {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False, next_state_indices=list(range(45)))"]},
+    ),
     # Walker2d-v5 probe: AISPPO (the MuJoCo default: 2048-step rollouts, PPO on 4 minibatches x 12 epochs) lags tuned
     # PPO for most of the 300k steps (its curve stays near 260 for 100k steps; PPO's rises from the start) and draws
     # level only at the end (989 vs 967). Tuned PPO's Walker2d entry updates on 512-step rollouts in minibatches of 32

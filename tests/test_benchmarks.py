@@ -517,6 +517,7 @@ def test_tuned_rollout_values_are_tuned_ppos_entry(env):
         ("ais_ppo_log_std_0", "Walker2d-v5", "default", {"log_std_init": 0.0}),
         ("ais_ppo_undetached_mujoco", "Humanoid-v5", "default", {"detach_ais": False}),
         ("ais_ppo_undetached_mujoco", "Walker2d-v5", "Walker2d-v5", {"detach_ais": False}),
+        ("ais_ppo_state_target", "Humanoid-v5", "Humanoid-v5", {"next_state_indices": list(range(45))}),
     ],
 )
 def test_probe_changes_only_one_policy_setting_of_the_entry_it_starts_from(probe, env, base, changed):

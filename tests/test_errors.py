@@ -33,6 +33,9 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(policy_kwargs=dict(gru_hidden_size=0)), "gru_hidden_size"),
         (dict(policy_kwargs=dict(share_features_extractor=False)), "share_features_extractor"),
         (dict(use_ais_loss=False, policy_kwargs=dict(detach_ais=True)), "untrained"),
+        (dict(policy_kwargs=dict(next_state_indices=[0, 3])), r"next_state_indices \[3\] are outside .* size 3"),
+        (dict(policy_kwargs=dict(next_state_indices=[1, 1])), "repeated"),
+        (dict(policy_kwargs=dict(next_state_indices=[])), "at least one"),
     ],
 )
 def test_bad_parameters_raise_value_error(kwargs, message):

@@ -105,6 +105,10 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     :param n_mixture_components: Number of mixture components when ``transition_head="mixture"``
     :param actor_critic_input: What the actor and critic read: ``"ais"`` (z_t, the paper's architecture) or
         ``"ais_and_features"`` ([z_t, features(s_t)], the paper's "augmenting"; features are detached like z_t)
+    :param next_state_indices: Which entries of the next-state target (for vector observations: of the flattened
+        observation) the next-state head predicts; None: all of them. For observations that list the Markov state
+        next to quantities computed from it (MuJoCo's Humanoid: qpos and qvel, then body inertias, velocities and
+        contact forces), the state's indices alone are enough for the AIS
     """
 
     def __init__(
@@ -133,6 +137,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         transition_head: str = "mean",
         n_mixture_components: int = 5,
         actor_critic_input: str = "ais",
+        next_state_indices: list[int] | None = None,
     ):
         if actor_critic_input not in ACTOR_CRITIC_INPUTS:
             raise ValueError(f"actor_critic_input must be one of {ACTOR_CRITIC_INPUTS}, got {actor_critic_input!r}")
@@ -160,6 +165,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         self.transition_head = transition_head
         self.n_mixture_components = n_mixture_components
         self.actor_critic_input = actor_critic_input
+        self.next_state_indices = None if next_state_indices is None else [int(index) for index in next_state_indices]
         # ActorCriticPolicy's constructor, not RecurrentActorCriticPolicy's: that one builds LSTMs this policy does not use.
         ActorCriticPolicy.__init__(
             self,
@@ -195,6 +201,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     def _build(self, lr_schedule: Schedule) -> None:
         # SB3's extractors give a NumPy integer for MultiDiscrete observations; nn.GRU wants a Python int.
         self.features_dim = int(self.features_dim)
+        self._check_next_state_indices()
         self.action_encoder = ActionEncoder(self.action_space, clamp_box=not self.squash_output)
         self.gru = nn.GRU(self.features_dim + self.action_encoder.dim, self.gru_hidden_size, batch_first=True)
         predictor_input = self.gru_hidden_size + self.action_encoder.dim
@@ -218,8 +225,28 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             # Built at the PPO rate; the algorithm sets it from its ais_learning_rate schedule right after construction.
             self.ais_optimizer = self.optimizer_class(self.ais_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
 
+    def _check_next_state_indices(self) -> None:
+        indices = self.next_state_indices
+        if indices is None:
+            return
+        if len(indices) == 0:
+            raise ValueError("next_state_indices must name at least one entry of the next-state target (None: all)")
+        if len(set(indices)) != len(indices):
+            raise ValueError(f"next_state_indices has repeated entries: {indices}")
+        out_of_range = [index for index in indices if not 0 <= index < self.features_dim]
+        if out_of_range:
+            raise ValueError(
+                f"next_state_indices {out_of_range} are outside the next-state target of size {self.features_dim} "
+                f"(valid: 0 to {self.features_dim - 1})"
+            )
+
+    @property
+    def next_state_dim(self) -> int:
+        """Size of the next-state target: ``len(next_state_indices)``, or the features' size when all are predicted."""
+        return self.features_dim if self.next_state_indices is None else len(self.next_state_indices)
+
     def _next_state_head_size(self) -> int:
-        dim = self.features_dim
+        dim = self.next_state_dim
         if self.transition_head == "mean":
             return dim
         if self.transition_head == "gaussian":
@@ -260,6 +287,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
                 transition_head=self.transition_head,
                 n_mixture_components=self.n_mixture_components,
                 actor_critic_input=self.actor_critic_input,
+                next_state_indices=self.next_state_indices,
             )
         )
         return data
@@ -509,16 +537,19 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     def next_state_target(self, next_obs: PyTorchObs) -> th.Tensor:
         """
         What the next-state head predicts: for vector observations the flattened s_{t+1} itself; with a trainable
-        features extractor (images, Dict) the output of its frozen copy on s_{t+1}.
+        features extractor (images, Dict) the output of its frozen copy on s_{t+1}; in both cases only the entries
+        ``next_state_indices`` names, if given.
 
         :param next_obs: next observations s_{t+1}
-        :return: targets, shape ``(batch, features_dim)``
+        :return: targets, shape ``(batch, next_state_dim)``
         """
         with th.no_grad():
             if self.target_features_extractor is None:
-                return self.extract_features(next_obs)
-            preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
-            return self.target_features_extractor(preprocessed)
+                target = self.extract_features(next_obs)
+            else:
+                preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
+                target = self.target_features_extractor(preprocessed)
+            return target if self.next_state_indices is None else target[:, self.next_state_indices]
 
     def predict_reward(self, ais: th.Tensor, encoded_actions: th.Tensor) -> th.Tensor:
         """
@@ -540,7 +571,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         """
         assert self.next_state_head is not None, "built without AIS predictors (use_ais_loss=False)"
         out = self.next_state_head(th.cat([ais, encoded_actions], dim=1))
-        dim = self.features_dim
+        dim = self.next_state_dim
         if self.transition_head == "mean":
             return {"mean": out}
         if self.transition_head == "gaussian":
