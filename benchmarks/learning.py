@@ -230,8 +230,9 @@ VARIANTS = {
     ),
     "popgym_lambda_07": ("ais_ppo", ["ais_lambda:0.7"]),
     "popgym_sequence_64": ("ais_ppo", ["sequence_length:64"]),
-    # Probe (RESULTS.md, "POPGym probes"): GRU-PPO beats AISPPO on CountRecallEasy; with PPO's gradients reaching the
-    # GRU as well as the AIS loss (GRU-PPO plus the AIS loss), is the AIS loss or the detached GRU the difference?
+    # Probe (RESULTS.md, "POPGym probes"): GRU-PPO beats AISPPO on CountRecallEasy (and is ahead on AutoencodeEasy);
+    # with PPO's gradients reaching the GRU as well as the AIS loss (GRU-PPO plus the AIS loss), is the AIS loss or the
+    # detached GRU the difference?
     # Also the selection study's second round, against the entry it chose (`popgym_lambda_07`, the shipped entry): its
     # rule (report.py SELECTION_ROUNDS) was fixed before these 200k jobs ran.
     "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),

@@ -911,7 +911,7 @@ def main() -> None:
             lambda: [
                 "## POPGym probes (500k steps): why a row lost",
                 "",
-                "One change to AISPPO's shipped POPGym entry at a time, on the task where it lost, the same budget,",
+                "One change to AISPPO's shipped POPGym entry at a time, on the tasks where it lost, the same budget,",
                 "seeds and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`).",
                 "",
                 *probe_section(PROBE_FOLDER, MEMORY_FOLDER),
