@@ -179,6 +179,8 @@ POPGYM_TIE = 0.05
 # The paper's six MuJoCo tasks, compared at this budget (the win/loss line).
 MUJOCO_TASKS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5", "Humanoid-v5", "Swimmer-v5")
 MUJOCO_BUDGET = 300_000
+# RecurrentPPO runs on three of the six (the issue's choice: the LSTM jobs are the slowest, ~1-2 h each here).
+RECURRENT_PPO_TASKS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5")
 MUJOCO_SEEDS = 3  # the six-task study's seeds (0, 1, 2): a task enters the win/loss line once both rows have them all
 
 
@@ -465,9 +467,9 @@ def ablation_section(folder: Path) -> list[str]:
 
 def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]], score: Callable[[dict], float] = final_return) -> list[str]:
     """
-    On how many of the six MuJoCo tasks AISPPO's median score (shipped defaults, 300k steps) beats each baseline's,
-    counting only tasks where both rows have all ``MUJOCO_SEEDS`` seeds; tasks with fewer are named with their medians
-    so far.
+    On how many of the six MuJoCo tasks (RecurrentPPO: of ``RECURRENT_PPO_TASKS``) AISPPO's median score (shipped
+    defaults, 300k steps) beats each baseline's, counting only tasks where both rows have all ``MUJOCO_SEEDS`` seeds;
+    tasks with fewer are named with their medians so far.
 
     :param runs: the studies of ``load``
     :param score: a run's score: its final return, or e.g. ``late_return`` (less noisy)
@@ -475,8 +477,10 @@ def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]], score: Callable[[d
     """
     lines = []
     for baseline in ("ppo", "gru_ppo", "ppo_lstm"):
+        tasks = RECURRENT_PPO_TASKS if baseline == "ppo_lstm" else MUJOCO_TASKS
+        of_the = "of the six" if tasks == MUJOCO_TASKS else f"of the {len(tasks)} tasks it runs on ({', '.join(tasks)})"
         wins, losses, running = [], [], []
-        for env in MUJOCO_TASKS:
+        for env in tasks:
             by_algo = runs.get((env, MUJOCO_BUDGET), {})
             if "ais_ppo" in by_algo and baseline in by_algo:
                 ours, theirs = (float(np.median([score(r) for r in by_algo[algo]])) for algo in ("ais_ppo", baseline))
@@ -485,16 +489,16 @@ def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]], score: Callable[[d
                     running.append(f"{env} {ours:.0f} vs {theirs:.0f} on {seeds} seed{'s' if seeds > 1 else ''}")
                     continue
                 (wins if ours > theirs else losses).append(f"{env} {ours:.0f} vs {theirs:.0f}")
-        not_run = len(MUJOCO_TASKS) - len(wins) - len(losses) - len(running)
+        not_run = len(tasks) - len(wins) - len(losses) - len(running)
         if not wins and not losses and not running:
-            lines.append(f"- AISPPO vs {LABELS[baseline]}: not run on any of the six tasks for both yet.")
+            lines.append(f"- AISPPO vs {LABELS[baseline]}: not run on any {of_the} for both yet.")
             continue
         lines.append(
             f"- AISPPO vs {LABELS[baseline]}: ahead on {len(wins)} of {len(wins) + len(losses)} tasks run"
             + (f" ({'; '.join(wins)})" if wins else "")
             + (f", behind on {len(losses)} ({'; '.join(losses)})" if losses else "")
             + (f"; not all seeds yet: {'; '.join(running)}" if running else "")
-            + (f"; {not_run} of the six not run for both yet" if not_run else "")
+            + (f"; {not_run} {of_the} not run for both yet" if not_run else "")
             + "."
         )
     return lines
