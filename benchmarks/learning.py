@@ -197,7 +197,7 @@ VARIANTS = {
     # ones. The shipped entry with the next-state target restricted to the 45 state entries, nothing else changed.
     # Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes next_state_indices=list(range(45)) if this
     # row's median final return (300k, seeds 0-2) is above the shipped entry's (551) and it is ahead of the shipped
-    # entry on at least two of the three seeds.
+    # entry on at least two of the three seeds. Outcome: adopted (557 / 692 on seeds 0-1 decided it; ADOPTED_PROBES).
     "ais_ppo_state_target": (
         "ais_ppo",
         {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False, next_state_indices=list(range(45)))"]},
@@ -250,7 +250,7 @@ SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm
 ADOPTED_PROBES = {
     "Swimmer-v5": "ais_ppo_tuned_ppo_settings",
     "Walker2d-v5": "ais_ppo_log_std_0",
-    "Humanoid-v5": "ais_ppo_undetached_mujoco",
+    "Humanoid-v5": "ais_ppo_state_target",
 }
 
 

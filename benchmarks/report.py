@@ -498,7 +498,7 @@ def mujoco_win_loss(runs: dict[Study, dict[str, list[dict]]], score: Callable[[d
             + (f" ({'; '.join(wins)})" if wins else "")
             + (f", behind on {len(losses)} ({'; '.join(losses)})" if losses else "")
             + (f"; not all seeds yet: {'; '.join(running)}" if running else "")
-            + (f"; {not_run} {of_the} not run for both yet" if not_run else "")
+            + (f"; {not_run} {of_the} without both rows complete yet (Left out, above)" if not_run else "")
             + "."
         )
     return lines
