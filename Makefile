@@ -83,7 +83,7 @@ MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/lea
 benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo gru_ppo ais_ppo_paper --envs $(MUJOCO_TASKS) $(MUJOCO_300K)
 	# The AISPPO rows of Swimmer-v5, Walker2d-v5 and Humanoid-v5 are their adopted probes' jobs
-	# (ais_ppo_tuned_ppo_settings, ais_ppo_log_std_0, ais_ppo_undetached_mujoco, below; learning.py ADOPTED_PROBES).
+	# (ais_ppo_tuned_ppo_settings, ais_ppo_log_std_0, ais_ppo_state_target, below; learning.py ADOPTED_PROBES).
 	$(PY) benchmarks/learning.py --algos ais_ppo --envs Ant-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos combo_norm_net --envs HalfCheetah-v5 $(FACTORS)
 	$(PY) benchmarks/learning.py --algos combo_norm_net_rollout_features --envs Hopper-v5 $(FACTORS)

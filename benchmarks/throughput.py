@@ -7,7 +7,8 @@ enable_critic_lstm=False``), as the learning benchmark runs it; ``RecurrentPPO-t
 (an actor LSTM and a critic LSTM, 256 each).
 ``AISPPO-stored`` and ``AISPPO-exact`` are AISPPO with ``sequence_start_states="stored"`` / ``"exact"`` (the default is
 ``"chained"``): the cost of refreshing the sequence-start states. ``AISPPO-undetached`` is AISPPO with
-``policy_kwargs=dict(detach_ais=False)`` (PPO's gradients into the GRU as well).
+``policy_kwargs=dict(detach_ais=False)`` (PPO's gradients into the GRU as well); ``AISPPO-state-target`` is that with
+the next-state head on the MuJoCo state entries of the observation only (Humanoid-v5's entry).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
 drifts of the machine hit all of them alike. Reports min/median/max steps/s, the ratio to PPO of each repeat,
 the time split into rollout collection and update (and, for AISPPO, the update split into AIS and PPO work is
@@ -36,6 +37,7 @@ from sb3_ais import AISPPO, GRUPPO
 
 ALGORITHMS = (
     "PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact", "AISPPO-undetached",
+    "AISPPO-state-target",
 )  # fmt: skip
 COMMON = dict(n_steps=2048, batch_size=512, n_epochs=12, gamma=0.99, ent_coef=0.0, clip_range=0.2)
 
@@ -60,7 +62,30 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
     if name == "AISPPO-undetached":
         # PPO's gradients into the GRU as well (Humanoid-v5's entry, the setting for recall tasks): one shared pass.
         return AISPPO("AISGRUPolicy", env, policy_kwargs=dict(detach_ais=False), **kwargs)
+    if name == "AISPPO-state-target":
+        # Humanoid-v5's entry: undetached, the next-state head on the simulator's state entries only.
+        indices = list(range(mujoco_state_size(env)))
+        return AISPPO("AISGRUPolicy", env, policy_kwargs=dict(detach_ais=False, next_state_indices=indices), **kwargs)
     raise ValueError(f"unknown algorithm {name!r}")
+
+
+def mujoco_state_size(env: Any) -> int:
+    """
+    How many leading entries of a MuJoCo env's observation are its state (qpos without the excluded root position,
+    then qvel), checked on the observation after a reset.
+
+    :param env: a VecEnv of a gymnasium MuJoCo env
+    :return: the number of state entries
+    """
+    observation = env.reset()[0]
+    if not env.has_attr("data"):
+        raise ValueError("the observation does not start with qpos and qvel: not a gymnasium MuJoCo env")
+    data = env.get_attr("data")[0]
+    for excluded in (0, 1, 2):
+        state = [*data.qpos[excluded:], *data.qvel]
+        if len(state) <= len(observation) and all(abs(a - b) < 1e-9 for a, b in zip(observation, state)):
+            return len(state)
+    raise ValueError("the observation does not start with qpos and qvel: not a gymnasium MuJoCo -v5 env?")
 
 
 def _timed(owner: Any, attribute: str, phases: dict[str, float], key: str) -> None:

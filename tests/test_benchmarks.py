@@ -230,11 +230,20 @@ def test_throughput_models_share_the_papers_configuration():
     import pytest
 
     throughput = _load_script("throughput")
+    from stable_baselines3.common.env_util import make_vec_env
+
     for name in throughput.ALGORITHMS:
-        model = throughput.make_model(name, "Pendulum-v1", 1, seed=0)
+        model = throughput.make_model(name, make_vec_env("Hopper-v5", n_envs=1), 1, seed=0)
         assert (model.n_steps, model.batch_size, model.n_epochs) == (2048, 512, 12), name
         if name.startswith("AISPPO"):
-            assert model.policy.detach_ais == (name != "AISPPO-undetached"), name
+            assert model.policy.detach_ais == (name not in ("AISPPO-undetached", "AISPPO-state-target")), name
+    # Hopper-v5's 11 observation entries are all state (qpos without x, qvel); Humanoid-v5 leads with 45 of 348.
+    assert throughput.make_model("AISPPO-state-target", make_vec_env("Hopper-v5"), 1, 0).policy.next_state_indices == list(
+        range(11)
+    )
+    assert throughput.mujoco_state_size(make_vec_env("Humanoid-v5")) == 45
+    with pytest.raises(ValueError, match="qpos and qvel"):
+        throughput.mujoco_state_size(make_vec_env("Pendulum-v1"))
     # The headline RecurrentPPO is matched to the GRU methods: one recurrent layer of 256 for actor and critic.
     matched = throughput.make_model("RecurrentPPO", "Pendulum-v1", 1, 0).policy
     assert matched.lstm_actor.hidden_size == 256 and matched.shared_lstm and matched.lstm_critic is None
@@ -462,10 +471,20 @@ def test_mujoco_win_loss_counts_tasks_with_every_seed_and_names_the_rest():
     ppo, gru_ppo, lstm = report.mujoco_win_loss(runs)
     assert ppo == (
         "- AISPPO vs PPO (MLP): ahead on 1 of 2 tasks run (HalfCheetah-v5 30 vs 20), behind on 1 (Hopper-v5 10 vs 20); "
-        "not all seeds yet: Humanoid-v5 50 vs 40 on 1 seed; 3 of the six not run for both yet."
+        "not all seeds yet: Humanoid-v5 50 vs 40 on 1 seed; 3 of the six without both rows complete yet (Left out, above)."
     )
     assert gru_ppo.startswith("- AISPPO vs GRU-PPO: ahead on 1 of 1 tasks run (Hopper-v5 10 vs 5)")
-    assert lstm == "- AISPPO vs RecurrentPPO (LSTM): not run on any of the six tasks for both yet."
+    assert lstm == (
+        "- AISPPO vs RecurrentPPO (LSTM): not run on any of the 3 tasks it runs on (HalfCheetah-v5, Hopper-v5, "
+        "Walker2d-v5) for both yet."
+    )
+    runs[("Humanoid-v5", budget)]["ppo_lstm"] = rows(40.0, 3)  # not one of RecurrentPPO's tasks: not counted
+    runs[("Hopper-v5", budget)]["ppo_lstm"] = rows(5.0, 3)
+    assert report.mujoco_win_loss(runs)[2] == (
+        "- AISPPO vs RecurrentPPO (LSTM): ahead on 1 of 1 tasks run (Hopper-v5 10 vs 5); 2 of the 3 tasks it runs on "
+        "(HalfCheetah-v5, Hopper-v5, Walker2d-v5) without both rows complete yet (Left out, above)."
+    )
+    del runs[("Humanoid-v5", budget)]["ppo_lstm"], runs[("Hopper-v5", budget)]["ppo_lstm"]
     # Scored by the last evaluations instead: a late lead that the final evaluation hides counts.
     runs[("HalfCheetah-v5", budget)]["ppo"] = [{"seed": r["seed"], "returns": [[90.0], [90.0], [1.0]]} for r in rows(0, 3)]
     final = report.mujoco_win_loss(runs)[0]
@@ -517,7 +536,7 @@ def test_tuned_rollout_values_are_tuned_ppos_entry(env):
         ("ais_ppo_log_std_0", "Walker2d-v5", "default", {"log_std_init": 0.0}),
         ("ais_ppo_undetached_mujoco", "Humanoid-v5", "default", {"detach_ais": False}),
         ("ais_ppo_undetached_mujoco", "Walker2d-v5", "Walker2d-v5", {"detach_ais": False}),
-        ("ais_ppo_state_target", "Humanoid-v5", "Humanoid-v5", {"next_state_indices": list(range(45))}),
+        ("ais_ppo_state_target", "Humanoid-v5", "default", {"detach_ais": False, "next_state_indices": list(range(45))}),
     ],
 )
 def test_probe_changes_only_one_policy_setting_of_the_entry_it_starts_from(probe, env, base, changed):

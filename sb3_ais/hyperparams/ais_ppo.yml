@@ -4,7 +4,7 @@
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
 # (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0, on
-# Humanoid-v5 PPO's gradients into the GRU, on Swimmer-v5 tuned PPO's values (their entries below say why). The
+# Humanoid-v5 PPO's gradients into the GRU and a next-state target of qpos and qvel only, on Swimmer-v5 tuned PPO's values (their entries below say why). The
 # paper's exact configuration is ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
 default: &mujoco
   policy: 'AISGRUPolicy'
@@ -53,12 +53,14 @@ Swimmer-v5:
   ais_n_epochs: 12
   policy_kwargs: "dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
-# Humanoid-v5: the default with PPO's gradients reaching the GRU as well as the AIS loss (detach_ais=False). With the
-# GRU trained by the AIS loss alone AISPPO was behind GRU-PPO on every seed; this entry passed the rule fixed before
-# its runs (benchmarks/RESULTS.md; benchmarks/learning.py ais_ppo_undetached_mujoco).
+# Humanoid-v5: the default with PPO's gradients reaching the GRU as well as the AIS loss (detach_ais=False; with the
+# GRU trained by the AIS loss alone AISPPO was behind GRU-PPO on every seed), and the next-state head predicting the
+# 45 state entries of the observation (qpos[2:], qvel), not the 303 quantities computed from them. Each passed the
+# rule fixed before its runs (benchmarks/RESULTS.md; benchmarks/learning.py ais_ppo_undetached_mujoco, then
+# ais_ppo_state_target).
 Humanoid-v5:
   <<: *mujoco
-  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), detach_ais=False)"
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), detach_ais=False, next_state_indices=list(range(45)))"
 Hopper-v5:
   <<: *mujoco
   n_steps: 512
