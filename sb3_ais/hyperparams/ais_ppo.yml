@@ -4,8 +4,9 @@
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
 # (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0, on
-# Humanoid-v5 PPO's gradients into the GRU and a next-state target of qpos and qvel only, on Swimmer-v5 tuned PPO's values (their entries below say why). The
-# paper's exact configuration is ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
+# Humanoid-v5 PPO's gradients into the GRU and a next-state target of qpos and qvel only, on Swimmer-v5 tuned PPO's
+# values (their entries below say why). The paper's exact configuration is ais_ppo_paper.yml
+# (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
 default: &mujoco
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e6
