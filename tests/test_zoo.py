@@ -54,12 +54,24 @@ def test_hyperparameter_files_cover_the_paper_tasks(algo):
 
 @pytest.mark.parametrize("pair", [("ais_ppo", "gru_ppo"), ("ais_ppo_paper", "gru_ppo_paper")])
 def test_gru_ppo_entries_differ_from_ais_ppo_only_by_the_ais_loss(pair):
-    # The baseline on the same code path gets the same preprocessing and PPO settings; only ais_* keys differ.
+    # The baseline on the same code path gets the same preprocessing and PPO settings; only ais_* keys differ, and
+    # in policy_kwargs next_state_indices (what the next-state head predicts: GRU-PPO has no such head).
+    from torch import nn
+
+    def without_next_state_indices(entry: dict) -> dict:
+        entry = dict(entry)
+        if "policy_kwargs" in entry:
+            policy_kwargs = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
+            policy_kwargs.pop("next_state_indices", None)
+            entry["policy_kwargs"] = policy_kwargs
+        return entry
+
     ais, gru = (yaml.safe_load((HYPERPARAMS_DIR / f"{name}.yml").read_text()) for name in pair)
     assert set(ais) == set(gru)
     for env in ais:
+        assert "next_state_indices" not in gru[env].get("policy_kwargs", ""), env
         ppo_part = {key: value for key, value in ais[env].items() if not key.startswith("ais_")}
-        assert ppo_part == gru[env], env
+        assert without_next_state_indices(ppo_part) == without_next_state_indices(gru[env]), env
 
 
 def test_usage_error_without_command():
