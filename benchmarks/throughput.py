@@ -79,13 +79,13 @@ def mujoco_state_size(env: Any) -> int:
     """
     observation = env.reset()[0]
     if not env.has_attr("data"):
-        raise ValueError("the observation does not start with qpos and qvel: not a gymnasium MuJoCo env")
+        raise ValueError("the env has no MuJoCo `data` attribute: not a gymnasium MuJoCo env")
     data = env.get_attr("data")[0]
     for excluded in (0, 1, 2):
         state = [*data.qpos[excluded:], *data.qvel]
         if len(state) <= len(observation) and all(abs(a - b) < 1e-9 for a, b in zip(observation, state)):
             return len(state)
-    raise ValueError("the observation does not start with qpos and qvel: not a gymnasium MuJoCo -v5 env?")
+    raise ValueError("the observation does not start with qpos (less up to 2 root coordinates) and qvel")
 
 
 def _timed(owner: Any, attribute: str, phases: dict[str, float], key: str) -> None:

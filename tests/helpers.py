@@ -49,3 +49,24 @@ class NaNRewardEnv(CounterEnv):
     def step(self, action):
         obs, _, terminated, truncated, info = super().step(action)
         return obs, float("nan"), terminated, truncated, info
+
+
+def evaluated_entry(entry: dict, overrides: list[str], drop_none: bool = True) -> dict:
+    """
+    A hyperparameter yaml entry as rl-zoo would use it: ``-params`` overrides applied (later ones win), policy_kwargs
+    evaluated.
+
+    :param entry: the yaml entry
+    :param overrides: rl-zoo ``key:value`` overrides
+    :param drop_none: drop keys set to None (the constructor's default), for comparing entries that omit them
+    :return: the entry with evaluated values
+    """
+    from torch import nn
+
+    entry = dict(entry)
+    for override in overrides:
+        key, value = override.split(":", 1)
+        entry[key] = eval(value, {"dict": dict, "nn": nn})
+    if isinstance(entry.get("policy_kwargs"), str):
+        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
+    return {key: value for key, value in entry.items() if value is not None or not drop_none}

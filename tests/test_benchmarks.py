@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.helpers import evaluated_entry
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -242,8 +244,10 @@ def test_throughput_models_share_the_papers_configuration():
         range(11)
     )
     assert throughput.mujoco_state_size(make_vec_env("Humanoid-v5")) == 45
-    with pytest.raises(ValueError, match="qpos and qvel"):
+    with pytest.raises(ValueError, match="no MuJoCo `data`"):
         throughput.mujoco_state_size(make_vec_env("Pendulum-v1"))
+    with pytest.raises(ValueError, match="does not start with qpos"):  # Reacher's starts with cos and sin of angles
+        throughput.mujoco_state_size(make_vec_env("Reacher-v5"))
     # The headline RecurrentPPO is matched to the GRU methods: one recurrent layer of 256 for actor and critic.
     matched = throughput.make_model("RecurrentPPO", "Pendulum-v1", 1, 0).policy
     assert matched.lstm_actor.hidden_size == 256 and matched.shared_lstm and matched.lstm_critic is None
@@ -269,22 +273,6 @@ def test_throughput_times_the_parts_of_the_update():
     assert "gru_forward_s" not in throughput.time_phases(throughput.make_model("PPO", "Pendulum-v1", 4, 0), updates=1)
 
 
-def _entry_after(entry: dict, overrides: list[str], drop_none: bool = True) -> dict:
-    """A yaml entry with rl-zoo -params overrides applied (later ones win), policy_kwargs evaluated.
-
-    ``drop_none`` drops keys set to None (the constructor's default) for comparing entries that omit them.
-    """
-    from torch import nn
-
-    entry = dict(entry)
-    for override in overrides:
-        key, value = override.split(":", 1)
-        entry[key] = eval(value, {"dict": dict, "nn": nn})
-    if isinstance(entry.get("policy_kwargs"), str):
-        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
-    return {key: value for key, value in entry.items() if value is not None or not drop_none}
-
-
 def test_shipped_mujoco_defaults_are_the_factor_study_configurations_they_cite():
     # ais_ppo.yml's MuJoCo entries must be what the factor study ran (the paper's file plus the variant's overrides),
     # so that the study's rows are the shipped defaults' results.
@@ -296,8 +284,8 @@ def test_shipped_mujoco_defaults_are_the_factor_study_configurations_they_cite()
     paper = yaml.safe_load((hyperparams / "ais_ppo_paper.yml").read_text())
     for env, variant in learning.SHIPPED_VARIANTS.items():
         _, overrides = learning.overrides_for(variant, env)
-        ran = _entry_after(paper[env], overrides, drop_none=False)
-        assert _entry_after(shipped[env], [], drop_none=False) == ran, env
+        ran = evaluated_entry(paper[env], overrides, drop_none=False)
+        assert evaluated_entry(shipped[env], [], drop_none=False) == ran, env
 
 
 @pytest.mark.parametrize("task", ["HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid", "Swimmer"])
@@ -325,7 +313,7 @@ def test_ppo_with_ais_settings_has_the_ppo_side_values_of_the_shipped_mujoco_def
     learning = _load_script("learning")
     default = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())["default"]
     zoo_algo, overrides = learning.overrides_for("ppo_ais_settings", "Ant-v5")
-    ran = _entry_after({}, overrides, drop_none=False)
+    ran = evaluated_entry({}, overrides, drop_none=False)
     expected = {k: v for k, v in default.items() if not k.startswith("ais_") and k not in ("policy", "n_timesteps")}
     expected.pop("sequence_length")  # sequences are the GRU's; PPO steps on single-step minibatches in both
     expected["policy_kwargs"] = eval(expected["policy_kwargs"], {"dict": dict, "nn": nn})
@@ -383,10 +371,10 @@ def test_adopted_probes_are_the_shipped_entries_and_the_mujoco_default_overrides
     assert learning.ADOPTED_PROBES, "no adopted probe to check"
     for env, probe in learning.ADOPTED_PROBES.items():
         _, overrides = learning.overrides_for(probe, env)
-        assert _entry_after(shipped["default"], overrides) == _entry_after(shipped[env], []), env
+        assert evaluated_entry(shipped["default"], overrides) == evaluated_entry(shipped[env], []), env
         # ... and the MuJoCo-default row of that env is the default entry run there.
         _, overrides = learning.overrides_for("ais_ppo_mujoco_default", env)
-        assert _entry_after(shipped[env], overrides) == _entry_after(shipped["default"], []), env
+        assert evaluated_entry(shipped[env], overrides) == evaluated_entry(shipped["default"], []), env
 
 
 def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
@@ -547,7 +535,7 @@ def test_probe_changes_only_one_policy_setting_of_the_entry_it_starts_from(probe
     learning = _load_script("learning")
     shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())[base]
     zoo_algo, overrides = learning.overrides_for(probe, env)
-    ran, expected = _entry_after(shipped, overrides), _entry_after(shipped, [])
+    ran, expected = evaluated_entry(shipped, overrides), evaluated_entry(shipped, [])
     assert zoo_algo == "ais_ppo" and all(expected["policy_kwargs"].get(key) != value for key, value in changed.items())
     assert ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), **changed} and ran == expected
 

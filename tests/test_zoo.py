@@ -10,6 +10,7 @@ import yaml
 
 from sb3_ais import AISPPO
 from sb3_ais.zoo import HYPERPARAMS_DIR, with_default_config
+from tests.helpers import evaluated_entry
 
 SMALL = ["-params", "n_steps:64", "batch_size:32", "n_epochs:1", "sequence_length:8", "policy_kwargs:dict(gru_hidden_size=16)",
          "ais_learning_rate:'lin_0.003'"]  # fmt: skip
@@ -56,14 +57,9 @@ def test_hyperparameter_files_cover_the_paper_tasks(algo):
 def test_gru_ppo_entries_differ_from_ais_ppo_only_by_the_ais_loss(pair):
     # The baseline on the same code path gets the same preprocessing and PPO settings; only ais_* keys differ, and
     # in policy_kwargs next_state_indices (what the next-state head predicts: GRU-PPO has no such head).
-    from torch import nn
-
     def without_next_state_indices(entry: dict) -> dict:
-        entry = dict(entry)
-        if "policy_kwargs" in entry:
-            policy_kwargs = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
-            policy_kwargs.pop("next_state_indices", None)
-            entry["policy_kwargs"] = policy_kwargs
+        entry = evaluated_entry(entry, [])
+        entry.get("policy_kwargs", {}).pop("next_state_indices", None)
         return entry
 
     ais, gru = (yaml.safe_load((HYPERPARAMS_DIR / f"{name}.yml").read_text()) for name in pair)
