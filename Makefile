@@ -76,8 +76,9 @@ benchmark-factors: $(STAMP)
 # (one shared LSTM of 256) on three tasks; seeds 0-2. Resumable like the learning study. Two controls: on Ant-v5, which
 # has no tuned PPO, feed-forward PPO with AISPPO's own settings (tells its memory apart from its settings); on
 # Swimmer-v5, AISPPO with tuned PPO's discount (benchmarks/learning.py says when the shipped entry takes it). Probes
-# (two now the shipped entries): on Humanoid-v5, AISPPO with PPO's gradients reaching the GRU (detach_ais=False); on
-# Walker2d-v5, with tuned PPO's rollout and optimiser values, and with its initial log-std (0).
+# (some now the shipped entries): on Humanoid-v5, AISPPO with PPO's gradients reaching the GRU (detach_ais=False), with
+# the next-state head on qpos and qvel only, with the AIS optimiser at PPO's learning rate; on Walker2d-v5, with tuned
+# PPO's rollout and optimiser values, and with its initial log-std (0).
 MUJOCO_TASKS := HalfCheetah-v5 Hopper-v5 Walker2d-v5 Ant-v5 Humanoid-v5 Swimmer-v5
 MUJOCO_300K := --budget 300000 $(LEARNING_EVAL) --results benchmarks/results/learning_300k
 benchmark-mujoco: $(STAMP)
@@ -98,6 +99,7 @@ benchmark-mujoco: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ais_ppo_log_std_0 --envs Walker2d-v5 $(MUJOCO_300K)
 	$(PY) benchmarks/learning.py --algos ais_ppo_tuned_rollout --envs Walker2d-v5 $(MUJOCO_300K) --seeds 0 1
 	$(PY) benchmarks/learning.py --algos ais_ppo_state_target --envs Humanoid-v5 $(MUJOCO_300K)
+	$(PY) benchmarks/learning.py --algos ais_ppo_matched_lr --envs Humanoid-v5 $(MUJOCO_300K)
 
 # Walker2d-v5, AISPPO (the shipped entry, whose seeds 0-2 are the ais_ppo_log_std_0 jobs) against GRU-PPO on two more
 # seeds (3, 4), in a folder of their own so that the six-task table stays on seeds 0-2 (RESULTS.md, "Walker2d-v5 on

@@ -202,6 +202,15 @@ VARIANTS = {
         "ais_ppo",
         {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False, next_state_indices=list(range(45)))"]},
     ),
+    # Third Humanoid-v5 probe: with the state-only target the shipped entry is still behind GRU-PPO on two of three
+    # seeds (557 / 692 / 582 against 590 / 572 / 698). With detach_ais=False the two differ by more than the AIS loss:
+    # PPO's gradients into the GRU are stepped by the AIS optimiser, at ais_learning_rate (1.5e-3, 4.3 times the
+    # 3.5e-4 at which GRU-PPO's optimiser steps its GRU) and without GRU-PPO's gradient clipping (max_grad_norm 0.5;
+    # ais_max_grad_norm is None). The first of the two: the shipped entry with ais_learning_rate equal to its PPO
+    # learning_rate, nothing else changed: is the loss to GRU-PPO the GRU's faster steps? Rule, fixed before the jobs
+    # ran: ais_ppo.yml's Humanoid entry takes ais_learning_rate 3.5e-4 if this row's median final return (300k, seeds
+    # 0-2) is above the shipped entry's (582) and it is ahead of it on at least two of the three seeds.
+    "ais_ppo_matched_lr": ("ais_ppo", {"Humanoid-v5": ["ais_learning_rate:0.00035"]}),
     # Walker2d-v5 probe: AISPPO (the MuJoCo default: 2048-step rollouts, PPO on 4 minibatches x 12 epochs) lags tuned
     # PPO for most of the 300k steps (its curve stays near 260 for 100k steps; PPO's rises from the start) and draws
     # level only at the end (989 vs 967). Tuned PPO's Walker2d entry updates on 512-step rollouts in minibatches of 32

@@ -62,6 +62,7 @@ LABELS = {
     "ais_ppo_tuned_rollout": "AISPPO with tuned PPO's rollout and optimiser values",
     "ais_ppo_log_std_0": "AISPPO with initial log-std 0",
     "ais_ppo_state_target": "AISPPO predicting the next qpos and qvel only (next_state_indices)",
+    "ais_ppo_matched_lr": "AISPPO with the AIS optimiser at PPO's learning rate (the GRU stepped as GRU-PPO's)",
 }
 RESULT_FOLDERS = (HERE / "results" / "learning", HERE / "results" / "learning_300k")
 FACTOR_FOLDER = HERE / "results" / "factors_300k"
@@ -129,6 +130,7 @@ COLORS = {
     "ais_ppo_tuned_rollout": "tab:brown",
     "ais_ppo_log_std_0": "tab:cyan",
     "ais_ppo_state_target": "darkgoldenrod",
+    "ais_ppo_matched_lr": "tab:gray",
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"

@@ -540,6 +540,23 @@ def test_probe_changes_only_one_policy_setting_of_the_entry_it_starts_from(probe
     assert ran.pop("policy_kwargs") == {**expected.pop("policy_kwargs"), **changed} and ran == expected
 
 
+def test_matched_lr_probe_changes_only_the_ais_learning_rate_to_ppos():
+    # The third Humanoid probe: the shipped entry, its AIS optimiser (which steps the GRU with detach_ais=False) at
+    # PPO's learning rate, GRU-PPO's rate for its GRU; nothing else.
+    import yaml
+
+    learning = _load_script("learning")
+    hyperparams = ROOT / "sb3_ais" / "hyperparams"
+    shipped = yaml.safe_load((hyperparams / "ais_ppo.yml").read_text())["Humanoid-v5"]
+    gru = yaml.safe_load((hyperparams / "gru_ppo.yml").read_text())["Humanoid-v5"]
+    zoo_algo, overrides = learning.overrides_for("ais_ppo_matched_lr", "Humanoid-v5")
+    ran, expected = evaluated_entry(shipped, overrides), evaluated_entry(shipped, [])
+    probe_rate, shipped_rate = ran.pop("ais_learning_rate"), expected.pop("ais_learning_rate")
+    assert zoo_algo == "ais_ppo" and probe_rate != shipped_rate
+    assert probe_rate == ran["learning_rate"] == gru["learning_rate"]
+    assert ran == expected and expected["policy_kwargs"]["detach_ais"] is False
+
+
 def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_return(tmp_path):
     report = _load_script("report")
     for seed in range(3):
