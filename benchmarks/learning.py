@@ -197,7 +197,8 @@ VARIANTS = {
     # ones. The shipped entry with the next-state target restricted to the 45 state entries, nothing else changed.
     # Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes next_state_indices=list(range(45)) if this
     # row's median final return (300k, seeds 0-2) is above the shipped entry's (551) and it is ahead of the shipped
-    # entry on at least two of the three seeds. Outcome: adopted (557 / 692 on seeds 0-1 decided it; ADOPTED_PROBES).
+    # entry on at least two of the three seeds. Outcome: adopted (557 / 692 on seeds 0-1 decided it; seed 2: 582;
+    # ADOPTED_PROBES).
     "ais_ppo_state_target": (
         "ais_ppo",
         {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False, next_state_indices=list(range(45)))"]},

@@ -77,9 +77,9 @@ def mujoco_state_size(env: Any) -> int:
     :param env: a VecEnv of a gymnasium MuJoCo env
     :return: the number of state entries
     """
-    observation = env.reset()[0]
     if not env.has_attr("data"):
         raise ValueError("the env has no MuJoCo `data` attribute: not a gymnasium MuJoCo env")
+    observation = env.reset()[0]
     data = env.get_attr("data")[0]
     for excluded in (0, 1, 2):
         state = [*data.qpos[excluded:], *data.qvel]
