@@ -613,6 +613,19 @@ def test_every_committed_job_is_one_the_makefile_runs():
     assert not missing, f"job files no Makefile target produces: {missing}"
 
 
+def test_reference_policies_cover_the_memory_studys_popgym_tasks():
+    # The grey reference lines of the memory table and figure are looked up by task: a task the study runs but the
+    # script skips would lose its reference silently.
+    printed = subprocess.run(["make", "-n", "benchmark-memory"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    learning = _load_script("learning")
+    study_envs: set[str] = set()
+    for command in printed.replace("\\\n", " ").splitlines():
+        if "benchmarks/learning.py" in command and "memory_500k" in command:
+            words = shlex.split(command)
+            study_envs |= set(learning.build_parser().parse_args(words[words.index("benchmarks/learning.py") + 1 :]).envs)
+    assert study_envs and study_envs == set(_load_script("reference_policies").POPGYM_ENVS)
+
+
 def test_battleship_reference_policies_score_what_its_rules_give():
     pytest.importorskip("popgym")
     references = _load_script("reference_policies")
