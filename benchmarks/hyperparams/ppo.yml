@@ -111,9 +111,10 @@ PendulumNoVel-v1:
 
 # POPGym memory tasks (Morad et al., ICLR 2023; pip install 'sb3-ais[memory]', then --env popgym-...). One shared
 # entry for every row of the memory benchmark (PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO, AISPPO): the same
-# rollout, discount and optimiser values, so that rows differ by their memory. Not yet chosen on these tasks (only a
-# 100k pilot has run, benchmarks/RESULTS.md): rl-zoo's memory-task scale (8 envs) with SB3's PPO learning rate and a
-# small entropy bonus for the discrete-action tasks.
+# rollout, discount and optimiser values, so that rows differ by their memory: rl-zoo's memory-task scale (8 envs)
+# with SB3's PPO learning rate and a small entropy bonus for the discrete-action tasks, not tuned on these tasks for
+# any row. Frame-stacked PPO is this entry with rl-zoo's frame_stack (VecFrameStack; benchmarks/learning.py,
+# ppo_frame_stack_<k>).
 # Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
 # SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
 # Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
