@@ -140,11 +140,11 @@ benchmark-memory-selection: $(STAMP)
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/select_memory_200k
 
 # Probes of a memory-study result (RESULTS.md, "POPGym probes"): AISPPO with PPO's gradients into the GRU too, on
-# CountRecallEasy, where GRU-PPO beats AISPPO (seeds 0-1), and on AutoencodeEasy, where AISPPO is last of the rows
-# with memory (MMER -0.49 against GRU-PPO's -0.43; seeds 0-2).
+# CountRecallEasy, where GRU-PPO beats AISPPO, and on AutoencodeEasy, where AISPPO is last of the rows
+# with memory (MMER -0.49 against GRU-PPO's -0.43); seeds 0-2.
 benchmark-memory-probes: $(STAMP)
-	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-CountRecallEasy-v0 --seeds 0 1 \
-		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-CountRecallEasy-v0 --budget 500000 \
+		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-AutoencodeEasy-v0 --budget 500000 \
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	$(PY) benchmarks/learning.py --algos popgym_sequence_64 --envs popgym-BattleshipEasy-v0 --budget 500000 \
