@@ -580,18 +580,25 @@ def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
     assert "--seed 0" in lines[0] and "--seed 1" in lines[1] and "(commit ?, 1 s)" in lines[0]
 
 
-def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
-    """(algo, env, seed, budget, results folder) of every job the Makefile's benchmark targets run (``make -n``)."""
-    targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-walker2d-seeds", "benchmark-memory"]
-    targets += ["benchmark-memory-selection", "benchmark-memory-probes"]
+def _makefile_learning_runs(targets: list[str]) -> list:
+    """The parsed arguments of every ``benchmarks/learning.py`` command the Makefile's targets run (``make -n``)."""
     printed = subprocess.run(["make", "-n", *targets], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    learning = _load_script("learning")
-    jobs: set[tuple[str, str, int, int, str]] = set()
+    parser = _load_script("learning").build_parser()
+    runs = []
     for command in printed.replace("\\\n", " ").splitlines():
         if "benchmarks/learning.py" not in command or command.lstrip().startswith("#"):
             continue
         words = shlex.split(command)
-        args = learning.build_parser().parse_args(words[words.index("benchmarks/learning.py") + 1 :])
+        runs.append(parser.parse_args(words[words.index("benchmarks/learning.py") + 1 :]))
+    return runs
+
+
+def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
+    """(algo, env, seed, budget, results folder) of every job the Makefile's benchmark targets run."""
+    targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-walker2d-seeds", "benchmark-memory"]
+    targets += ["benchmark-memory-selection", "benchmark-memory-probes"]
+    jobs: set[tuple[str, str, int, int, str]] = set()
+    for args in _makefile_learning_runs(targets):
         folder = str((ROOT / args.results).resolve().relative_to(ROOT))
         jobs |= {
             (algo, env, seed, args.budget, folder) for algo, env, seed in itertools.product(args.algos, args.envs, args.seeds)
@@ -616,13 +623,8 @@ def test_every_committed_job_is_one_the_makefile_runs():
 def test_reference_policies_cover_the_memory_studys_popgym_tasks():
     # The grey reference lines of the memory table and figure are looked up by task: a task the study runs but the
     # script skips would lose its reference silently.
-    printed = subprocess.run(["make", "-n", "benchmark-memory"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    learning = _load_script("learning")
-    study_envs: set[str] = set()
-    for command in printed.replace("\\\n", " ").splitlines():
-        if "benchmarks/learning.py" in command and "memory_500k" in command:
-            words = shlex.split(command)
-            study_envs |= set(learning.build_parser().parse_args(words[words.index("benchmarks/learning.py") + 1 :]).envs)
+    runs = _makefile_learning_runs(["benchmark-memory"])
+    study_envs = {env for args in runs if Path(args.results).name == "memory_500k" for env in args.envs}
     assert study_envs and study_envs == set(_load_script("reference_policies").POPGYM_ENVS)
 
 
