@@ -1,5 +1,6 @@
 """The benchmark scripts: job bookkeeping of the learning runner and the report on synthetic results."""
 
+import argparse
 import itertools
 import json
 import shlex
@@ -580,11 +581,11 @@ def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
     assert "--seed 0" in lines[0] and "--seed 1" in lines[1] and "(commit ?, 1 s)" in lines[0]
 
 
-def _makefile_learning_runs(targets: list[str]) -> list:
+def _makefile_learning_runs(targets: list[str]) -> list[argparse.Namespace]:
     """The parsed arguments of every ``benchmarks/learning.py`` command the Makefile's targets run (``make -n``)."""
     printed = subprocess.run(["make", "-n", *targets], cwd=ROOT, capture_output=True, text=True, check=True).stdout
     parser = _load_script("learning").build_parser()
-    runs = []
+    runs: list[argparse.Namespace] = []
     for command in printed.replace("\\\n", " ").splitlines():
         if "benchmarks/learning.py" not in command or command.lstrip().startswith("#"):
             continue
