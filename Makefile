@@ -139,14 +139,19 @@ benchmark-memory-selection: $(STAMP)
 	$(PY) benchmarks/learning.py --algos popgym_undetached --envs $(POPGYM_SELECTION_ENVS) --seeds 0 1 --budget 200000 \
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/select_memory_200k
 
-# Probes of a memory-study result (RESULTS.md, "POPGym probes"): AISPPO with PPO's gradients into the GRU too, on
-# CountRecallEasy, where GRU-PPO beats AISPPO, and on AutoencodeEasy, where AISPPO is last of the rows
-# with memory (MMER -0.49 against GRU-PPO's -0.43); seeds 0-2.
+# Probes of a memory-study result (RESULTS.md, "POPGym probes"): AISPPO with PPO's gradients into the GRU too, first
+# on CountRecallEasy, where GRU-PPO beats AISPPO, and on AutoencodeEasy, where AISPPO is last of the rows
+# with memory (MMER -0.49 against GRU-PPO's -0.43); then on the other four tasks, so that a user told to try
+# detach_ais=False on recall tasks sees what it does on the rest of the suite (a description, not a selection: the
+# shipped entry was chosen by the selection's round 2). Seeds 0-2.
 benchmark-memory-probes: $(STAMP)
 	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-CountRecallEasy-v0 --budget 500000 \
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-AutoencodeEasy-v0 --budget 500000 \
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	$(PY) benchmarks/learning.py --algos popgym_undetached --envs popgym-BattleshipEasy-v0 \
+		popgym-NoisyPositionOnlyPendulumEasy-v0 popgym-PositionOnlyCartPoleEasy-v0 popgym-RepeatPreviousEasy-v0 \
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	$(PY) benchmarks/learning.py --algos popgym_sequence_64 --envs popgym-BattleshipEasy-v0 --budget 500000 \
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
