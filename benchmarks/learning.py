@@ -252,7 +252,8 @@ VARIANTS = {
     # with PPO's gradients reaching the GRU as well as the AIS loss (GRU-PPO plus the AIS loss), is the AIS loss or the
     # detached GRU the difference?
     # Also the selection study's second round, against the entry it chose (`popgym_lambda_07`, the shipped entry): its
-    # rule (report.py SELECTION_ROUNDS) was fixed before these 200k jobs ran.
+    # rule (report.py SELECTION_ROUNDS) was fixed before these 200k jobs ran. Then at 500k on the other four POPGym tasks
+    # as well: what the setting does across the suite, with no rule to adopt anything.
     "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},

@@ -961,10 +961,11 @@ def main() -> None:
         *_if_jobs(
             PROBE_FOLDER,
             lambda: [
-                "## POPGym probes (500k steps): why a row lost",
+                "## POPGym probes (500k steps): one change to AISPPO at a time",
                 "",
-                "One change to AISPPO's shipped POPGym entry at a time, on the tasks where it lost, the same budget,",
-                "seeds and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`).",
+                "One change to AISPPO's shipped POPGym entry at a time, first on the tasks where it lost (`detach_ais=False`",
+                "then also on the other tasks, to show what the setting does across the suite), the same budget, seeds",
+                "and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`).",
                 "",
                 *probe_section(PROBE_FOLDER, MEMORY_FOLDER),
             ],
