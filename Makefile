@@ -154,6 +154,9 @@ benchmark-memory-probes: $(STAMP)
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	$(PY) benchmarks/learning.py --algos popgym_sequence_64 --envs popgym-BattleshipEasy-v0 --budget 500000 \
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	# Did the unclipped AIS optimiser make detach_ais=False collapse on NoisyPositionOnlyPendulum seed 0?
+	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-NoisyPositionOnlyPendulumEasy-v0 \
+		--seeds 0 1 --budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

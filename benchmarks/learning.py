@@ -255,6 +255,15 @@ VARIANTS = {
     # rule (report.py SELECTION_ROUNDS) was fixed before these 200k jobs ran. Then at 500k on the other four POPGym tasks
     # as well: what the setting does across the suite, with no rule to adopt anything.
     "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
+    # Probe of the one above: on NoisyPositionOnlyPendulumEasy its seed 0 reached ~0.80 and fell to ~0.25 at 330k
+    # (final 0.28; the detached entry's three seeds end at 0.75-0.84). With detach_ais=False, PPO's gradients into the
+    # GRU are stepped by the AIS optimiser (learning rate 1e-3) and that one is not clipped (ais_max_grad_norm None),
+    # where GRU-PPO's GRU is clipped at 0.5. The same setting with the AIS optimiser clipped at 0.5 as well, nothing
+    # else changed, on the collapsed seed and one more: a question about the collapse, no rule to adopt anything.
+    "popgym_undetached_clipped": (
+        "ais_ppo",
+        [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
+    ),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }

@@ -162,6 +162,7 @@ PROBE_LABELS = {
     "gru_ppo": "GRU-PPO (PPO's gradients train the GRU, no AIS loss; from the memory study)",
     "ais_ppo": "AISPPO, shipped entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)",
     "popgym_undetached": "AISPPO with PPO's gradients into the GRU too (`detach_ais=False`): GRU-PPO plus the AIS loss",
+    "popgym_undetached_clipped": "The same, with the AIS optimiser's gradients clipped at 0.5 (`ais_max_grad_norm=0.5`)",
     "popgym_sequence_64": "AISPPO with sequences of 64 steps (`sequence_length=64`, a whole Battleship episode)",
 }
 # Walker2d-v5 on five seeds (make benchmark-walker2d-seeds): the six-task study's AISPPO and GRU-PPO rows (seeds 0-2)
