@@ -114,9 +114,8 @@ def test_ais_gradients_are_not_clipped_by_default_and_clipped_when_asked(monkeyp
         ais_clips = [norm for n_params, norm in calls if n_params == n_ais]
         ppo_clips = [norm for n_params, norm in calls if n_params == len(model.policy.ppo_parameters())]
         assert ppo_clips and set(ppo_clips) == {model.max_grad_norm}
-        assert ais_clips == ([] if ais_max_grad_norm is None else [3.0] * len(ais_clips)) and (
-            ais_max_grad_norm is None or ais_clips
-        )
+        # No bound is an infinite one (the call still gives the norm that is logged).
+        assert ais_clips and set(ais_clips) == {float("inf") if ais_max_grad_norm is None else 3.0}
 
 
 def test_ais_learning_rate_is_set_at_construction_and_after_loading(tmp_path):

@@ -188,6 +188,11 @@ class AISPPO(PPO):
     }
     policy: AISActorCriticPolicy
     rollout_buffer: AISRolloutBuffer | AISDictRolloutBuffer  # type: ignore[assignment]
+    # What each update collects for the logger (train/...): losses, PPO's statistics, optimisers' gradient norms.
+    _TRAIN_STATISTICS: ClassVar[tuple[str, ...]] = (
+        *("entropy", "pg", "value", "kl", "clip", "grad_norm"),
+        *("ais", "ais_reward", "ais_transition", "ais_grad_norm"),
+    )
 
     def __init__(
         self,
@@ -592,11 +597,12 @@ class AISPPO(PPO):
         detail = ", ".join(f"{key} {value.item()}" for key, value in parts.items())
         raise NonFiniteLossError(f"{name} loss is {loss.item()} ({detail}) at update {self._n_updates}")
 
-    @staticmethod
-    def _step(optimizer: th.optim.Optimizer, max_norm: float | None) -> None:
-        # Each optimiser clips its own parameters (the two sets are disjoint).
-        if max_norm is not None:
-            th.nn.utils.clip_grad_norm_([p for group in optimizer.param_groups for p in group["params"]], max_norm)
+    def _step(self, optimizer: th.optim.Optimizer, max_norm: float | None, statistic: str) -> None:
+        # Each optimiser clips its own parameters (the two sets are disjoint). The norm before clipping is logged:
+        # with max_norm None the infinite bound scales by exactly 1, so only the norm is computed.
+        parameters = [p for group in optimizer.param_groups for p in group["params"]]
+        norm = th.nn.utils.clip_grad_norm_(parameters, float("inf") if max_norm is None else max_norm)
+        self._train_stats[statistic].append(norm.detach())
         optimizer.step()
 
     def _ppo_minibatch_loss(
@@ -659,7 +665,7 @@ class AISPPO(PPO):
                     break
                 self.policy.optimizer.zero_grad()
                 loss.backward()
-                self._step(self.policy.optimizer, self.max_grad_norm)
+                self._step(self.policy.optimizer, self.max_grad_norm, "grad_norm")
                 self._last_loss = loss.detach()
         if train_ais:
             assert self.policy.ais_optimizer is not None
@@ -667,7 +673,7 @@ class AISPPO(PPO):
                 ais_loss = self._ais_minibatch_loss(self._encode_sequences(batch)[0], batch)
                 self.policy.ais_optimizer.zero_grad()
                 ais_loss.backward()
-                self._step(self.policy.ais_optimizer, self.ais_max_grad_norm)
+                self._step(self.policy.ais_optimizer, self.ais_max_grad_norm, "ais_grad_norm")
         return ppo_running
 
     def _coupled_epoch(self, rng: np.random.Generator, epoch: int, clip_range: float, clip_range_vf: float | None) -> bool:
@@ -690,9 +696,9 @@ class AISPPO(PPO):
             if ais_optimizer is not None:
                 ais_optimizer.zero_grad()
             total_loss.backward()
-            self._step(self.policy.optimizer, self.max_grad_norm)
+            self._step(self.policy.optimizer, self.max_grad_norm, "grad_norm")
             if ais_optimizer is not None:
-                self._step(ais_optimizer, self.ais_max_grad_norm)
+                self._step(ais_optimizer, self.ais_max_grad_norm, "ais_grad_norm")
             self._last_loss = loss.detach()
         return True
 
@@ -709,9 +715,7 @@ class AISPPO(PPO):
         # Drawn from NumPy's global generator, so set_random_seed() makes the minibatch order reproducible.
         rng = np.random.default_rng(np.random.randint(2**31))
         self.rollout_buffer.prepare_sequences(self.sequence_length)
-        self._train_stats = {
-            key: [] for key in ("entropy", "pg", "value", "kl", "clip", "ais", "ais_reward", "ais_transition")
-        }
+        self._train_stats = {key: [] for key in self._TRAIN_STATISTICS}
         self._last_loss = th.zeros(())
         self._epoch_losses: list[tuple[str, th.Tensor, dict[str, th.Tensor]]] = []
 
@@ -744,10 +748,14 @@ class AISPPO(PPO):
         self.logger.record("train/clip_fraction", np.mean(stats["clip"]))
         self.logger.record("train/loss", self._last_loss.item())
         self.logger.record("train/explained_variance", explained_var)
+        # Gradient norms before clipping, mean over the update's optimiser steps.
+        self.logger.record("train/grad_norm", np.mean(stats["grad_norm"]))
         if self.use_ais_loss:
             self.logger.record("train/ais_loss", np.mean(stats["ais"]))
             self.logger.record("train/ais_reward_loss", np.mean(stats["ais_reward"]))
             self.logger.record("train/ais_transition_loss", np.mean(stats["ais_transition"]))
+        if self.policy.ais_optimizer is not None:
+            self.logger.record("train/ais_grad_norm", np.mean(stats["ais_grad_norm"]))
         if hasattr(self.policy, "log_std"):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
