@@ -156,7 +156,7 @@ benchmark-memory-probes: $(STAMP)
 		--eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	# Did the unclipped AIS optimiser make detach_ais=False collapse on NoisyPositionOnlyPendulum seed 0?
 	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-NoisyPositionOnlyPendulumEasy-v0 \
-		--seeds 0 1 --budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
