@@ -162,7 +162,7 @@ PROBE_LABELS = {
     "gru_ppo": "GRU-PPO (PPO's gradients train the GRU, no AIS loss; from the memory study)",
     "ais_ppo": "AISPPO, shipped entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)",
     "popgym_undetached": "AISPPO with PPO's gradients into the GRU too (`detach_ais=False`): GRU-PPO plus the AIS loss",
-    "popgym_undetached_clipped": "The same, with the AIS optimiser's gradients clipped at 0.5 (`ais_max_grad_norm=0.5`)",
+    "popgym_undetached_clipped": "`popgym_undetached` with the AIS optimiser clipped at 0.5 (`ais_max_grad_norm=0.5`)",
     "popgym_sequence_64": "AISPPO with sequences of 64 steps (`sequence_length=64`, a whole Battleship episode)",
 }
 # Walker2d-v5 on five seeds (make benchmark-walker2d-seeds): the six-task study's AISPPO and GRU-PPO rows (seeds 0-2)
@@ -966,7 +966,8 @@ def main() -> None:
                 "",
                 "One change to AISPPO's shipped POPGym entry at a time, first on the tasks where it lost (`detach_ais=False`",
                 "then also on the other tasks, to show what the setting does across the suite), the same budget, seeds",
-                "and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`).",
+                "and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`);",
+                "`popgym_undetached_clipped` changes one thing more than `popgym_undetached`: the AIS optimiser's clipping.",
                 "",
                 *probe_section(PROBE_FOLDER, MEMORY_FOLDER),
             ],
