@@ -682,10 +682,29 @@ def more_seeds_section(folder: Path, study_folder: Path, env: str = "Walker2d-v5
     return [*lines, *configuration_table(records, WALKER2D_SEEDS_LABELS)]
 
 
+def normalised_means(medians: dict[str, dict[str, float]], popgym_envs: list[str], rows: list[str]) -> dict[str, float]:
+    """
+    POPGym's normalised mean of each row: the mean over the POPGym tasks of its median MMER, for the rows compared on
+    every task (their returns already lie on POPGym's normalised scale, about [-1, 1]).
+
+    :param medians: env -> algo -> median MMER, compared rows only (``complete_rows``)
+    :param popgym_envs: the POPGym tasks
+    :param rows: the memory study's rows
+    :return: algo -> normalised mean, only for rows with a compared median on every POPGym task
+    """
+    return {
+        algo: float(np.mean([medians[env][algo] for env in popgym_envs]))
+        for algo in rows
+        if popgym_envs and all(algo in medians.get(env, {}) for env in popgym_envs)
+    }
+
+
 def popgym_summary_table(folder: Path) -> list[str]:
     """
     One row per POPGym task, one column per memory-study row: the median MMER over the seeds run and the median wall
-    seconds of a job (the README's memory table; a test checks that the README shows these lines).
+    seconds of a job, and a last row with POPGym's normalised mean (``normalised_means``; a column short of seeds on a
+    task has none yet) beside the sum of those wall seconds over the tasks. The README's memory table; a test checks
+    that the README shows these lines.
 
     :param folder: job files of the POPGym runs
     :return: Markdown lines (empty if no POPGym job has finished)
@@ -699,17 +718,28 @@ def popgym_summary_table(folder: Path) -> list[str]:
         "| task | " + " | ".join(label(algo) for algo in rows) + " |",
         "|---|" + "---|" * len(rows),
     ]
+    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER, compared rows only
+    walls: dict[str, float] = defaultdict(float)  # algo -> sum over tasks of the median wall seconds of a job
     for env in envs:
+        by_algo = {algo: records[algo][env] for algo in rows if records.get(algo, {}).get(env)}
+        compared = complete_rows(by_algo)
         cells = []
         for algo in rows:
-            runs = records.get(algo, {}).get(env, [])
+            runs = by_algo.get(algo, [])
             if not runs:
                 cells.append("not run")
                 continue
+            score = float(np.median([mmer(r) for r in runs]))
+            if algo in compared:
+                medians[env][algo] = score
             seeds = "" if len(runs) == 3 else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
-            wall = np.median([r["wall_seconds"] for r in runs])
-            cells.append(f"{np.median([mmer(r) for r in runs]):.2f} ({wall:.0f} s{seeds})")
+            wall = float(np.median([r["wall_seconds"] for r in runs]))
+            walls[algo] += wall
+            cells.append(f"{score:.2f} ({wall:.0f} s{seeds})")
         lines.append(f"| {env.removeprefix('popgym-')} | " + " | ".join(cells) + " |")
+    overall = normalised_means(medians, envs, rows)
+    cells = [f"{overall[algo]:.2f} ({walls[algo]:.0f} s in all)" if algo in overall else "— (seeds missing)" for algo in rows]
+    lines.append("| **normalised mean** | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -829,15 +859,15 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_fil
     plt.close(fig)
 
     popgym_envs = [e for e in envs if e.startswith("popgym-")]
-    complete = [algo for algo in rows if all(algo in medians[e] for e in popgym_envs)]
+    overall = normalised_means(medians, popgym_envs, rows)
     if partial:
         lines += ["", "Shown with fewer seeds than the task's other rows, and left out of the comparisons below until "
                   f"they have them: {'; '.join(partial)}."]  # fmt: skip
     if reference_lines:
         lines += ["", *reference_lines]
     lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
-    lines += [f"- {label(algo)}: {np.mean([medians[e][algo] for e in popgym_envs]):.3f}" for algo in complete]
-    missing = [label(algo) for algo in rows if algo not in complete]
+    lines += [f"- {label(algo)}: {mean:.3f}" for algo, mean in overall.items()]
+    missing = [label(algo) for algo in rows if algo not in overall]
     if missing:
         lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
     lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
@@ -952,7 +982,8 @@ def main() -> None:
                 "training and evaluation together, one job per core; two jobs ran at a time on two cores, so a job's",
                 "time also depends on the job beside it.",
                 "",
-                "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job:",
+                "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job; last row: POPGym's"
+                " normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
                 "",
                 *popgym_summary_table(args.memory),
                 "",

@@ -429,6 +429,23 @@ def test_readme_popgym_table_matches_committed_results():
     assert "\n".join(expected) in (ROOT / "README.md").read_text()
 
 
+def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(tmp_path):
+    report = _load_script("report")
+    for seed in range(3):
+        _fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        _fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
+        _fake_result(tmp_path, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+    _fake_result(tmp_path, "ppo_lstm", 0, -0.9, env="popgym-B-v0", best=0.9)  # one seed of three on B
+    lines = report.popgym_summary_table(tmp_path)
+    header, overall = ([c.strip() for c in line.strip("|").split("|")] for line in (lines[0], lines[-1]))
+    cell = dict(zip(header, overall))
+    # AISPPO: mean of the median MMERs (0.8 + 0.2) / 2; wall: median 2 s per task (1, 2, 3 s), summed over two tasks.
+    assert cell["AISPPO (shipped defaults)"] == "0.50 (4 s in all)" and overall[0] == "**normalised mean**"
+    assert cell["RecurrentPPO (LSTM)"] == "— (seeds missing)"  # short of seeds on B: no mean over unequal seeds
+    assert "| B-v0 |" in lines[3] and "0.90 (1 s, 1 seed)" in lines[3]  # the task row still shows the partial column
+    assert cell["PPO (MLP)"] == "— (seeds missing)"  # a column not run at all has no mean either
+
+
 def test_report_shows_an_adopted_probe_as_aisppos_row(tmp_path, monkeypatch):
     report = _load_script("report")
     monkeypatch.setattr(report, "ADOPTED_PROBES", {"Fake-v0": "ais_ppo_tuned_ppo_settings"})
