@@ -259,7 +259,8 @@ VARIANTS = {
     # (final 0.28; the detached entry's three seeds end at 0.75-0.84). With detach_ais=False, PPO's gradients into the
     # GRU are stepped by the AIS optimiser (learning rate 1e-3) and that one is not clipped (ais_max_grad_norm None),
     # where GRU-PPO's GRU is clipped at 0.5. The same setting with the AIS optimiser clipped at 0.5 as well, nothing
-    # else changed, seeds 0-2: a question about the collapse, no rule to adopt anything.
+    # else changed, seeds 0-2: a question about the collapse, no rule to adopt anything. Then on CountRecallEasy (seeds
+    # 0-2) and RepeatPreviousEasy (seed 0), where the unclipped setting gained: does the clip keep the gain?
     "popgym_undetached_clipped": (
         "ais_ppo",
         [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
