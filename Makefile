@@ -157,6 +157,11 @@ benchmark-memory-probes: $(STAMP)
 	# Did the unclipped AIS optimiser make detach_ais=False collapse on NoisyPositionOnlyPendulum seed 0?
 	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-NoisyPositionOnlyPendulumEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	# Does the clip keep detach_ais=False's gain where it helped (CountRecall; RepeatPrevious's final return)?
+	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-CountRecallEasy-v0 \
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-RepeatPreviousEasy-v0 --seeds 0 \
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
