@@ -14,9 +14,12 @@ Hyperparameters: ``ais_ppo``/``gru_ppo`` from ``sb3_ais/hyperparams``; ``ppo`` a
 """
 
 import argparse
+import datetime
+import importlib.metadata
 import itertools
 import json
 import os
+import platform
 import shlex
 import subprocess
 import sys
@@ -368,11 +371,42 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         # Training and evaluation together, as a user waits for them (report.py's steps/s is budget / wall_seconds).
         "wall_seconds": wall,
         "commit": _commit(),
+        # Wall times differ between hosts (a RecurrentPPO job ran 2.8x faster on one day than on another).
+        "machine": machine_description(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
         "command": "python " + shlex.join(command[1:]).replace(log_folder, "<tmp>"),
     }
     out.write_text(json.dumps(record))
     return f"done {out.name} in {wall:.0f}s, final mean return {np.mean(data['results'][-1]):.1f}"
+
+
+def machine_description() -> dict[str, object]:
+    """
+    Where and with what a job ran, so that wall times from different days can be told apart.
+
+    :return: date (UTC), the CPU as /proc/cpuinfo names it, logical CPUs, Python and the versions of the libraries
+        whose code the job's time is spent in
+    """
+    cpu = platform.processor() or platform.machine()
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        fields = dict(line.split(":", 1) for line in cpuinfo.read_text().splitlines() if ":" in line)
+        fields = {key.strip(): value.strip() for key, value in fields.items()}
+        cpu = f"{fields.get('model name', cpu)} (family {fields.get('cpu family', '?')}, model {fields.get('model', '?')})"
+    packages = ("torch", "stable_baselines3", "sb3_contrib", "rl_zoo3", "gymnasium", "numpy", "popgym")
+    versions = {}
+    for package in packages:
+        try:
+            versions[package] = importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            versions[package] = None
+    return {
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d"),
+        "cpu": cpu,
+        "logical_cpus": os.cpu_count(),
+        "python": platform.python_version(),
+        "versions": versions,
+    }
 
 
 def _commit() -> str:

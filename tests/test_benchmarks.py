@@ -3,6 +3,7 @@
 import argparse
 import itertools
 import json
+import os
 import shlex
 import subprocess
 import sys
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from tests.helpers import evaluated_entry
 
@@ -687,3 +689,16 @@ def test_memory_section_shows_the_reference_policies_in_its_table_and_figure(tmp
     assert "| popgym-A-v0 | uniform random | -0.46 ± 0.01 | 4 |" in text
     assert "`python benchmarks/reference_policies.py --episodes 4`" in text and figure.exists()
     assert "uniform random" not in "\n".join(report.memory_section(memory, tmp_path / "none", figure, tmp_path / "no.json"))
+
+
+def test_a_job_writes_its_curve_wall_time_and_machine(tmp_path):
+    """One tiny rl-zoo job end to end: the record holds the evaluations and says where and with what it ran."""
+    learning = _load_script("learning")
+    message = learning.run_job("ppo", "CartPoleNoVel-v1", 0, budget=512, eval_freq=256, eval_episodes=2, results=tmp_path)
+    assert message.startswith("done"), message
+    record = json.loads(learning.result_path("ppo", "CartPoleNoVel-v1", 0, tmp_path).read_text())
+    assert record["timesteps"] == [256, 512] and len(record["returns"]) == 2 and len(record["returns"][0]) == 2
+    assert record["wall_seconds"] > 0 and record["command"].startswith("python -m sb3_ais.zoo train --algo ppo")
+    machine = record["machine"]
+    assert machine["logical_cpus"] == os.cpu_count() and machine["versions"]["torch"] == torch.__version__
+    assert machine["versions"]["stable_baselines3"] and len(machine["date"]) == len("2026-01-01")
