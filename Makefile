@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -160,8 +160,15 @@ benchmark-memory-probes: $(STAMP)
 	# Does the clip keep detach_ais=False's gain where it helped (CountRecall; RepeatPrevious's final return)?
 	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-CountRecallEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
-	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-RepeatPreviousEasy-v0 --seeds 0 \
+	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-RepeatPreviousEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+
+# Four RepeatPreviousEasy seed-0 jobs of the memory study run again on a later day (2026-12-17, when RecurrentPPO jobs
+# ran ~2.8x faster than before): do they give the same returns, and by what factor did each row's wall time change?
+# (docs/findings.md, "RecurrentPPO on POPGym").
+benchmark-memory-rerun: $(STAMP)
+	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo --envs popgym-RepeatPreviousEasy-v0 --seeds 0 \
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_500k_rerun
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
