@@ -163,12 +163,12 @@ benchmark-memory-probes: $(STAMP)
 	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-RepeatPreviousEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
-# Four RepeatPreviousEasy seed-0 jobs of the memory study run again on a later day (2026-12-17, when RecurrentPPO jobs
+# The six RepeatPreviousEasy seed-0 jobs of the memory study run again on one later day (2026-12-17, when RecurrentPPO jobs
 # ran ~2.8x faster than before): do they give the same returns, and by what factor did each row's wall time change?
 # (docs/findings.md, "RecurrentPPO on POPGym").
 benchmark-memory-rerun: $(STAMP)
-	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo --envs popgym-RepeatPreviousEasy-v0 --seeds 0 \
-		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_500k_rerun
+	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo ppo_frame_stack_4 ppo_frame_stack_16 \
+		--envs popgym-RepeatPreviousEasy-v0 --seeds 0 --budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_500k_rerun
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
