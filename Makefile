@@ -168,7 +168,8 @@ benchmark-memory-probes: $(STAMP)
 # (docs/findings.md, "RecurrentPPO on POPGym").
 benchmark-memory-rerun: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo ppo_frame_stack_4 ppo_frame_stack_16 \
-		--envs popgym-RepeatPreviousEasy-v0 --seeds 0 --budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_500k_rerun
+		--envs popgym-RepeatPreviousEasy-v0 --seeds 0 --budget 500000 --eval-freq 10000 --eval-episodes 10 \
+		--results benchmarks/results/memory_500k_rerun
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py
