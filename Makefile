@@ -162,6 +162,9 @@ benchmark-memory-probes: $(STAMP)
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 	$(PY) benchmarks/learning.py --algos popgym_undetached_clipped --envs popgym-RepeatPreviousEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	# RecurrentPPO's LSTM trains on up to 128 steps, the GRU methods' on 32: is that its lead on CountRecall (51 steps)?
+	$(PY) benchmarks/learning.py --algos gru_ppo_sequence_64 popgym_sequence_64 --envs popgym-CountRecallEasy-v0 \
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 # The six RepeatPreviousEasy seed-0 jobs of the memory study run again on one later day (2026-12-17, when RecurrentPPO jobs
 # ran ~2.8x faster than before): do they give the same returns, and by what factor did each row's wall time change?

@@ -268,6 +268,11 @@ VARIANTS = {
         "ais_ppo",
         [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
     ),
+    # Probe (RESULTS.md, "POPGym probes"): on CountRecallEasy RecurrentPPO (MMER -0.38) is ahead of GRU-PPO (-0.47) and
+    # AISPPO (-0.82). Its LSTM trains on whole rollout segments of up to n_steps=128 steps; the GRU methods cut
+    # sequences at 32, and a CountRecallEasy episode is 51 steps. Is the cut what holds them back? GRU-PPO and AISPPO
+    # (popgym_sequence_64) with sequences of 64, one change each, no rule to adopt anything (a description).
+    "gru_ppo_sequence_64": ("gru_ppo", ["sequence_length:64"]),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }

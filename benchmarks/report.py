@@ -163,7 +163,8 @@ PROBE_LABELS = {
     "ais_ppo": "AISPPO, shipped entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)",
     "popgym_undetached": "AISPPO with PPO's gradients into the GRU too (`detach_ais=False`): GRU-PPO plus the AIS loss",
     "popgym_undetached_clipped": "`popgym_undetached` with the AIS optimiser clipped at 0.5 (`ais_max_grad_norm=0.5`)",
-    "popgym_sequence_64": "AISPPO with sequences of 64 steps (`sequence_length=64`, a whole Battleship episode)",
+    "popgym_sequence_64": "AISPPO with sequences of 64 steps (`sequence_length=64`, whole Battleship, CountRecall episodes)",
+    "gru_ppo_sequence_64": "GRU-PPO with sequences of 64 steps (`sequence_length=64`)",
 }
 # Walker2d-v5 on five seeds (make benchmark-walker2d-seeds): the six-task study's AISPPO and GRU-PPO rows (seeds 0-2)
 # with seeds 3 and 4 from a folder of their own. AISPPO's Walker2d row is the adopted probe's jobs (ADOPTED_PROBES).
@@ -999,6 +1000,8 @@ def main() -> None:
                 "then also on the other tasks, to show what the setting does across the suite), the same budget, seeds",
                 "and evaluation as the memory study, beside that study's rows (`make benchmark-memory-probes`);",
                 "`popgym_undetached_clipped` changes one thing more than `popgym_undetached`: the AIS optimiser's clipping.",
+                "`gru_ppo_sequence_64` changes GRU-PPO's entry instead (is the cut at 32 steps what holds the GRU methods",
+                "behind RecurrentPPO on CountRecall?).",
                 "",
                 *probe_section(PROBE_FOLDER, MEMORY_FOLDER),
             ],
