@@ -135,6 +135,8 @@ COLORS = {
 }
 # The memory study (make benchmark-memory): POPGym at 500k steps, and the rl-zoo NoVel tasks from the 100k study.
 MEMORY_FOLDER = HERE / "results" / "memory_500k"
+# Memory-study jobs run again on a later day (make benchmark-memory-rerun): the same returns? each row's time that day.
+RERUN_FOLDER = HERE / "results" / "memory_500k_rerun"
 # Returns of policies that learn nothing on the POPGym tasks (benchmarks/reference_policies.py).
 REFERENCE_POLICIES = HERE / "results" / "reference_policies.json"
 PILOT_FOLDER = HERE / "results" / "pilot_memory_100k"
@@ -634,6 +636,40 @@ def probe_section(folder: Path, memory_folder: Path) -> list[str]:
     return [*lines, *configuration_table(records, PROBE_LABELS, references=references, digits=2)]
 
 
+def rerun_section(folder: Path, study_folder: Path) -> list[str]:
+    """
+    Jobs of a study run again on a later day: whether each gives the same evaluation returns as the committed job and
+    how its wall time changed, then every rerun's time against the first row's (one day's jobs side by side).
+
+    :param folder: job files of the reruns
+    :param study_folder: the study's job files (the same algo, env and seed)
+    :return: Markdown lines (a table; empty if no rerun has a job to compare with)
+    """
+    pairs = []
+    for path in sorted(folder.glob("*.json")):
+        first = study_folder / path.name
+        if first.exists():
+            pairs.append((json.loads(first.read_text()), json.loads(path.read_text())))
+    if not pairs:
+        return []
+    pairs.sort(key=lambda pair: -pair[1]["wall_seconds"])
+    slowest = pairs[0][1]["wall_seconds"]
+    lines = [
+        "| task | row | seed | same returns | first run: s (commit) | rerun: s (commit, date) | first / rerun "
+        "| rerun's time / slowest rerun's |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for first, again in pairs:
+        same = "yes" if first["returns"] == again["returns"] else "**no**"
+        date = again.get("machine", {}).get("date", "?")
+        lines.append(
+            f"| {again['env']} | {label(again['algo'])} | {again['seed']} | {same} | {first['wall_seconds']:.0f} "
+            f"({first['commit']}) | {again['wall_seconds']:.0f} ({again['commit']}, {date}) | "
+            f"{first['wall_seconds'] / again['wall_seconds']:.2f} | {again['wall_seconds'] / slowest:.2f} |"
+        )
+    return lines
+
+
 def more_seeds_section(folder: Path, study_folder: Path, env: str = "Walker2d-v5") -> list[str]:
     """
     AISPPO against GRU-PPO on one task with more seeds: the study's seeds 0-2 and the extra seeds, per seed the final
@@ -981,7 +1017,10 @@ def main() -> None:
                 "return, on POPGym's scale (returns in about [-1, 1]); here over deterministic evaluations, where POPGym's",
                 "tables use training episodes at 10M steps. Steps/s and the time to the final return are per job,",
                 "training and evaluation together, one job per core; two jobs ran at a time on two cores, so a job's",
-                "time also depends on the job beside it.",
+                "time also depends on the job beside it, and on the day: the jobs run on 2026-12-16 and early on 12-17",
+                "took 2.5-3.5x as long as the same jobs on other days (returns do not change: a rerun gives them to the",
+                "last digit; `make benchmark-memory-rerun`, docs/findings.md). Read the seconds as rough; the rerun's",
+                "one-day times are the comparison.",
                 "",
                 "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job; last row: POPGym's"
                 " normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
@@ -989,6 +1028,19 @@ def main() -> None:
                 *popgym_summary_table(args.memory),
                 "",
                 *memory_section(args.memory, args.results[0], args.figures / "memory_overview.png"),
+            ],
+        ),
+        *_if_jobs(
+            RERUN_FOLDER,
+            lambda: [
+                "## Memory study rerun: the same jobs on a later day",
+                "",
+                "Jobs of the memory study run again from later commits (`make benchmark-memory-rerun`), two at a time",
+                "as before: do they give the same evaluation returns, and how did the time of each row change? The last",
+                "column compares the rows on the rerun's one day.",
+                "",
+                *rerun_section(RERUN_FOLDER, MEMORY_FOLDER),
+                "",
             ],
         ),
         *_if_jobs(

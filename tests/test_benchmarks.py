@@ -702,3 +702,26 @@ def test_a_job_writes_its_curve_wall_time_and_machine(tmp_path):
     machine = record["machine"]
     assert machine["logical_cpus"] == os.cpu_count() and machine["versions"]["torch"] == torch.__version__
     assert machine["versions"]["stable_baselines3"] and len(machine["date"]) == len("2026-01-01")
+
+
+def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(tmp_path):
+    report = _load_script("report")
+    study, rerun = tmp_path / "study", tmp_path / "rerun"
+    study.mkdir(), rerun.mkdir()
+    for algo, final in (("ppo_lstm", 0.5), ("ais_ppo", 0.7)):
+        _fake_result(study, algo, 0, final, env="popgym-A-v0")
+        _fake_result(rerun, algo, 0, final if algo == "ppo_lstm" else 0.6, env="popgym-A-v0")
+    _fake_result(rerun, "gru_ppo", 0, 0.1, env="popgym-A-v0")  # nothing to compare with: left out
+    for folder, walls in ((study, {"ppo_lstm": 40.0, "ais_ppo": 12.0}), (rerun, {"ppo_lstm": 20.0, "ais_ppo": 5.0})):
+        for algo, wall in walls.items():
+            path = folder / f"{algo}__popgym-A-v0__0.json"
+            record = json.loads(path.read_text()) | {"wall_seconds": wall, "commit": folder.name}
+            if folder is rerun:
+                record["machine"] = {"date": "2026-12-17"}
+            path.write_text(json.dumps(record))
+    lines = report.rerun_section(rerun, study)
+    assert len(lines) == 4, lines  # header, separator, the two rows with a first run, slowest rerun first
+    assert lines[2] == "| popgym-A-v0 | RecurrentPPO (LSTM) | 0 | yes | 40 (study) | 20 (rerun, 2026-12-17) | 2.00 | 1.00 |"
+    assert lines[3].startswith("| popgym-A-v0 | AISPPO (shipped defaults) | 0 | **no** | 12 (study) | 5 (rerun, 2026-12-17)")
+    assert lines[3].endswith("| 2.40 | 0.25 |")
+    assert report.rerun_section(tmp_path / "nothing", study) == []
