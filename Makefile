@@ -166,9 +166,9 @@ benchmark-memory-probes: $(STAMP)
 	$(PY) benchmarks/learning.py --algos gru_ppo_sequence_64 popgym_sequence_64 --envs popgym-CountRecallEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
-# The six RepeatPreviousEasy seed-0 jobs of the memory study run again on one later day (2026-12-17, when RecurrentPPO jobs
-# ran ~2.8x faster than before): do they give the same returns, and by what factor did each row's wall time change?
-# (docs/findings.md, "RecurrentPPO on POPGym").
+# The six RepeatPreviousEasy seed-0 jobs of the memory study run again on one later day (2026-12-17, when jobs ran
+# 2.5-3.5x faster than the day before): do they give the same returns, and how did each row's wall time change?
+# (docs/findings.md, "Wall times depend on the day").
 benchmark-memory-rerun: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo ppo_frame_stack_4 ppo_frame_stack_16 \
 		--envs popgym-RepeatPreviousEasy-v0 --seeds 0 --budget 500000 --eval-freq 10000 --eval-episodes 10 \

@@ -376,7 +376,7 @@ def run_job(algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_ep
         # Training and evaluation together, as a user waits for them (report.py's steps/s is budget / wall_seconds).
         "wall_seconds": wall,
         "commit": _commit(),
-        # Wall times differ between hosts (a RecurrentPPO job ran 2.8x faster on one day than on another).
+        # The same job's wall time differs between days by up to 3.5x (docs/findings.md); the host is part of the result.
         "machine": machine_description(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
         "command": "python " + shlex.join(command[1:]).replace(log_folder, "<tmp>"),
