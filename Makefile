@@ -165,6 +165,9 @@ benchmark-memory-probes: $(STAMP)
 	# RecurrentPPO's LSTM trains on up to 128 steps, the GRU methods' on 32: is that its lead on CountRecall (51 steps)?
 	$(PY) benchmarks/learning.py --algos gru_ppo_sequence_64 popgym_sequence_64 --envs popgym-CountRecallEasy-v0 \
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
+	# The longer cut lifted the detached entry there: does it add to detach_ais=False's gain?
+	$(PY) benchmarks/learning.py --algos popgym_undetached_sequence_64 --envs popgym-CountRecallEasy-v0 \
+		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 # The six RepeatPreviousEasy seed-0 jobs of the memory study run again on one later day (2026-12-17, when jobs ran
 # 2.5-3.5x faster than the day before): do they give the same returns, and how did each row's wall time change?

@@ -273,6 +273,12 @@ VARIANTS = {
     # sequences at 32, and a CountRecallEasy episode is 51 steps. Is the cut what holds them back? GRU-PPO and AISPPO
     # (popgym_sequence_64) with sequences of 64, one change each, no rule to adopt anything (a description).
     "gru_ppo_sequence_64": ("gru_ppo", ["sequence_length:64"]),
+    # Then, as popgym_sequence_64 lifted the detached entry on CountRecallEasy: does the longer cut add to what
+    # detach_ais=False gives there? popgym_undetached with sequences of 64 (one change against it; a description).
+    "popgym_undetached_sequence_64": (
+        "ais_ppo",
+        [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "sequence_length:64"],
+    ),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},
 }

@@ -167,6 +167,7 @@ PROBE_LABELS = {
     "popgym_undetached_clipped": "`popgym_undetached` with the AIS optimiser clipped at 0.5 (`ais_max_grad_norm=0.5`)",
     "popgym_sequence_64": "AISPPO with sequences of 64 steps (`sequence_length=64`, whole Battleship, CountRecall episodes)",
     "gru_ppo_sequence_64": "GRU-PPO with sequences of 64 steps (`sequence_length=64`)",
+    "popgym_undetached_sequence_64": "`popgym_undetached` with sequences of 64 steps",
 }
 # Walker2d-v5 on five seeds (make benchmark-walker2d-seeds): the six-task study's AISPPO and GRU-PPO rows (seeds 0-2)
 # with seeds 3 and 4 from a folder of their own. AISPPO's Walker2d row is the adopted probe's jobs (ADOPTED_PROBES).
