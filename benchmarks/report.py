@@ -640,7 +640,7 @@ def probe_section(folder: Path, memory_folder: Path) -> list[str]:
 def rerun_section(folder: Path, study_folder: Path) -> list[str]:
     """
     Jobs of a study run again on a later day: whether each gives the same evaluation returns as the committed job and
-    how its wall time changed, then every rerun's time against the first row's (one day's jobs side by side).
+    how its wall time changed, then every rerun's time against the slowest rerun's (one day's jobs side by side).
 
     :param folder: job files of the reruns
     :param study_folder: the study's job files (the same algo, env and seed)

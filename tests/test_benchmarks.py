@@ -4,6 +4,7 @@ import argparse
 import itertools
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -615,8 +616,8 @@ def _makefile_learning_runs(targets: list[str]) -> list[argparse.Namespace]:
 
 def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
     """(algo, env, seed, budget, results folder) of every job the Makefile's benchmark targets run."""
-    targets = ["benchmark-learning", "benchmark-factors", "benchmark-mujoco", "benchmark-walker2d-seeds", "benchmark-memory"]
-    targets += ["benchmark-memory-selection", "benchmark-memory-probes"]
+    # Every benchmark target, so that a new one cannot be left out of the check.
+    targets = re.findall(r"^(benchmark-[\w-]+):", (ROOT / "Makefile").read_text(), flags=re.MULTILINE)
     jobs: set[tuple[str, str, int, int, str]] = set()
     for args in _makefile_learning_runs(targets):
         folder = str((ROOT / args.results).resolve().relative_to(ROOT))
@@ -707,7 +708,8 @@ def test_a_job_writes_its_curve_wall_time_and_machine(tmp_path):
 def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(tmp_path):
     report = _load_script("report")
     study, rerun = tmp_path / "study", tmp_path / "rerun"
-    study.mkdir(), rerun.mkdir()
+    study.mkdir()
+    rerun.mkdir()
     for algo, final in (("ppo_lstm", 0.5), ("ais_ppo", 0.7)):
         _fake_result(study, algo, 0, final, env="popgym-A-v0")
         _fake_result(rerun, algo, 0, final if algo == "ppo_lstm" else 0.6, env="popgym-A-v0")
