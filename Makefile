@@ -170,7 +170,7 @@ benchmark-memory-probes: $(STAMP)
 		--budget 500000 --eval-freq 10000 --eval-episodes 10 --results benchmarks/results/memory_probes_500k
 
 # The six RepeatPreviousEasy seed-0 jobs of the memory study run again on one later day (2026-12-17, when jobs ran
-# 2.5-3.5x faster than the day before): do they give the same returns, and how did each row's wall time change?
+# 2.4-3.5x faster than the day before): do they give the same returns, and how did each row's wall time change?
 # (docs/findings.md, "Wall times depend on the day").
 benchmark-memory-rerun: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo ppo_frame_stack_4 ppo_frame_stack_16 \

@@ -1019,7 +1019,7 @@ def main() -> None:
                 "tables use training episodes at 10M steps. Steps/s and the time to the final return are per job,",
                 "training and evaluation together, one job per core; two jobs ran at a time on two cores, so a job's",
                 "time also depends on the job beside it, and on the day: the jobs run on 2026-12-16 and early on 12-17",
-                "took 2.5-3.5x as long as the same jobs on other days (returns do not change: a rerun gives them to the",
+                "took 2.4-3.5x as long as the same jobs on other days (returns do not change: a rerun gives them to the",
                 "last digit; `make benchmark-memory-rerun`, docs/findings.md). Read the seconds as rough; the rerun's",
                 "one-day times are the comparison.",
                 "",
