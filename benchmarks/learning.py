@@ -263,7 +263,7 @@ VARIANTS = {
     # GRU are stepped by the AIS optimiser (learning rate 1e-3) and that one is not clipped (ais_max_grad_norm None),
     # where GRU-PPO's GRU is clipped at 0.5. The same setting with the AIS optimiser clipped at 0.5 as well, nothing
     # else changed, seeds 0-2: a question about the collapse, no rule to adopt anything. Then on CountRecallEasy (seeds
-    # 0-2) and RepeatPreviousEasy (seed 0), where the unclipped setting gained: does the clip keep the gain?
+    # 0-2) and RepeatPreviousEasy (seeds 0-2), where the unclipped setting gained: does the clip keep the gain?
     "popgym_undetached_clipped": (
         "ais_ppo",
         [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
