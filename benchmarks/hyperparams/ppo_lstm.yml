@@ -53,10 +53,12 @@ PendulumNoVel-v1:
 # with SB3's PPO learning rate and a small entropy bonus for the discrete-action tasks, not tuned on these tasks for
 # any row. The policy is the shape of rl-zoo's tuned NoVel entries (ReLU, a critic LSTM of its own, 64-unit heads)
 # with an LSTM of 128, the size of the GRU methods' z_t.
-# Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
-# SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
-# Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
-popgym-PositionOnlyCartPoleEasy-v0: &popgym
+# Every POPGym id without an entry of its own gets this one (sb3_ais.zoo; popgym_box_actions for continuous actions,
+# without the entropy bonus). Discrete observations are given to every row as one-hot vectors
+# (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
+# need a Box), with the previous action where POPGym says the observation means nothing without it
+# (obs_requires_prev_action: MultiarmedBandit, Battleship, Concentration, MineSweeper).
+popgym: &popgym
   policy: 'MlpLstmPolicy'
   n_timesteps: !!float 5e5
   normalize: "dict(norm_obs=False, norm_reward=True)"
@@ -70,22 +72,8 @@ popgym-PositionOnlyCartPoleEasy-v0: &popgym
   ent_coef: 0.01
   learning_rate: !!float 3e-4
   policy_kwargs: "dict(ortho_init=False, activation_fn=nn.ReLU, lstm_hidden_size=128, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"
-popgym-NoisyPositionOnlyPendulumEasy-v0:
+  env_wrapper:
+    - sb3_ais.common.wrappers.popgym_observation
+popgym_box_actions:
   <<: *popgym
   ent_coef: 0.0
-popgym-RepeatPreviousEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
-popgym-CountRecallEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
-popgym-AutoencodeEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
-popgym-BattleshipEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: true}

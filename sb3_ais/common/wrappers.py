@@ -7,13 +7,13 @@ which SB3 policies do not take, and some tasks are only solvable when the agent 
 need the bare POPGym env (not the one ``gym.make`` returns) and still produce ``Tuple`` spaces, so this module
 provides a wrapper that gives SB3 a ``MultiDiscrete`` observation, and one that gives the same as one-hot ``Box``
 (what SB3's policies make of a ``MultiDiscrete`` anyway; frame-stacking and sb3-contrib's RecurrentPPO, which fails
-on ``MultiDiscrete`` observations, need a ``Box``). Use them through rl-zoo's ``env_wrapper``:
+on ``MultiDiscrete`` observations, need a ``Box``). ``popgym_observation`` picks the encoding a POPGym task needs from its spaces; it is the wrapper of
+the shared POPGym entries, and any of them can be used through rl-zoo's ``env_wrapper``:
 
 .. code-block:: yaml
 
     env_wrapper:
-      - sb3_ais.common.wrappers.MultiDiscreteObservation:
-          previous_action: true
+      - sb3_ais.common.wrappers.popgym_observation
 """
 
 from typing import Any, SupportsFloat
@@ -107,3 +107,39 @@ class OneHotObservation(MultiDiscreteObservation):
         one_hot = np.zeros(self.observation_space.shape, dtype=np.float32)
         one_hot[self._offsets + super()._observation(observation, action)] = 1.0
         return one_hot
+
+
+def is_discrete_space(space: spaces.Space) -> bool:
+    """
+    Whether ``space`` is discrete throughout (``Discrete``, ``MultiDiscrete``, ``MultiBinary`` or a ``Tuple`` of them),
+    the spaces ``MultiDiscreteObservation`` and ``OneHotObservation`` encode.
+
+    :param space: a gymnasium space
+    :return: True if the wrappers of this module can encode it
+    """
+    try:
+        _discrete_sizes(space, "space")
+    except ValueError:
+        return False
+    return True
+
+
+def popgym_observation(env: gym.Env) -> gym.Env:
+    """
+    The observation a POPGym task needs, whatever its id: discrete observations (``Discrete``, ``MultiDiscrete``,
+    ``Tuple`` of them) one-hot, followed by the previous action (one-hot) where the task says the observation means
+    nothing without it (POPGym's ``obs_requires_prev_action``: MultiarmedBandit, Battleship, Concentration,
+    MineSweeper); ``Box`` observations as they are. The wrapper of the shared ``popgym`` entries of the config files.
+
+    :param env: a POPGym environment (as ``gym.make("popgym-...")`` returns it)
+    :return: the wrapped environment (``env`` itself for a ``Box`` observation)
+    """
+    previous_action = bool(getattr(env.unwrapped, "obs_requires_prev_action", False))
+    if isinstance(env.observation_space, spaces.Box):
+        if previous_action:
+            raise ValueError(
+                f"{env.spec.id if env.spec else env}: a Box observation that needs the previous action is not encoded "
+                "here; concatenate it yourself (no POPGym task of version 1.0 has one)"
+            )
+        return env
+    return OneHotObservation(env, previous_action=previous_action)

@@ -147,10 +147,12 @@ MountainCarContinuousNoVel-v0:
 # and NoisyPositionOnlyPendulum (200k steps, 2 seeds), λ 0.7 was the one change that beat the first entry (λ 0.3)
 # clearly, on RepeatPrevious; the others did not. Round 2 (after a probe on CountRecall): PPO's gradients into the GRU
 # as well (detach_ais=False) scored +0.028 over this entry, under the rule's margin of 0.05: not adopted.
-# Discrete observations are given to every row as one-hot vectors (sb3_ais.common.wrappers.OneHotObservation, what
-# SB3 policies do with them anyway; frame-stacking and RecurrentPPO need a Box), with the previous action on
-# Battleship, whose observation (hit or miss) means nothing without it (POPGym's obs_requires_prev_action).
-popgym-PositionOnlyCartPoleEasy-v0: &popgym
+# Every POPGym id without an entry of its own gets this one (sb3_ais.zoo; popgym_box_actions for continuous actions,
+# without the entropy bonus). Discrete observations are given to every row as one-hot vectors
+# (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
+# need a Box), with the previous action where POPGym says the observation means nothing without it
+# (obs_requires_prev_action: MultiarmedBandit, Battleship, Concentration, MineSweeper).
+popgym: &popgym
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 5e5
   normalize: "dict(norm_obs=False, norm_reward=True)"
@@ -167,22 +169,8 @@ popgym-PositionOnlyCartPoleEasy-v0: &popgym
   ais_lambda: 0.7
   sequence_length: 32
   policy_kwargs: "dict(gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64]))"
-popgym-NoisyPositionOnlyPendulumEasy-v0:
+  env_wrapper:
+    - sb3_ais.common.wrappers.popgym_observation
+popgym_box_actions:
   <<: *popgym
   ent_coef: 0.0
-popgym-RepeatPreviousEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
-popgym-CountRecallEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
-popgym-AutoencodeEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: false}
-popgym-BattleshipEasy-v0:
-  <<: *popgym
-  env_wrapper:
-    - sb3_ais.common.wrappers.OneHotObservation: {previous_action: true}

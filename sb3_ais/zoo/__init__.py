@@ -1,11 +1,17 @@
 """
 rl-zoo integration: registers ``ais_ppo`` (AISPPO) and ``gru_ppo`` (the GRU-PPO baseline) in rl_zoo3's algorithm
-table, with default hyperparameter files shipped in ``sb3_ais/hyperparams`` and an Optuna sampler.
+table, with default hyperparameter files shipped in ``sb3_ais/hyperparams`` and an Optuna sampler, and gives every
+POPGym id without an entry of its own the config file's shared memory entry (``popgym``, or ``popgym_box_actions``
+for the tasks with continuous actions).
 """
 
+import contextlib
 import importlib.util
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
+
+import yaml
 
 from sb3_ais import AISPPO, GRUPPO
 from sb3_ais.common.ipm import IPM_NAMES
@@ -86,10 +92,72 @@ def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
     return convert_ais_ppo_params(trial.params)
 
 
+# The shared memory entries of a config file: one for POPGym tasks with discrete actions, one for continuous actions
+# (no entropy bonus: the Pendulum tasks).
+MEMORY_ENTRY = "popgym"
+MEMORY_ENTRY_BOX_ACTIONS = "popgym_box_actions"
+
+
+def memory_entry_name(env_id: str) -> str:
+    """
+    The shared config entry a POPGym task gets when the config file has no entry of its own for it.
+
+    :param env_id: a registered POPGym id (``popgym-...``; POPGym must be imported)
+    :return: ``"popgym_box_actions"`` for a task with a ``Box`` action space, else ``"popgym"``
+    """
+    import gymnasium as gym
+    from gymnasium import spaces
+
+    env = gym.make(env_id)
+    try:
+        return MEMORY_ENTRY_BOX_ACTIONS if isinstance(env.action_space, spaces.Box) else MEMORY_ENTRY
+    finally:
+        env.close()
+
+
+def with_memory_entry(hyperparams: dict[str, Any], env_id: str) -> dict[str, Any]:
+    """
+    A config file's entries with ``env_id`` added as its shared memory entry, for a POPGym id that has none of its own
+    (an entry of the id's own wins, as in rl-zoo; ids of other suites and files without the shared entry are left to
+    rl-zoo's lookup).
+
+    :param hyperparams: the config file's entries (env id or ``default`` -> hyperparameters)
+    :param env_id: the id to train on
+    :return: the entries, with ``env_id`` added where it gets the shared entry
+    """
+    if not env_id.startswith("popgym-") or env_id in hyperparams:
+        return hyperparams
+    entry = memory_entry_name(env_id)
+    if entry not in hyperparams:
+        return hyperparams
+    return {**hyperparams, env_id: dict(hyperparams[entry])}
+
+
+@contextlib.contextmanager
+def _yaml_with_memory_entry(exp_manager: Any, env_id: str) -> Iterator[None]:
+    # rl-zoo's read_hyperparameters does the lookup right after loading the file (yaml.safe_load): the loaded entries
+    # get the id first. Scoped to one call, so nothing else that reads yaml is affected.
+    class _Yaml:
+        def __getattr__(self, name: str) -> Any:
+            return getattr(yaml, name)
+
+        @staticmethod
+        def safe_load(stream: Any) -> Any:
+            loaded = yaml.safe_load(stream)
+            return with_memory_entry(loaded, env_id) if isinstance(loaded, dict) else loaded
+
+    exp_manager.yaml = _Yaml()
+    try:
+        yield
+    finally:
+        exp_manager.yaml = yaml
+
+
 def register_with_zoo() -> None:
     """
-    Add ``ais_ppo`` and ``gru_ppo`` to rl_zoo3's algorithm table, Optuna samplers and parameter converters, and let
-    rl-zoo's schedule strings (``lin_0.001``) apply to ``ais_learning_rate`` as they do to ``learning_rate``.
+    Add ``ais_ppo`` and ``gru_ppo`` to rl_zoo3's algorithm table, Optuna samplers and parameter converters, let
+    rl-zoo's schedule strings (``lin_0.001``) apply to ``ais_learning_rate`` as they do to ``learning_rate``, and give
+    POPGym ids without an entry the config file's shared memory entry (``with_memory_entry``; for every algorithm).
     """
     from rl_zoo3 import exp_manager, hyperparams_opt, utils
 
@@ -98,6 +166,15 @@ def register_with_zoo() -> None:
     hyperparams_opt.HYPERPARAMS_CONVERTER.update(ais_ppo=convert_ais_ppo_params, gru_ppo=convert_ais_ppo_params)
 
     manager = exp_manager.ExperimentManager
+    if not getattr(manager.read_hyperparameters, "_adds_memory_entry", False):
+        read_hyperparameters = manager.read_hyperparameters
+
+        def read_with_memory_entry(self: Any) -> Any:
+            with _yaml_with_memory_entry(exp_manager, self.env_name.gym_id):
+                return read_hyperparameters(self)
+
+        read_with_memory_entry._adds_memory_entry = True  # type: ignore[attr-defined]
+        manager.read_hyperparameters = read_with_memory_entry  # type: ignore[method-assign]
     if getattr(manager._preprocess_schedules, "_handles_ais_learning_rate", False):
         return
     preprocess = manager._preprocess_schedules
