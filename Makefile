@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-mujoco-fresh report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -176,6 +176,18 @@ benchmark-memory-rerun: $(STAMP)
 	$(PY) benchmarks/learning.py --algos ppo_lstm ais_ppo gru_ppo ppo ppo_frame_stack_4 ppo_frame_stack_16 \
 		--envs popgym-RepeatPreviousEasy-v0 --seeds 0 --budget 500000 --eval-freq 10000 --eval-episodes 10 \
 		--results benchmarks/results/memory_500k_rerun
+
+# Studies declared as data (benchmarks/studies/<name>.yml: rows, tasks, seeds, budgets, evaluation, folder, rule and
+# outcome; docs/benchmarks.md). Resumable; --shard K/N splits one over machines.
+# AISPPO's memory default: one factor at a time from the shipped POPGym entry (a selection: seeds 0-1).
+benchmark-memory-default: $(STAMP)
+	$(PY) benchmarks/learning.py --study memory_selection
+# The memory test table: every row on tasks and seeds that chose nothing.
+benchmark-memory-test: $(STAMP)
+	$(PY) benchmarks/learning.py --study memory_test
+# The six MuJoCo tasks on fresh seeds 3-5 (the shipped entries were chosen on seeds 0-2).
+benchmark-mujoco-fresh: $(STAMP)
+	$(PY) benchmarks/learning.py --study mujoco_fresh
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

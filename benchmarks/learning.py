@@ -29,6 +29,10 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from studies import expand_policy_kwargs_overrides, load_studies
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -308,18 +312,45 @@ def frame_stack_size(algo: str) -> int | None:
     return int(size) if algo.startswith(FRAME_STACK_PREFIX) and size.isdigit() and int(size) >= 2 else None
 
 
+def study_rows() -> dict[str, tuple[str, list[str]]]:
+    """
+    The rows declared by the studies under ``benchmarks/studies`` (that are not ``VARIANTS`` names): name -> (the
+    config or variant they start from, their overrides). A name declared twice must mean the same row.
+    """
+    rows: dict[str, tuple[str, list[str]]] = {}
+    for study in load_studies().values():
+        for row in study.rows:
+            if row.name in VARIANTS or frame_stack_size(row.name) is not None:
+                continue
+            declared = (row.config, list(row.overrides))
+            if rows.setdefault(row.name, declared) != declared:
+                raise ValueError(f"row {row.name!r} is declared twice with different settings (study {study.name})")
+    return rows
+
+
 def variant(algo: str) -> tuple[str, list[str] | dict[str, list[str]]]:
     """
     The rl-zoo algorithm and the ``-params`` overrides (one list, or one per env) of a benchmark algorithm.
 
-    :param algo: a name of ``VARIANTS``, or ``ppo_frame_stack_<k>`` (PPO on the last k observations, k >= 2)
+    :param algo: a name of ``VARIANTS``, ``ppo_frame_stack_<k>`` (PPO on the last k observations, k >= 2), or a row
+        of a declared study (its config's overrides, then its own)
     :return: (rl-zoo algorithm, overrides)
     """
     if algo in VARIANTS:
         return VARIANTS[algo]
     if (size := frame_stack_size(algo)) is not None:
         return "ppo", [f"frame_stack:{size}"]
-    raise ValueError(f"unknown algorithm {algo!r}: one of {', '.join(VARIANTS)}, or {FRAME_STACK_PREFIX}<k> with k >= 2")
+    rows = study_rows()
+    if algo in rows:
+        base, overrides = rows[algo]
+        zoo_algo, base_overrides = variant(base)
+        if isinstance(base_overrides, dict):
+            return zoo_algo, {env: [*values, *overrides] for env, values in base_overrides.items()}
+        return zoo_algo, [*base_overrides, *overrides]
+    raise ValueError(
+        f"unknown algorithm {algo!r}: one of {', '.join(VARIANTS)}, {FRAME_STACK_PREFIX}<k> with k >= 2, or a row of "
+        "a study in benchmarks/studies"
+    )
 
 
 def _algorithm_argument(algo: str) -> str:
@@ -337,7 +368,21 @@ def overrides_for(algo: str, env: str) -> tuple[str, list[str]]:
         if env not in overrides:
             raise ValueError(f"variant {algo!r} has no overrides for {env} (only {sorted(overrides)})")
         overrides = overrides[env]
+    if any(o.startswith("policy_kwargs.") for o in overrides):
+        overrides = expand_policy_kwargs_overrides(list(overrides), config_entry(zoo_algo, env).get("policy_kwargs"))
     return zoo_algo, list(overrides)
+
+
+def config_entry(zoo_algo: str, env: str) -> dict:
+    """The entry rl-zoo uses for ``env`` in the config file of ``zoo_algo`` (POPGym ids: the shared entry)."""
+    from sb3_ais.zoo import with_memory_entry
+
+    entries = yaml.safe_load(CONFIG[zoo_algo].read_text())
+    if env.startswith("popgym-"):
+        import popgym  # noqa: F401  (registers the ids)
+
+        entries = with_memory_entry(entries, env)
+    return entries.get(env, entries.get("default", {}))
 
 
 def result_path(algo: str, env: str, seed: int, results: Path = RESULTS) -> Path:
@@ -443,7 +488,51 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: one per CPU core)")
     parser.add_argument("--results", type=Path, default=RESULTS)
+    parser.add_argument(
+        "--study",
+        help="run a study declared in benchmarks/studies/<STUDY>.yml (its rows, tasks, seeds, budgets, evaluation and "
+        "folder; --algos/--envs/--seeds then only narrow it down)",
+    )
+    parser.add_argument("--shard", type=_shard, default=(1, 1), help="K/N: run every N-th job of the study from the K-th")
     return parser
+
+
+def _shard(value: str) -> tuple[int, int]:
+    try:
+        k, n = (int(part) for part in value.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--shard takes K/N (e.g. 2/4), got {value!r}") from None
+    if not 1 <= k <= n:
+        raise argparse.ArgumentTypeError(f"--shard K/N needs 1 <= K <= N, got {value!r}")
+    return k, n
+
+
+def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str, int, int, int, int, Path]]:
+    """
+    The unfinished jobs of ``--study``, as ``(algo, env, seed, budget, eval_freq, eval_episodes, results)``, narrowed
+    by whichever of --algos/--envs/--seeds were given, then sharded.
+    """
+    studies = load_studies()
+    if args.study not in studies:
+        raise SystemExit(f"--study {args.study!r}: no benchmarks/studies/{args.study}.yml (declared: {', '.join(studies)})")
+    study = studies[args.study]
+    jobs = [
+        (
+            row.name,
+            task.env,
+            seed,
+            task.budget,
+            task.eval_freq,
+            task.eval_episodes,
+            row.results_folder(task.env, study.results),
+        )
+        for row, task, seed in study.jobs()
+        if ("algos" not in given or row.name in args.algos)
+        and ("envs" not in given or task.env in args.envs)
+        and ("seeds" not in given or seed in args.seeds)
+    ]
+    k, n = args.shard
+    return [job for i, job in enumerate(jobs) if i % n == k - 1 and not result_path(job[0], job[1], job[2], job[6]).exists()]
 
 
 def main() -> None:
@@ -453,20 +542,22 @@ def main() -> None:
         parser.error("need 0 < --eval-freq <= --budget")
     if args.jobs < 1:
         parser.error(f"--jobs must be at least 1, got {args.jobs}")
-    args.results.mkdir(parents=True, exist_ok=True)
 
-    # Seeds outermost: a study stopped early still has complete (algo x env) sets for the first seeds.
-    todo = [
-        (algo, env, seed)
-        for seed, env, algo in itertools.product(args.seeds, args.envs, args.algos)
-        if not result_path(algo, env, seed, args.results).exists()
-    ]
+    if args.study:
+        given = {name for name in ("algos", "envs", "seeds") if f"--{name}" in sys.argv}
+        todo = study_todo(args, given)
+    else:
+        # Seeds outermost: a study stopped early still has complete (algo x env) sets for the first seeds.
+        todo = [
+            (algo, env, seed, args.budget, args.eval_freq, args.eval_episodes, args.results)
+            for seed, env, algo in itertools.product(args.seeds, args.envs, args.algos)
+            if not result_path(algo, env, seed, args.results).exists()
+        ]
+    for *_, results in todo:
+        results.mkdir(parents=True, exist_ok=True)
     print(f"{len(todo)} jobs to run ({args.jobs} in parallel); finished jobs are skipped", flush=True)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [
-            pool.submit(run_job, algo, env, seed, args.budget, args.eval_freq, args.eval_episodes, args.results)
-            for algo, env, seed in todo
-        ]
+        futures = [pool.submit(run_job, *job) for job in todo]
         for future in as_completed(futures):
             print(future.result(), flush=True)
 

@@ -419,7 +419,7 @@ def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
     learning = _load_script("learning")
     for config in ("ais_ppo.yml", "gru_ppo.yml"):
         entries = yaml.load((ROOT / "sb3_ais" / "hyperparams" / config).read_text(), Loader=yaml.UnsafeLoader)
-        assert entries["popgym-RepeatPreviousEasy-v0"]["policy_kwargs"] == f"dict({learning._POPGYM_NET})", config
+        assert entries["popgym"]["policy_kwargs"] == f"dict({learning._POPGYM_NET})", config
     _, overrides = learning.overrides_for("popgym_ais_and_features", "popgym-RepeatPreviousEasy-v0")
     assert overrides == [f"policy_kwargs:dict({learning._POPGYM_NET}, actor_critic_input='ais_and_features')"]
 
@@ -619,7 +619,20 @@ def _makefile_jobs() -> set[tuple[str, str, int, int, str]]:
     # Every benchmark target, so that a new one cannot be left out of the check.
     targets = re.findall(r"^(benchmark-[\w-]+):", (ROOT / "Makefile").read_text(), flags=re.MULTILINE)
     jobs: set[tuple[str, str, int, int, str]] = set()
+    studies = _load_script("studies").load_studies()
     for args in _makefile_learning_runs(targets):
+        if args.study:
+            jobs |= {
+                (
+                    row.name,
+                    task.env,
+                    seed,
+                    task.budget,
+                    str(row.results_folder(task.env, studies[args.study].results).relative_to(ROOT)),
+                )
+                for row, task, seed in studies[args.study].jobs()
+            }
+            continue
         folder = str((ROOT / args.results).resolve().relative_to(ROOT))
         jobs |= {
             (algo, env, seed, args.budget, folder) for algo, env, seed in itertools.product(args.algos, args.envs, args.seeds)

@@ -7,26 +7,38 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 import yaml
 from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais import AISPPO, GRUPPO
-from sb3_ais.common.wrappers import MultiDiscreteObservation, OneHotObservation
-from sb3_ais.zoo import HYPERPARAMS_DIR, with_gym_packages
+from sb3_ais.common.wrappers import (
+    MultiDiscreteObservation,
+    OneHotObservation,
+    VecMultiDiscreteObservation,
+    popgym_observation,
+)
+from sb3_ais.zoo import MEMORY_ENTRY, MEMORY_ENTRY_BOX_ACTIONS, HYPERPARAMS_DIR, with_gym_packages, with_memory_entry
 from tests.conftest import FAST
 from tests.helpers import SpaceEnv
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# One task per POPGym (observation, action) space type, wrapped as the shipped ais_ppo.yml entries wrap them.
+# One task per POPGym (observation, action) space type, given to AISPPO and GRUPPO as POPGym makes them.
 POPGYM_SPACE_TYPES = {
-    "discrete_obs": ("popgym-RepeatPreviousEasy-v0", None),  # Discrete(4) -> Discrete(4)
-    "multidiscrete_obs": ("popgym-CountRecallEasy-v0", None),  # MultiDiscrete([2, 2]) -> Discrete(27)
-    "tuple_obs": ("popgym-AutoencodeEasy-v0", MultiDiscreteObservation),  # Tuple(Discrete, Discrete) -> Discrete(4)
-    "box_obs_discrete_action": ("popgym-PositionOnlyCartPoleEasy-v0", None),  # Box(2) -> Discrete(2)
-    "box_obs_box_action": ("popgym-NoisyPositionOnlyPendulumEasy-v0", None),  # Box(2) -> Box(1)
-    "multidiscrete_action": ("popgym-BattleshipEasy-v0", OneHotObservation),  # Discrete(2) + previous action -> MD([8, 8])
+    "discrete_obs": "popgym-RepeatPreviousEasy-v0",  # Discrete(4) -> Discrete(4)
+    "multidiscrete_obs": "popgym-CountRecallEasy-v0",  # MultiDiscrete([2, 2]) -> Discrete(27)
+    "tuple_obs": "popgym-AutoencodeEasy-v0",  # Tuple(Discrete(2), Discrete(4)) -> Discrete(4)
+    "box_obs_discrete_action": "popgym-PositionOnlyCartPoleEasy-v0",  # Box(2) -> Discrete(2)
+    "box_obs_box_action": "popgym-NoisyPositionOnlyPendulumEasy-v0",  # Box(2) -> Box(1)
+    "multidiscrete_action": "popgym-BattleshipEasy-v0",  # Discrete(2) -> MultiDiscrete([8, 8])
+}
+CONFIG_FILES = {
+    "ppo": ROOT / "benchmarks" / "hyperparams" / "ppo.yml",
+    "ppo_lstm": ROOT / "benchmarks" / "hyperparams" / "ppo_lstm.yml",
+    "gru_ppo": HYPERPARAMS_DIR / "gru_ppo.yml",
+    "ais_ppo": HYPERPARAMS_DIR / "ais_ppo.yml",
 }
 
 
@@ -73,17 +85,46 @@ def test_wrappers_name_a_space_they_cannot_encode():
 @pytest.mark.parametrize("space_type", list(POPGYM_SPACE_TYPES))
 @pytest.mark.parametrize("algo", [AISPPO, GRUPPO])
 def test_trains_and_acts_on_every_popgym_space_type(popgym, space_type, algo):
-    env_id, wrapper = POPGYM_SPACE_TYPES[space_type]
-    wrapper_class = None if wrapper is None else (lambda env: wrapper(env, previous_action=True))
-    env = make_vec_env(env_id, n_envs=2, seed=0, wrapper_class=wrapper_class)
+    # No wrapper: a Tuple observation is taken as it is (as SB3 takes Discrete and MultiDiscrete ones).
+    env = make_vec_env(POPGYM_SPACE_TYPES[space_type], n_envs=2, seed=0)
     model = algo("AISGRUPolicy", env, seed=0, **FAST)
+    before = [p.detach().clone() for p in model.policy.gru.parameters()]
     model.learn(2 * FAST["n_steps"] * env.num_envs)
+    assert any(not th.equal(b, p) for b, p in zip(before, model.policy.gru.parameters())), "the GRU was not trained"
     assert np.isfinite(model.logger.name_to_value["train/loss"])
     if algo is AISPPO:
         assert model.logger.name_to_value["train/ais_loss"] > 0
-    actions, state = model.predict(env.reset(), deterministic=True)
+    observation = env.reset()
+    actions, state = model.predict(observation, deterministic=True)
     assert all(env.action_space.contains(np.asarray(a, dtype=env.action_space.dtype)) for a in actions)
     assert state.hidden.shape == (2, 16)
+    if space_type == "tuple_obs":
+        # The Tuple is one MultiDiscrete for the policy, one observation or a batch, before and after loading.
+        assert model.observation_space == spaces.MultiDiscrete([2, 4])
+        assert isinstance(observation, tuple)
+        one = tuple(int(part[0]) for part in observation)
+        single, _ = model.predict(one, deterministic=True)
+        assert single == model.predict(np.array([one]), deterministic=True)[0][0]
+
+
+def test_a_tuple_with_a_box_inside_is_refused_with_the_wrapper_to_use():
+    env = SpaceEnv(spaces.Tuple((spaces.Box(-1, 1, (2,)), spaces.Discrete(3))), spaces.Discrete(2))
+    with pytest.raises(ValueError, match=r"Tuple\(Box.*gymnasium.wrappers.FlattenObservation"):
+        AISPPO("AISGRUPolicy", env, **FAST)
+
+
+def test_vec_multidiscrete_observation_encodes_terminal_observations_too():
+    space = spaces.Tuple((spaces.Discrete(2), spaces.MultiDiscrete([3, 4])))
+    env = make_vec_env(lambda: SpaceEnv(space, spaces.Discrete(2)), n_envs=2, seed=0)
+    wrapped = VecMultiDiscreteObservation(env)
+    assert wrapped.observation_space == spaces.MultiDiscrete([2, 3, 4])
+    observation = wrapped.reset()
+    assert observation.shape == (2, 3) and all(wrapped.observation_space.contains(row) for row in observation)
+    terminal = None
+    for _ in range(25):  # episodes are 10 to 20 steps
+        observation, _, _, infos = wrapped.step(np.zeros(2, dtype=np.int64))
+        terminal = next((info["terminal_observation"] for info in infos if "terminal_observation" in info), terminal)
+    assert terminal is not None and wrapped.observation_space.contains(terminal)
 
 
 def test_gym_packages_are_added_for_popgym_ids_only(popgym):
@@ -106,33 +147,52 @@ def test_zoo_trains_a_popgym_task_from_the_shipped_entry(popgym, tmp_path):
 
 
 def test_popgym_entries_differ_between_benchmark_rows_only_by_their_memory():
-    # PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO and AISPPO get the same rollout, discount, optimiser and wrappers.
-    files = {
-        "ppo": ROOT / "benchmarks" / "hyperparams" / "ppo.yml",
-        "ppo_lstm": ROOT / "benchmarks" / "hyperparams" / "ppo_lstm.yml",
-        "gru_ppo": HYPERPARAMS_DIR / "gru_ppo.yml",
-        "ais_ppo": HYPERPARAMS_DIR / "ais_ppo.yml",
-    }
-    entries = {name: yaml.load(path.read_text(), Loader=yaml.UnsafeLoader) for name, path in files.items()}
+    # PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO and AISPPO get the same rollout, discount, optimiser and wrappers,
+    # from one shared entry per file (and its continuous-action version), not one per POPGym id.
+    entries = {name: yaml.safe_load(path.read_text()) for name, path in CONFIG_FILES.items()}
     memory_keys = {"policy", "policy_kwargs", "sequence_length", "ais_learning_rate", "ais_lambda"}
-    popgym_ids = [env for env in entries["ais_ppo"] if env.startswith("popgym-")]
-    assert len(popgym_ids) == 6
-    for env in popgym_ids:
-        shared = [{k: v for k, v in entries[name][env].items() if k not in memory_keys} for name in files]
-        assert all(settings == shared[0] for settings in shared), env
-        assert shared[0]["n_timesteps"] >= 5e5
+    for name, file_entries in entries.items():
+        assert not [env for env in file_entries if env.startswith("popgym-")], name
+    for entry in (MEMORY_ENTRY, MEMORY_ENTRY_BOX_ACTIONS):
+        shared = [{k: v for k, v in entries[name][entry].items() if k not in memory_keys} for name in CONFIG_FILES]
+        assert all(settings == shared[0] for settings in shared), entry
+        assert shared[0]["n_timesteps"] >= 5e5 and shared[0]["normalize"] == "dict(norm_obs=False, norm_reward=True)"
+    assert entries["ais_ppo"][MEMORY_ENTRY_BOX_ACTIONS]["ent_coef"] == 0.0 < entries["ais_ppo"][MEMORY_ENTRY]["ent_coef"]
 
 
-def test_shipped_popgym_wrappers_make_spaces_sb3_accepts(popgym):
-    entries = yaml.load((HYPERPARAMS_DIR / "ais_ppo.yml").read_text(), Loader=yaml.UnsafeLoader)
-    for env_id, entry in entries.items():
-        if not env_id.startswith("popgym-"):
-            continue
-        env, previous_action = gym.make(env_id), False
-        for wrapper in entry.get("env_wrapper") or []:
-            ((name, kwargs),) = wrapper.items()
-            assert name == "sb3_ais.common.wrappers.OneHotObservation"
-            env, previous_action = OneHotObservation(env, **kwargs), kwargs["previous_action"]
-        assert isinstance(env.observation_space, spaces.Box), env_id
-        # The previous action is in the observation exactly where POPGym says the task needs it.
-        assert previous_action == env.unwrapped.obs_requires_prev_action, env_id
+def test_every_popgym_id_gets_the_shared_entry_and_an_encoding_sb3_accepts(popgym):
+    entries = yaml.safe_load((HYPERPARAMS_DIR / "ais_ppo.yml").read_text())
+    ids = [env_id for env_id in gym.registry if env_id.startswith("popgym-")]
+    assert len(ids) >= 42
+    for env_id in ids:
+        env = gym.make(env_id)
+        entry = with_memory_entry(entries, env_id)[env_id]
+        expected = MEMORY_ENTRY_BOX_ACTIONS if isinstance(env.action_space, spaces.Box) else MEMORY_ENTRY
+        assert entry == entries[expected], env_id
+        assert entry["env_wrapper"] == ["sb3_ais.common.wrappers.popgym_observation"]
+        wrapped = popgym_observation(env)
+        assert isinstance(wrapped.observation_space, spaces.Box), env_id
+        # One-hot where the observation is discrete; the previous action exactly where POPGym says the task needs it.
+        if isinstance(env.observation_space, spaces.Box):
+            assert wrapped is env
+        else:
+            assert wrapped.previous_action == env.unwrapped.obs_requires_prev_action, env_id
+            observation, _ = wrapped.reset(seed=0)
+            assert set(np.unique(observation)) <= {0.0, 1.0}
+    # An id's own entry wins; ids of other suites are left to rl-zoo.
+    assert with_memory_entry({"popgym-RepeatPreviousEasy-v0": {"n_envs": 1}, **entries}, "popgym-RepeatPreviousEasy-v0")[
+        "popgym-RepeatPreviousEasy-v0"
+    ] == {"n_envs": 1}
+    assert "Hopper-v5" not in with_memory_entry({"default": {}}, "Hopper-v5")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo"])
+def test_zoo_trains_every_popgym_id(popgym, tmp_path, algo):
+    # One update per id through python -m sb3_ais.zoo train, with the shared entry's wrapper and VecNormalize.
+    for env_id in [env_id for env_id in gym.registry if env_id.startswith("popgym-")]:
+        command = [sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", algo, "--env", env_id, "-n", "128",
+                   "-f", str(tmp_path), "--seed", "0", "--device", "cpu", "-params", "n_envs:2", "n_steps:64",
+                   "batch_size:64", "n_epochs:1", "policy_kwargs:dict(gru_hidden_size=8)"]  # fmt: skip
+        completed = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600, check=False)
+        assert completed.returncode == 0, (env_id, completed.stderr[-2000:])

@@ -1,11 +1,18 @@
 import numpy as np
 import pytest
-from stable_baselines3.common.callbacks import EvalCallback
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from sb3_ais import AISPPO
 from tests.conftest import FAST
+
+
+class _NoOp(BaseCallback):
+    def _on_step(self) -> bool:
+        return True
 
 
 def test_predict_returns_recurrent_state_and_resets_at_episode_start():
@@ -23,11 +30,107 @@ def test_predict_returns_recurrent_state_and_resets_at_episode_start():
     assert not np.allclose(state_continued.hidden, hidden)
 
 
+def _pendulum_model_acting_beyond_its_bounds(**kwargs) -> AISPPO:
+    """
+    AISPPO on Pendulum (torque bounds ±2) whose action means spread far beyond the bounds on both sides: the action
+    net (initialised with gain 0.01) scaled up, and its bias set so that half of Pendulum's states get a mean above 0.
+    """
+    kwargs = {"env": "Pendulum-v1", **kwargs}
+    model = AISPPO("AISGRUPolicy", seed=0, **FAST, **kwargs)
+    with th.no_grad():
+        model.policy.action_net.weight.mul_(5000.0)
+        angle, velocity = np.meshgrid(np.linspace(-np.pi, np.pi, 16), np.linspace(-8, 8, 16))
+        grid = np.stack([np.cos(angle), np.sin(angle), velocity], axis=-1).reshape(-1, 3)
+        model.policy.action_net.bias.sub_(float(np.median(_first_step_mean(model, grid))))
+    return model
+
+
+def _first_step_mean(model: AISPPO, obs: np.ndarray) -> np.ndarray:
+    """The Gaussian's mean at an episode's first step, computed here: nn.GRU from zero state and action, then the actor."""
+    policy = model.policy
+    x = th.as_tensor(obs, dtype=th.float32).reshape(-1, 3)
+    with th.no_grad():
+        _, hidden = policy.gru(th.cat([x, th.zeros(len(x), 1)], dim=1).unsqueeze(1))
+        return policy.action_net(policy.mlp_extractor.forward_actor(hidden[0])).numpy()
+
+
 def test_predict_single_unvectorised_observation():
-    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
-    action, _ = model.predict(np.zeros(3, dtype=np.float32))
+    model = _pendulum_model_acting_beyond_its_bounds()
+    obs = np.array([0.6, -0.8, 3.0], dtype=np.float32)
+    mean = _first_step_mean(model, obs)[0]
+    assert np.abs(mean).min() > 2  # outside the bounds: the action returned must be the clipped one
+    action, state = model.predict(obs, deterministic=True)
     assert action.shape == (1,)
-    assert -2 <= action[0] <= 2
+    assert state.hidden.shape == (1, 16) and state.previous_action.shape == (1, 1)
+    # The same as the observation given as a batch of one, and as the policy's mode computed here.
+    batch_action, batch_state = model.predict(obs[None], deterministic=True)
+    np.testing.assert_array_equal(action, batch_action[0])
+    np.testing.assert_array_equal(state.hidden, batch_state.hidden)
+    np.testing.assert_allclose(action, np.clip(mean, -2, 2), atol=1e-6)
+
+
+def test_predict_returns_the_mode_or_a_sample_clipped_into_the_bounds():
+    model = _pendulum_model_acting_beyond_its_bounds()
+    rng = np.random.default_rng(0)
+    angle = rng.uniform(-np.pi, np.pi, 64)
+    obs = np.stack([np.cos(angle), np.sin(angle), rng.uniform(-8, 8, 64)], axis=1).astype(np.float32)
+    mean = _first_step_mean(model, obs)
+    assert (mean > 2).any() and (mean < -2).any() and (np.abs(mean) < 2).any()  # both bounds matter, and the inside
+    actions, state = model.predict(obs, deterministic=True)
+    np.testing.assert_allclose(actions, np.clip(mean, -2, 2), atol=1e-5)
+    # The GRU's next input is the action the env executes (clipped), as in the rollout.
+    np.testing.assert_allclose(state.previous_action, np.clip(mean, -2, 2), atol=1e-5)
+    # A sample: the Gaussian's (mean + std * noise), clipped; same noise from the same torch seed.
+    th.manual_seed(1)
+    sampled, _ = model.predict(obs, deterministic=False)
+    th.manual_seed(1)
+    noise = th.randn(mean.shape).numpy()
+    std = model.policy.log_std.exp().item()
+    np.testing.assert_allclose(sampled, np.clip(mean + std * noise, -2, 2), atol=1e-5)
+    assert not np.allclose(sampled, actions)
+
+
+class _RecordEnvActions(VecEnvWrapper):
+    """The actions the vectorised env was stepped with."""
+
+    def __init__(self, venv):
+        super().__init__(venv)
+        self.actions: list[np.ndarray] = []
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_async(self, actions):
+        self.actions.append(np.array(actions))
+        self.venv.step_async(actions)
+
+    def step_wait(self):
+        return self.venv.step_wait()
+
+
+def test_rollout_stores_unclipped_actions_and_steps_the_env_with_clipped_ones():
+    env = _RecordEnvActions(make_vec_env("Pendulum-v1", n_envs=2))
+    model = _pendulum_model_acting_beyond_its_bounds(env=env)
+    model._setup_learn(FAST["n_steps"])
+    callback = _NoOp()
+    callback.init_callback(model)
+    assert model.collect_rollouts(model.env, callback, model.rollout_buffer, FAST["n_steps"])
+    buffer = model.rollout_buffer
+    stored = buffer.actions.copy()  # (n_steps, n_envs, 1): as sampled from the Gaussian (SB3 keeps them unclipped)
+    assert (np.abs(stored) > 2).mean() > 0.2
+    np.testing.assert_array_equal(np.stack(env.actions), np.clip(stored, -2, 2))
+    # The GRU read the executed (clipped) action as a_{t-1}.
+    previous = buffer.previous_actions.cpu().numpy()
+    np.testing.assert_allclose(previous[1:], np.clip(stored[:-1], -2, 2), atol=1e-6)
+    # The stored log-probabilities are those of the unclipped actions (PPO's ratio starts at 1 with them).
+    ais, features = model.encode_rollout()
+    with th.no_grad():
+        _, log_prob, _ = model.policy.evaluate_actions_on_ais(ais, th.as_tensor(buffer.actions), features)
+        _, clipped_log_prob, _ = model.policy.evaluate_actions_on_ais(
+            ais, th.as_tensor(np.clip(buffer.actions, -2, 2)), features
+        )
+    np.testing.assert_allclose(log_prob.numpy(), buffer.log_probs.flatten(), atol=1e-4)
+    assert not np.allclose(clipped_log_prob.numpy(), buffer.log_probs.flatten(), atol=1e-2)
 
 
 def test_predict_rejects_bad_state():

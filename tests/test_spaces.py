@@ -143,7 +143,9 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
     assert model.policy.ais_optimizer.param_groups[0]["lr"] == pytest.approx(1.5e-3)
     assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3.5e-4)
     # The PPO loss alone, on both training paths' inputs, leaves no gradient in the GRU or the features extractor.
-    batch = next(model.rollout_buffer.sequence_minibatches(model.batch_size, model.sequence_length, np.random.default_rng(0)))
+    batch = next(
+        model.rollout_buffer.sequence_minibatches(model.batch_size, model.training_sequence_length, np.random.default_rng(0))
+    )
     model.policy.zero_grad(set_to_none=True)
     ais, features = model._encode_sequences(batch)
     loss = model.ppo_losses(ais, features, batch, 0.2, None)[0]
@@ -159,7 +161,7 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
     ais, features = undetached._encode_sequences(batch)
     undetached.ppo_losses(ais, features, batch, 0.2, None)[0].backward()
     assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in undetached.policy.gru.parameters())
-    # ...and is stepped by the AIS optimiser (the GRU is its parameter), not by PPO's.
+    # ...and the GRU is a parameter of both optimisers (each steps its own loss's gradient: tests/test_undetached.py).
     ais_ids = {id(p) for group in undetached.policy.ais_optimizer.param_groups for p in group["params"]}
     ppo_ids = {id(p) for group in undetached.policy.optimizer.param_groups for p in group["params"]}
-    assert gru_ids_of(undetached) <= ais_ids and gru_ids_of(undetached).isdisjoint(ppo_ids)
+    assert gru_ids_of(undetached) <= ais_ids and gru_ids_of(undetached) <= ppo_ids

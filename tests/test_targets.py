@@ -6,12 +6,18 @@ import torch as th
 from gymnasium import spaces
 from gymnasium.wrappers import TimeLimit
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from sb3_ais import AISPPO
 from sb3_ais.theory.diagnostics import estimate_ais_constants
 from tests.conftest import FAST
 from tests.helpers import CounterEnv, SpaceEnv
+
+
+class _NoOp(BaseCallback):
+    def _on_step(self) -> bool:
+        return True
 
 
 def _buffer_after_one_rollout(env, **kwargs):
@@ -44,14 +50,48 @@ def test_next_state_target_is_normalised_like_observations():
 
 
 def test_ais_reward_is_raw_reward_and_truncation_bootstrap_only_in_ppo_rewards():
-    env = make_vec_env(lambda: TimeLimit(CounterEnv(length=100), max_episode_steps=2), n_envs=1)
-    _, buffer = _buffer_after_one_rollout(env)
-    obs = buffer.observations.reshape(-1)
-    np.testing.assert_array_equal(buffer.ais_rewards.reshape(-1), obs + 1)
-    truncated_step = obs == 1
-    rewards = buffer.rewards.reshape(-1)
-    assert not np.allclose(rewards[truncated_step], 2.0)  # 2 + γ V(terminal obs)
-    np.testing.assert_array_equal(rewards[~truncated_step], obs[~truncated_step] + 1)
+    # Time limits of 2 and 3 steps: the envs are truncated at different steps (alone or together), so the bootstrap
+    # must read the state of the env that was truncated.
+    limits = [2, 3]
+    env = DummyVecEnv([lambda limit=limit: TimeLimit(CounterEnv(length=100), max_episode_steps=limit) for limit in limits])
+    model = AISPPO("AISGRUPolicy", env, seed=0, **FAST)
+    model._setup_learn(FAST["n_steps"])
+    callback = _NoOp()
+    callback.init_callback(model)
+    assert model.collect_rollouts(model.env, callback, model.rollout_buffer, FAST["n_steps"])  # no update: V as acted
+    buffer, policy = model.rollout_buffer, model.policy
+    obs, starts = buffer.observations[..., 0], buffer.episode_starts  # (n_steps, n_envs), as collected
+    np.testing.assert_array_equal(buffer.ais_rewards, obs + 1)  # the AIS predicts the reward itself
+    truncated = obs + 1 == np.array(limits)  # the step that reaches the time limit; its terminal observation is obs + 1
+    assert truncated[:, 0].sum() > truncated[:, 1].sum() > (truncated[:, 0] & truncated[:, 1]).sum() > 0
+
+    # Independently: the GRU (nn.GRU, one step at a time) from zero at every episode start, with the previous
+    # action clipped into the bounds as the env executed it; at a truncation one more step on the terminal
+    # observation gives V(s_T) for the bootstrap r + γ V(s_T).
+    def gru(x, hidden, previous_action):
+        return policy.gru(th.cat([x, previous_action], dim=1).unsqueeze(1), hidden.unsqueeze(0))[0][:, 0]
+
+    def value(ais):
+        return policy.value_net(policy.mlp_extractor.forward_critic(ais)).flatten()
+
+    expected = obs + 1.0
+    alternatives = {"V(z_t)": obs + 1.0, "V(reset observation)": obs + 1.0}
+    hidden, previous_action = th.zeros(2, policy.gru_hidden_size), th.zeros(2, 1)
+    with th.no_grad():
+        for t in range(FAST["n_steps"]):
+            keep = th.as_tensor(1.0 - starts[t], dtype=th.float32).unsqueeze(1)
+            hidden = gru(th.as_tensor(obs[t : t + 1].T, dtype=th.float32), hidden * keep, previous_action * keep)
+            previous_action = th.as_tensor(np.clip(buffer.actions[t], -1, 1), dtype=th.float32)
+            ends = np.flatnonzero(truncated[t])
+            terminal = th.as_tensor(obs[t, ends] + 1, dtype=th.float32).unsqueeze(1)
+            terminal_ais = gru(terminal, hidden[ends], previous_action[ends])
+            expected[t, ends] += model.gamma * value(terminal_ais).numpy()
+            alternatives["V(z_t)"][t, ends] += model.gamma * value(hidden[ends]).numpy()
+            reset = gru(th.zeros_like(terminal), hidden[ends], previous_action[ends])
+            alternatives["V(reset observation)"][t, ends] += model.gamma * value(reset).numpy()
+    np.testing.assert_allclose(buffer.rewards, expected, rtol=0, atol=1e-5)
+    for name, alternative in alternatives.items():  # the check tells the bootstrap from these near misses
+        assert np.abs(alternative - expected)[truncated].min() > 1e-3, name
 
 
 def test_no_sequence_crosses_a_reset():

@@ -3,11 +3,13 @@
 import numpy as np
 import pytest
 import torch as th
+from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais import AISPPO
 from tests.conftest import FAST
+from tests.helpers import SpaceEnv
 
 
 def _step_by_step_states(model: AISPPO) -> tuple[th.Tensor, th.Tensor]:
@@ -69,6 +71,81 @@ def test_stored_sequence_start_states_are_left_as_the_rollout_stored_them():
     model.learn(FAST["n_steps"], callback=Capture())
     stored = captured["hidden_before"][:, 0]  # (n_steps, n_envs=1, hidden) before flattening
     assert np.array_equal(model.rollout_buffer.hidden_before.cpu().numpy(), stored)
+
+
+class _RolloutStart(BaseCallback):
+    """The state each env's rollout started from, as collected: h_{-1} and a_{-1} (zero where an episode starts)."""
+
+    def _on_rollout_end(self) -> None:
+        buffer = self.model.rollout_buffer
+        self.hidden = buffer.hidden_before[0].clone()  # (n_envs, hidden) before flattening
+        self.previous_action = buffer.previous_actions[0].clone()
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def _reference_ais(model, rollout_start, restart_at=None, restart_states=None):
+    """
+    z_t of every rollout step recomputed with the policy's single-step GRU, all envs together one step at a time:
+    from the rollout's start states, reset at episode starts, with a_{t-1} the executed (clipped) previous action.
+    Where ``restart_at`` (flat env-major mask) is set, the step starts from ``restart_states`` instead of the carried
+    state (the training sequences' start states); unless it starts an episode.
+
+    :return: ``(z_t, carried h_{t-1})``, flat env-major; the carried state is the one the step-by-step loop reaches
+    """
+    buffer, policy = model.rollout_buffer, model.policy
+    n_envs, n_steps = model.n_envs, model.n_steps
+    as_steps = lambda flat: flat.reshape(n_envs, n_steps, *flat.shape[1:]).transpose(0, 1)  # noqa: E731
+    obs = as_steps(th.as_tensor(buffer.observations))
+    actions = as_steps(th.as_tensor(np.clip(buffer.actions, -1, 1)))
+    starts = th.as_tensor(buffer.episode_starts, dtype=th.float32)  # (n_steps, n_envs): never flattened
+    hidden, previous_action = rollout_start.hidden, rollout_start.previous_action
+    outputs, carried = [], []
+    with th.no_grad():
+        for t in range(n_steps):
+            carried.append(hidden * (1 - starts[t]).unsqueeze(1))
+            if restart_at is not None:
+                hidden = th.where(as_steps(th.as_tensor(restart_at))[t].unsqueeze(1), as_steps(restart_states)[t], hidden)
+            hidden = policy.gru_step(obs[t], hidden, previous_action, episode_starts=starts[t])
+            outputs.append(hidden)
+            previous_action = actions[t]
+    flat = lambda steps: th.stack(steps).transpose(0, 1).reshape(n_envs * n_steps, -1)  # noqa: E731
+    return flat(outputs), flat(carried)
+
+
+@pytest.mark.parametrize("sequence_start_states", ["exact", "chained", "stored"])
+def test_encode_rollout_matches_the_single_step_gru_over_several_envs_with_resets(sequence_start_states):
+    n_envs, box = 3, spaces.Box(-1, 1, (3,), np.float32)
+    env = make_vec_env(lambda: SpaceEnv(box, spaces.Box(-1, 1, (1,), np.float32)), n_envs=n_envs)
+    model = AISPPO("AISGRUPolicy", env, seed=0, sequence_start_states=sequence_start_states, **FAST)
+    rollout_start = _RolloutStart()
+    # Two updates: the second rollout starts mid-episode from the states the first one left, and the GRU has moved
+    # since the second rollout stored its states.
+    model.learn(2 * FAST["n_steps"] * n_envs, callback=rollout_start)
+    buffer = model.rollout_buffer
+    starts = buffer.episode_starts
+    assert starts.shape == (FAST["n_steps"], n_envs)
+    assert all(starts[1:, env].any() for env in range(n_envs))  # every env resets inside the rollout
+    mid_episode = ~starts[0].astype(bool)
+    assert mid_episode.any() and rollout_start.hidden[th.as_tensor(mid_episode)].abs().min() > 0
+    before = buffer.hidden_before.clone()
+
+    ais, features = model.encode_rollout()
+    exact_ais, exact_before = _reference_ais(model, rollout_start)
+    np.testing.assert_allclose(features.numpy(), buffer.observations, atol=0)  # features(s_t) = s_t, env-major
+    if sequence_start_states == "exact":
+        reference, expected_before = exact_ais, exact_before
+        assert not th.allclose(before, exact_before, atol=1e-3)  # stale: recomputation is needed
+    else:
+        # From the start states held before the call at every training sequence's first step.
+        restart_at = np.zeros(len(ais), dtype=bool)
+        restart_at[buffer.layout.starts] = True
+        reference, carried = _reference_ais(model, rollout_start, restart_at, before)
+        expected_before = carried if sequence_start_states == "chained" else before
+        assert not th.allclose(reference, exact_ais, atol=1e-3)  # the start states matter: not the exact ones
+    assert th.allclose(ais, reference, atol=1e-5)
+    assert th.allclose(buffer.hidden_before, expected_before, atol=1e-5)
 
 
 @pytest.mark.parametrize("actor_critic_input", ["ais", "ais_and_features"])

@@ -12,7 +12,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, obs_as_tensor, update_learning_rate
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, unwrap_vec_wrapper
 from torch.nn import functional as F
 
 from sb3_ais.ais_ppo.policies import AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy
@@ -27,10 +27,30 @@ from sb3_ais.common.buffers import (
 from sb3_ais.common.ipm import IPM_NAMES, KERNELS, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.sequences import scatter_to_sequences
+from sb3_ais.common.wrappers import VecMultiDiscreteObservation, is_discrete_space, tuple_observations_to_multidiscrete
 
 SelfAISPPO = TypeVar("SelfAISPPO", bound="AISPPO")
 
 SEQUENCE_START_STATES = ("chained", "exact", "stored")
+# sequence_length="episode": sequences are cut only at episode starts and at the rollout's ends (whole episode
+# segments, as sb3-contrib's RecurrentPPO trains its LSTM), so the gradient reaches a cue anywhere before a step.
+WHOLE_EPISODES = "episode"
+
+
+def resolve_sequence_length(sequence_length: int | str, n_steps: int) -> int:
+    """
+    The longest training sequence in steps.
+
+    :param sequence_length: an int >= 1, or ``"episode"`` (whole episode segments of the rollout)
+    :param n_steps: steps per environment per rollout
+    :return: ``sequence_length``, or ``n_steps`` for ``"episode"``
+    """
+    if sequence_length == WHOLE_EPISODES:
+        return n_steps
+    if isinstance(sequence_length, bool) or not isinstance(sequence_length, (int, np.integer)):
+        raise ValueError(f"sequence_length must be an int >= 1 or {WHOLE_EPISODES!r}, got {sequence_length!r}")
+    return int(sequence_length)
+
 
 # Policy keyword arguments that AISPPO derives from its own parameters.
 _ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components")
@@ -171,7 +191,9 @@ class AISPPO(PPO):
     :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline (and lets PPO
         gradients into the GRU unless ``policy_kwargs["detach_ais"]`` says otherwise)
     :param sequence_length: Longest training sequence (truncated backpropagation through time); sequences also
-        end at episode starts. None: 32, or the size of the minibatches of sequences if that is smaller
+        end at episode starts. ``"episode"``: no cut but at episode starts and rollout ends (up to ``n_steps`` steps; a
+        minibatch then holds at least one whole sequence, so more than ``batch_size`` steps where one is longer).
+        None: 32, or the size of the minibatches of sequences if that is smaller
     :param stats_window_size: Window size for the rollout logging
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
     :param policy_kwargs: Additional arguments for the policy (e.g. ``gru_hidden_size``, ``detach_ais``)
@@ -224,7 +246,7 @@ class AISPPO(PPO):
         ais_mmd_samples: int = 8,
         ais_mixture_components: int = 5,
         use_ais_loss: bool = True,
-        sequence_length: int | None = None,
+        sequence_length: int | str | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -243,8 +265,11 @@ class AISPPO(PPO):
         if sequence_length is None:
             detached = policy_kwargs.get("detach_ais", use_ais_loss)
             sequence_length = min(32, (ais_batch_size or batch_size) if detached else batch_size)
+        # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
+        # is longer): there is no length for the minibatch sizes to hold.
+        checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, n_steps)
         _check_minibatch_parameters(
-            batch_size, n_epochs, ais_batch_size, ais_n_epochs, sequence_length, sequence_start_states, use_ais_loss,
+            batch_size, n_epochs, ais_batch_size, ais_n_epochs, checked_length, sequence_start_states, use_ais_loss,
             detach_ais=policy_kwargs.get("detach_ais", use_ais_loss),
         )  # fmt: skip
         owned = [key for key in _ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
@@ -296,6 +321,9 @@ class AISPPO(PPO):
             device=device,
             _init_setup_model=False,
         )
+        # The Tuple space a Tuple-observation env had before _wrap_env made it MultiDiscrete (predict takes both).
+        tuple_wrapper = None if self.env is None else unwrap_vec_wrapper(self.env, VecMultiDiscreteObservation)
+        self.tuple_observation_space = None if tuple_wrapper is None else tuple_wrapper.tuple_space
         if self.env is not None:
             self._check_observation_space()
             for name, size in (("batch_size", batch_size), ("ais_batch_size", self.ais_batch_size)):
@@ -303,6 +331,41 @@ class AISPPO(PPO):
                     raise ValueError(f"{name} ({size}) must be <= n_steps * n_envs ({self.n_steps} * {self.n_envs})")
         if _init_setup_model:
             self._setup_model()
+
+    @property
+    def training_sequence_length(self) -> int:
+        """The longest training sequence in steps (``n_steps`` for ``sequence_length="episode"``)."""
+        return resolve_sequence_length(self.sequence_length, self.n_steps)
+
+    @staticmethod
+    def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:
+        # SB3's wrapping, then a Tuple observation (discrete throughout, as POPGym's) as one MultiDiscrete: SB3's
+        # buffers and policies take MultiDiscrete, not Tuple.
+        vec_env = PPO._wrap_env(env, verbose, monitor_wrapper)
+        if isinstance(vec_env.observation_space, spaces.Tuple) and is_discrete_space(vec_env.observation_space):
+            vec_env = VecMultiDiscreteObservation(vec_env)
+        return vec_env
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray] | tuple,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """
+        The policy's action (and next recurrent state) for an observation, as SB3's ``predict``; an observation of
+        the ``Tuple`` space the model was trained on may be given as it is (one, or a batch from a vectorised env).
+
+        :param observation: the input observation
+        :param state: the last recurrent state (None at the start)
+        :param episode_start: the last episode starts (used to reset the recurrent state)
+        :param deterministic: Whether or not to return deterministic actions.
+        :return: the model's action and the next recurrent state
+        """
+        if self.tuple_observation_space is not None and isinstance(observation, tuple):
+            observation = tuple_observations_to_multidiscrete(self.tuple_observation_space, observation)
+        return super().predict(observation, state, episode_start, deterministic)  # type: ignore[arg-type]
 
     def _check_observation_space(self) -> None:
         is_dict = isinstance(self.observation_space, spaces.Dict)
@@ -313,7 +376,11 @@ class AISPPO(PPO):
             raise ValueError(f"'MultiInputAISGRUPolicy' needs a Dict observation space, got {self.observation_space}")
         supported = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
         if not isinstance(self.observation_space, supported):
-            raise ValueError(f"observation_space {self.observation_space} is not supported by AISPPO")
+            raise ValueError(
+                f"observation_space {self.observation_space} is not supported by {type(self).__name__}: it takes Box, "
+                "Discrete, MultiDiscrete, MultiBinary, Dict (policy 'MultiInputAISGRUPolicy') and Tuples of discrete "
+                "spaces; wrap the env in gymnasium.wrappers.FlattenObservation to give it one Box"
+            )
 
     def _setup_model(self) -> None:
         # The policy's predictor shapes and the buffer's extra fields follow from the algorithm's parameters.
@@ -490,7 +557,7 @@ class AISPPO(PPO):
         :return: ``(ais, features)``, shapes ``(n_steps * n_envs, gru_hidden_size)`` and ``(.., features_dim)``
         """
         buffer = self.rollout_buffer
-        buffer.prepare_sequences(self.sequence_length)
+        buffer.prepare_sequences(self.training_sequence_length)
         layout = buffer.episode_segments if self.sequence_start_states == "exact" else buffer.layout
         assert layout is not None
         with th.no_grad():
@@ -669,38 +736,66 @@ class AISPPO(PPO):
                 self._last_loss = loss.detach()
         if train_ais:
             assert self.policy.ais_optimizer is not None
-            for batch in buffer.sequence_minibatches(self.ais_batch_size, self.sequence_length, rng):
+            for batch in buffer.sequence_minibatches(self.ais_batch_size, self.training_sequence_length, rng):
                 ais_loss = self._ais_minibatch_loss(self._encode_sequences(batch)[0], batch)
                 self.policy.ais_optimizer.zero_grad()
                 ais_loss.backward()
                 self._step(self.policy.ais_optimizer, self.ais_max_grad_norm, "ais_grad_norm")
         return ppo_running
 
-    def _coupled_epoch(self, rng: np.random.Generator, epoch: int, clip_range: float, clip_range_vf: float | None) -> bool:
+    def _coupled_epoch(
+        self, rng: np.random.Generator, epoch: int, train_ppo: bool, clip_range: float, clip_range_vf: float | None
+    ) -> bool:
         """
         One epoch with PPO gradients into the GRU (GRU-PPO, or ``detach_ais=False``): one GRU pass per sequence
-        minibatch feeds both losses, and one backward pass gives each optimiser its own (disjoint) gradients.
+        minibatch feeds both losses. Each optimiser steps its own loss's gradient: PPO's (actor, critic and GRU) at
+        PPO's rate and clipping, as GRU-PPO; the AIS loss's (GRU and predictors) at the AIS's. Once target_kl stops
+        PPO, the AIS goes on alone, as it does when detached.
 
+        :param train_ppo: False once target_kl has stopped PPO (the AIS trains alone)
         :return: False if target_kl stopped PPO
         """
         if epoch > 0 and self.sequence_start_states != "stored":
             self.encode_rollout()
-        ais_optimizer = self.policy.ais_optimizer
-        for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.sequence_length, rng):
+        ppo_running = train_ppo
+        for batch in self.rollout_buffer.sequence_minibatches(self.batch_size, self.training_sequence_length, rng):
             ais, features = self._encode_sequences(batch)
-            loss, stop = self._ppo_minibatch_loss(ais, features, batch, clip_range, clip_range_vf)  # type: ignore[arg-type]
-            if stop:
-                return False
-            total_loss = loss + self._ais_minibatch_loss(ais, batch) if self.use_ais_loss else loss
-            self.policy.optimizer.zero_grad()
-            if ais_optimizer is not None:
-                ais_optimizer.zero_grad()
-            total_loss.backward()
-            self._step(self.policy.optimizer, self.max_grad_norm, "grad_norm")
-            if ais_optimizer is not None:
-                self._step(ais_optimizer, self.ais_max_grad_norm, "ais_grad_norm")
-            self._last_loss = loss.detach()
-        return True
+            ppo_loss = None
+            if ppo_running:
+                ppo_loss, stop = self._ppo_minibatch_loss(ais, features, batch, clip_range, clip_range_vf)  # type: ignore[arg-type]
+                if stop:
+                    ppo_running, ppo_loss = False, None
+                    if not self.use_ais_loss:
+                        return False
+            ais_loss = self._ais_minibatch_loss(ais, batch) if self.use_ais_loss else None
+            self._step_losses(ppo_loss, ais_loss)
+            if ppo_loss is not None:
+                self._last_loss = ppo_loss.detach()
+        return ppo_running
+
+    def _step_losses(self, ppo_loss: th.Tensor | None, ais_loss: th.Tensor | None) -> None:
+        """
+        Step each optimiser on the gradient of its own loss. Their shared parameters (GRU, features extractor) get
+        both steps, each computed at the same parameters, so PPO's step is GRU-PPO's and the AIS's adds to it.
+        """
+        steps = [
+            (loss, optimizer, max_norm, statistic)
+            for loss, optimizer, max_norm, statistic in (
+                (ppo_loss, self.policy.optimizer, self.max_grad_norm, "grad_norm"),
+                (ais_loss, self.policy.ais_optimizer, self.ais_max_grad_norm, "ais_grad_norm"),
+            )
+            if loss is not None and optimizer is not None
+        ]
+        gradients = []
+        for i, (loss, optimizer, _, _) in enumerate(steps):
+            parameters = [p for group in optimizer.param_groups for p in group["params"]]
+            # Both gradients before either step (the steps change the GRU in place).
+            grads = th.autograd.grad(loss, parameters, retain_graph=i + 1 < len(steps), allow_unused=True)
+            gradients.append((parameters, grads))
+        for (_, optimizer, max_norm, statistic), (parameters, grads) in zip(steps, gradients):
+            for parameter, grad in zip(parameters, grads):
+                parameter.grad = grad
+            self._step(optimizer, max_norm, statistic)
 
     def train(self) -> None:
         """Update the AIS generator and the actor-critic with the current rollout buffer."""
@@ -714,7 +809,7 @@ class AISPPO(PPO):
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)  # type: ignore[operator]
         # Drawn from NumPy's global generator, so set_random_seed() makes the minibatch order reproducible.
         rng = np.random.default_rng(np.random.randint(2**31))
-        self.rollout_buffer.prepare_sequences(self.sequence_length)
+        self.rollout_buffer.prepare_sequences(self.training_sequence_length)
         self._train_stats = {key: [] for key in self._TRAIN_STATISTICS}
         self._last_loss = th.zeros(())
         self._epoch_losses: list[tuple[str, th.Tensor, dict[str, th.Tensor]]] = []
@@ -727,11 +822,11 @@ class AISPPO(PPO):
                 ppo_running = self._detached_epoch(
                     rng, ppo_running and epoch < self.n_epochs, epoch < ais_epochs, clip_range, clip_range_vf
                 )
-            elif epoch < self.n_epochs:
-                ppo_running = self._coupled_epoch(rng, epoch, clip_range, clip_range_vf)
+            else:
+                ppo_running = self._coupled_epoch(rng, epoch, ppo_running and epoch < self.n_epochs, clip_range, clip_range_vf)
             self._check_losses(deferred=True)
             self._n_updates += 1
-            if not ppo_running and not (self.policy.detach_ais and epoch + 1 < ais_epochs):
+            if not ppo_running and epoch + 1 >= ais_epochs:
                 break
         self._record_train_stats(clip_range, clip_range_vf)
 

@@ -97,8 +97,9 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     :param gru_hidden_size: Size of the GRU hidden state, i.e. of the AIS z_t (paper: 256)
     :param predictor_net_arch: Hidden layers of the reward and next-state predictors
     :param detach_ais: Stop the PPO loss from reaching the GRU (paper's Algorithm 1). False: PPO gradients flow
-        into the GRU too (the GRU-PPO baseline); with the AIS loss on, the GRU stays an AIS parameter, so those
-        gradients are stepped by the AIS optimiser at the AIS learning rate
+        into the GRU too (the GRU-PPO baseline); with the AIS loss on, the GRU (and its features extractor) is then a
+        parameter of both optimisers: PPO's gradient is stepped by the PPO optimiser (PPO's learning rate and
+        clipping, as GRU-PPO), the AIS loss's by the AIS optimiser (its own rate and clipping)
     :param use_ais_loss: Build the AIS predictors and train the GRU with the AIS loss (set by the algorithm)
     :param transition_head: Form of P̂: ``"mean"`` (energy MMD), ``"gaussian"`` (diagonal Gaussian) or
         ``"mixture"`` (mixture of diagonal Gaussians); set by the algorithm from its ``ais_ipm``
@@ -269,11 +270,15 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
     def ppo_parameters(self) -> list[nn.Parameter]:
         """
-        Parameters stepped by the PPO optimiser: actor and critic, plus the GRU when there is no AIS loss.
+        Parameters stepped by the PPO optimiser: actor and critic, plus the features extractor and GRU whenever PPO's
+        gradients reach them (``detach_ais=False``, with or without the AIS loss).
 
         :return: list of parameters
         """
         ais_ids = {id(p) for p in self.ais_parameters()}
+        if not self.detach_ais:
+            # Shared with the AIS optimiser: each steps its own loss's gradient of the GRU (AISPPO._coupled_epoch).
+            ais_ids -= {id(p) for module in self._history_compressor_modules() for p in module.parameters()}
         return [p for p in self.parameters() if id(p) not in ais_ids and p.requires_grad]  # not the frozen target
 
     def _get_constructor_parameters(self) -> dict[str, Any]:

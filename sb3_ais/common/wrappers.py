@@ -7,8 +7,9 @@ which SB3 policies do not take, and some tasks are only solvable when the agent 
 need the bare POPGym env (not the one ``gym.make`` returns) and still produce ``Tuple`` spaces, so this module
 provides a wrapper that gives SB3 a ``MultiDiscrete`` observation, and one that gives the same as one-hot ``Box``
 (what SB3's policies make of a ``MultiDiscrete`` anyway; frame-stacking and sb3-contrib's RecurrentPPO, which fails
-on ``MultiDiscrete`` observations, need a ``Box``). ``popgym_observation`` picks the encoding a POPGym task needs from its spaces; it is the wrapper of
-the shared POPGym entries, and any of them can be used through rl-zoo's ``env_wrapper``:
+on ``MultiDiscrete`` observations, need a ``Box``). ``popgym_observation`` picks the encoding a POPGym task needs
+from its spaces; it is the wrapper of the shared POPGym entries, and any of them can be used through rl-zoo's
+``env_wrapper``:
 
 .. code-block:: yaml
 
@@ -21,6 +22,8 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 
 def _discrete_sizes(space: spaces.Space, what: str) -> list[int]:
@@ -143,3 +146,73 @@ def popgym_observation(env: gym.Env) -> gym.Env:
             )
         return env
     return OneHotObservation(env, previous_action=previous_action)
+
+
+class VecMultiDiscreteObservation(VecEnvWrapper):
+    """
+    A vectorised env's ``Tuple`` observation (discrete throughout) as one ``MultiDiscrete``, terminal observations
+    included: how AISPPO and GRUPPO take ``Tuple`` observations, as SB3 takes ``Discrete`` and ``MultiDiscrete`` ones
+    (their policies then one-hot encode each component).
+
+    :param venv: the vectorised environment
+    """
+
+    def __init__(self, venv: VecEnv) -> None:
+        self.tuple_space = venv.observation_space
+        sizes = _discrete_sizes(self.tuple_space, "VecMultiDiscreteObservation: the observation space")
+        super().__init__(venv, observation_space=spaces.MultiDiscrete(sizes))
+
+    def encode(self, observation: Any) -> np.ndarray:
+        """
+        :param observation: one observation of the ``Tuple`` space
+        :return: its components as one integer vector
+        """
+        return np.asarray(_discrete_values(self.tuple_space, observation), dtype=np.int64)
+
+    def _encode_batch(self, observations: tuple) -> np.ndarray:
+        return tuple_observations_to_multidiscrete(self.tuple_space, observations)
+
+    def reset(self) -> np.ndarray:
+        return self._encode_batch(self.venv.reset())
+
+    def step_wait(self) -> VecEnvStepReturn:
+        observations, rewards, dones, infos = self.venv.step_wait()
+        for info in infos:
+            if "terminal_observation" in info:
+                info["terminal_observation"] = self.encode(info["terminal_observation"])
+        return self._encode_batch(observations), rewards, dones, infos
+
+
+def tuple_observations_to_multidiscrete(space: spaces.Tuple, observations: tuple) -> np.ndarray:
+    """
+    Observations of a ``Tuple`` space (discrete throughout) as integer vectors, one observation or a batch.
+
+    :param space: the ``Tuple`` space
+    :param observations: one observation (a tuple of integers or integer arrays), or a batch as vectorised envs give
+        it (a tuple of per-component arrays whose first axis is the batch)
+    :return: shape ``(n_components,)`` for one observation, ``(batch, n_components)`` for a batch
+    """
+    if space.contains(_as_space_values(space, observations)):
+        return np.asarray(_discrete_values(space, observations), dtype=np.int64)
+    parts = _flat_parts(observations)
+    n = len(np.asarray(parts[0]))
+    return np.concatenate([np.asarray(part).reshape(n, -1) for part in parts], axis=1).astype(np.int64)
+
+
+def _as_space_values(space: spaces.Space, value: Any) -> Any:
+    # Python ints and NumPy arrays as the space's own types, so that contains() tells one observation from a batch.
+    if isinstance(space, spaces.Tuple):
+        if not isinstance(value, tuple) or len(value) != len(space.spaces):
+            return None
+        return tuple(_as_space_values(part, item) for part, item in zip(space.spaces, value))
+    array = np.asarray(value)
+    if isinstance(space, spaces.Discrete):
+        return np.int64(array) if array.ndim == 0 else None
+    return array.astype(space.dtype) if array.shape == space.shape else None
+
+
+def _flat_parts(observations: Any) -> list[Any]:
+    """The per-component arrays of a batch of nested-``Tuple`` observations, in the order of ``_discrete_sizes``."""
+    if isinstance(observations, tuple):
+        return [part for item in observations for part in _flat_parts(item)]
+    return [observations]

@@ -1,0 +1,49 @@
+# The memory default of AISPPO (issue "AISPPO on memory tasks"), selection round: one factor at a time from the shipped
+# POPGym entry, on the six POPGym tasks of the memory study and the two rl-zoo NoVel tasks, seeds 0-1. These tasks
+# and seeds choose; the test study (memory_test) reports on others.
+kind: selection
+description: >
+  Which changes to the shipped POPGym entry make AISPPO keep what the task needs? One factor at a time: whole-episode
+  training sequences (sequence_length 'episode'), PPO's gradients into the GRU as well (detach_ais=False, with each
+  optimiser stepping its own loss's gradient), then the best combination.
+results: benchmarks/results/memory_selection
+seeds: [0, 1]
+budget: 500000
+eval_freq: 10000
+eval_episodes: 10
+tasks:
+  popgym-RepeatPreviousEasy-v0:
+  popgym-CountRecallEasy-v0:
+  popgym-AutoencodeEasy-v0:
+  popgym-PositionOnlyCartPoleEasy-v0:
+  popgym-NoisyPositionOnlyPendulumEasy-v0:
+  popgym-BattleshipEasy-v0:
+  # rl-zoo's budgets and the learning study's evaluation (the shipped entry's jobs are that study's).
+  CartPoleNoVel-v1: {budget: 100000, eval_episodes: 5}
+  PendulumNoVel-v1: {budget: 100000, eval_episodes: 5}
+rows:
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO, shipped entry
+    # Its seed 0-1 jobs are the memory study's (POPGym; rerun on a later commit, they gave the same returns to the
+    # last digit) and the learning study's (NoVel): not run again.
+    results_from:
+      default: benchmarks/results/memory_500k
+      CartPoleNoVel-v1: benchmarks/results/learning
+      PendulumNoVel-v1: benchmarks/results/learning
+  memory_episode:
+    config: ais_ppo
+    overrides: ["sequence_length:'episode'"]
+    label: AISPPO, whole-episode sequences
+  memory_undetached:
+    config: ais_ppo
+    overrides: ["policy_kwargs.detach_ais:False"]
+    label: AISPPO, PPO's gradients into the GRU too
+rule: >
+  Written before the jobs ran. A row's score is POPGym's normalised mean over the six POPGym tasks: the mean of its
+  per-task median MMER over seeds 0-1. A factor is adopted if its score is at least 0.03 above the shipped entry's and,
+  on each NoVel task, its median final return is not below the shipped entry's by more than a tenth of the task's range
+  (CartPoleNoVel 50 of 0 to 500, PendulumNoVel 150 of -1500 to 0). Adopted factors are then combined; the combination
+  replaces the best adopted factor if its score is at least 0.03 above that factor's, under the same NoVel condition.
+  With no factor adopted, the memory default stays the shipped entry.
+outcome:

@@ -1,0 +1,32 @@
+# The memory test table (issue "AISPPO on memory tasks"): every row on the same shared POPGym entry, on tasks and
+# seeds that chose nothing (the selection study, memory_selection, chose AISPPO's memory default on other tasks and
+# seeds 0-1). The README's memory claims come from this table.
+kind: study
+description: >
+  PPO, PPO with 4 and 16 stacked frames, RecurrentPPO, GRU-PPO and AISPPO on six POPGym tasks none of them was chosen
+  on, seeds 10-12, 500k steps, the memory study's evaluation.
+results: benchmarks/results/memory_test_500k
+seeds: [10, 11, 12]
+budget: 500000
+eval_freq: 10000
+eval_episodes: 10
+tasks:
+  popgym-PositionOnlyPendulumEasy-v0:
+  popgym-NoisyPositionOnlyCartPoleEasy-v0:
+  popgym-MultiarmedBanditEasy-v0:
+  popgym-ConcentrationEasy-v0:
+  popgym-RepeatPreviousMedium-v0:
+  popgym-CountRecallMedium-v0:
+rows:
+  ppo:
+    config: ppo
+    label: PPO
+  ppo_frame_stack_4:
+    config: ppo_frame_stack_4
+    label: PPO, 4 frames
+  ppo_frame_stack_16:
+    config: ppo_frame_stack_16
+    label: PPO, 16 frames
+  ppo_lstm:
+    config: ppo_lstm
+    label: RecurrentPPO

@@ -1,0 +1,34 @@
+# Fresh seeds for the six-task MuJoCo table (issue "MuJoCo claims that survive a sceptical reader"): the shipped
+# entries of AISPPO and GRU-PPO, tuned PPO, and PPO with AISPPO's settings on Ant-v5, on seeds that chose nothing,
+# with the code a user installs. The six-task study's seeds 0-2 chose the shipped entries (a selection result).
+kind: study
+description: >
+  The shipped MuJoCo entries of AISPPO and GRU-PPO against tuned PPO (and, on Ant-v5, which has no tuned PPO, PPO with
+  AISPPO's own settings) on fresh seeds 3-5 at 300k steps, the six-task study's evaluation. These seeds are never
+  used to choose anything.
+results: benchmarks/results/mujoco_fresh_300k
+seeds: [3, 4, 5]
+budget: 300000
+eval_freq: 10000
+eval_episodes: 5
+tasks:
+  HalfCheetah-v5:
+  Hopper-v5:
+  Swimmer-v5:
+  Ant-v5:
+  Humanoid-v5:
+  Walker2d-v5:
+rows:
+  ppo:
+    config: ppo
+    label: PPO (rl-zoo's tuned entries)
+  gru_ppo:
+    config: gru_ppo
+    label: GRU-PPO (shipped entries, no AIS loss)
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO (shipped entries)
+  ppo_ais_settings:
+    config: ppo_ais_settings
+    label: PPO with AISPPO's settings
+    tasks: [Ant-v5]
