@@ -263,3 +263,20 @@ def test_callback_stopping_the_rollout_keeps_the_state_in_step_with_the_last_obs
     with th.no_grad():
         recomputed = model.policy.gru_step(th.as_tensor(model._last_obs), hidden, previous_action)
     assert th.allclose(recomputed, callback.new_hidden[4], atol=1e-6)
+
+
+def test_encode_rollout_runs_the_extractor_in_chunks_with_the_same_result(monkeypatch):
+    from sb3_ais.ais_ppo import ais_ppo as module
+
+    # "stored" leaves the start states as they are, so that the two passes start from the same ones.
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, sequence_start_states="stored", **FAST)
+    model.learn(FAST["n_steps"])
+    whole_ais, whole_features = model.encode_rollout()
+    calls = []
+    extract = model.policy.extract_features
+    monkeypatch.setattr(model.policy, "extract_features", lambda obs: calls.append(len(obs)) or extract(obs))
+    monkeypatch.setattr(module, "ENCODE_CHUNK_SIZE", 24)
+    chunked_ais, chunked_features = model.encode_rollout()
+    assert calls == [24, 24, 16]  # 64 steps in chunks of 24
+    th.testing.assert_close(chunked_ais, whole_ais)
+    th.testing.assert_close(chunked_features, whole_features)

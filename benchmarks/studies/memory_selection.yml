@@ -5,7 +5,10 @@ kind: selection
 description: >
   Which changes to the shipped POPGym entry make AISPPO keep what the task needs? One factor at a time: whole-episode
   training sequences (sequence_length 'episode'), PPO's gradients into the GRU as well (detach_ais=False, with each
-  optimiser stepping its own loss's gradient), then the best combination.
+  optimiser stepping its own loss's gradient), the next AIS as P̂'s target instead of the next observation
+  (ais_next_state_target 'latent', Polyak rate 0.005), the reward loss weighted up (λ 0.9 instead of the entry's 0.7;
+  POPGym's next observations are mostly unpredictable noise, its rewards carry what the task needs), then the best
+  combination.
 results: benchmarks/results/memory_selection
 seeds: [0, 1]
 budget: 500000
@@ -39,6 +42,14 @@ rows:
     config: ais_ppo
     overrides: ["policy_kwargs.detach_ais:False"]
     label: AISPPO, PPO's gradients into the GRU too
+  memory_latent:
+    config: ais_ppo
+    overrides: ["ais_next_state_target:'latent'"]
+    label: AISPPO, latent next-state target
+  memory_lambda_09:
+    config: ais_ppo
+    overrides: ["ais_lambda:0.9"]
+    label: AISPPO, λ 0.9 (reward loss weighted up)
 rule: >
   Written before the jobs ran. A row's score is POPGym's normalised mean over the six POPGym tasks: the mean of its
   per-task median MMER over seeds 0-1. A factor is adopted if its score is at least 0.03 above the shipped entry's and,

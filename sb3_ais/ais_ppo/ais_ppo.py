@@ -25,7 +25,7 @@ from sb3_ais.common.buffers import (
     next_observations_from_step,
 )
 from sb3_ais.common.ipm import IPM_NAMES, KERNELS, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
-from sb3_ais.common.policies import AISActorCriticPolicy
+from sb3_ais.common.policies import NEXT_STATE_TARGETS, AISActorCriticPolicy
 from sb3_ais.common.sequences import scatter_to_sequences
 from sb3_ais.common.wrappers import VecMultiDiscreteObservation, is_discrete_space, tuple_observations_to_multidiscrete
 
@@ -35,6 +35,8 @@ SEQUENCE_START_STATES = ("chained", "exact", "stored")
 # sequence_length="episode": sequences are cut only at episode starts and at the rollout's ends (whole episode
 # segments, as sb3-contrib's RecurrentPPO trains its LSTM), so the gradient reaches a cue anywhere before a step.
 WHOLE_EPISODES = "episode"
+# Observations per features-extractor call in the no-grad pass over the whole rollout (encode_rollout).
+ENCODE_CHUNK_SIZE = 1024
 
 
 def resolve_sequence_length(sequence_length: int | str, n_steps: int) -> int:
@@ -53,7 +55,7 @@ def resolve_sequence_length(sequence_length: int | str, n_steps: int) -> int:
 
 
 # Policy keyword arguments that AISPPO derives from its own parameters.
-_ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components")
+_ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components", "next_state_target")
 
 
 class PPOSamples(NamedTuple):
@@ -85,7 +87,13 @@ def _check_ais_parameters(
     ais_max_grad_norm: float | None,
     ais_mmd_samples: int,
     ais_mixture_components: int,
+    ais_next_state_target: str,
+    ais_target_tau: float,
 ) -> None:
+    if ais_next_state_target not in NEXT_STATE_TARGETS:
+        raise ValueError(f"ais_next_state_target must be one of {NEXT_STATE_TARGETS}, got {ais_next_state_target!r}")
+    if not 0.0 < ais_target_tau <= 1.0:
+        raise ValueError(f"ais_target_tau must be in (0, 1], got {ais_target_tau}")
     if not 0.0 <= ais_lambda <= 1.0:
         raise ValueError(f"ais_lambda must be in [0, 1], got {ais_lambda}")
     if ais_ipm not in IPM_NAMES:
@@ -188,6 +196,11 @@ class AISPPO(PPO):
         median distance between the minibatch's next-state targets, recomputed for every minibatch)
     :param ais_mmd_samples: Samples of P̂ per step for the Gaussian and Laplace MMD estimates (>= 2)
     :param ais_mixture_components: Number of Gaussians of P̂ for ``"kl_mixture"``
+    :param ais_next_state_target: What P̂ predicts: ``"observation"`` (the next observation, the paper's AIS) or
+        ``"latent"`` (the next AIS, from a copy of the extractor and GRU that follows them slowly: a self-predictive
+        AIS, Subramanian et al. 2022, Ni et al. 2024; for images it replaces the frozen random extractor copy)
+    :param ais_target_tau: Polyak rate of the latent target after every AIS step (1: the online GRU itself,
+        without gradient)
     :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline (and lets PPO
         gradients into the GRU unless ``policy_kwargs["detach_ais"]`` says otherwise)
     :param sequence_length: Longest training sequence (truncated backpropagation through time); sequences also
@@ -245,6 +258,8 @@ class AISPPO(PPO):
         ais_kernel_bandwidth: float | str = "median",
         ais_mmd_samples: int = 8,
         ais_mixture_components: int = 5,
+        ais_next_state_target: str = "observation",
+        ais_target_tau: float = 0.005,
         use_ais_loss: bool = True,
         sequence_length: int | str | None = None,
         stats_window_size: int = 100,
@@ -259,8 +274,9 @@ class AISPPO(PPO):
         _check_positive_rate("learning_rate", learning_rate)
         _check_positive_rate("ais_learning_rate", ais_learning_rate)
         _check_ais_parameters(
-            ais_lambda, ais_ipm, ais_kernel_bandwidth, ais_max_grad_norm, ais_mmd_samples, ais_mixture_components
-        )
+            ais_lambda, ais_ipm, ais_kernel_bandwidth, ais_max_grad_norm, ais_mmd_samples, ais_mixture_components,
+            ais_next_state_target, ais_target_tau,
+        )  # fmt: skip
         policy_kwargs = dict(policy_kwargs or {})
         if sequence_length is None:
             detached = policy_kwargs.get("detach_ais", use_ais_loss)
@@ -291,6 +307,8 @@ class AISPPO(PPO):
         self.ais_kernel_bandwidth = ais_kernel_bandwidth
         self.ais_mmd_samples = ais_mmd_samples
         self.ais_mixture_components = ais_mixture_components
+        self.ais_next_state_target = ais_next_state_target
+        self.ais_target_tau = ais_target_tau
         self.use_ais_loss = use_ais_loss
         self.sequence_length = sequence_length
         self._last_gru_state: tuple[th.Tensor, th.Tensor] | None = None
@@ -389,6 +407,7 @@ class AISPPO(PPO):
             "use_ais_loss": self.use_ais_loss,
             "transition_head": TRANSITION_HEAD_FOR_IPM[self.ais_ipm],
             "n_mixture_components": self.ais_mixture_components,
+            "next_state_target": self.ais_next_state_target,
         }
         if not self.use_ais_loss:
             self.policy_kwargs.setdefault("detach_ais", False)
@@ -536,13 +555,31 @@ class AISPPO(PPO):
     # PPO's step minibatches (and fresh sequence-start states); the AIS trains on its own sequence minibatches.
     # Undetached (GRU-PPO): one GRU pass per sequence minibatch feeds both losses.
     # ----------------------------------------------------------------------------------------------------------------
-    def _encode_sequences(self, batch: AISRolloutBufferSamples | SequenceInputs) -> tuple[th.Tensor, th.Tensor]:
-        """AIS and features of every valid step of a batch of sequences (the GRU's one call for them)."""
+    def _encode_sequences(
+        self, batch: AISRolloutBufferSamples | SequenceInputs, chunk_size: int | None = None
+    ) -> tuple[th.Tensor, th.Tensor]:
+        """
+        AIS and features of every valid step of a batch of sequences (the GRU's one call for them).
+
+        :param chunk_size: run the features extractor on at most this many observations at a time (None: all at
+            once); bounds the memory of a whole-rollout pass over images
+        """
         mask = batch.sequence_mask
-        features = self.policy.extract_features(batch.observations)  # type: ignore[arg-type]
+        features = self._extract_features(batch.observations, chunk_size)
         padded_features = scatter_to_sequences(features, mask)
         previous_actions = scatter_to_sequences(batch.previous_actions, mask)
         return self.policy.encode_sequences(padded_features, previous_actions, batch.initial_hidden)[mask], features
+
+    def _extract_features(self, observations: th.Tensor | dict[str, th.Tensor], chunk_size: int | None) -> th.Tensor:
+        n = len(next(iter(observations.values())) if isinstance(observations, dict) else observations)
+        if chunk_size is None or n <= chunk_size:
+            return self.policy.extract_features(observations)  # type: ignore[arg-type]
+        chunks = []
+        for start in range(0, n, chunk_size):
+            part = slice(start, start + chunk_size)
+            chunk = {k: v[part] for k, v in observations.items()} if isinstance(observations, dict) else observations[part]
+            chunks.append(self.policy.extract_features(chunk))  # type: ignore[arg-type]
+        return th.cat(chunks)
 
     def encode_rollout(self) -> tuple[th.Tensor, th.Tensor]:
         """
@@ -562,7 +599,8 @@ class AISPPO(PPO):
         assert layout is not None
         with th.no_grad():
             batch = buffer.sequence_inputs(layout, np.arange(layout.n_sequences))
-            ais_in_order, features_in_order = self._encode_sequences(batch)
+            # 2048 x 8 Atari frames are ~1.8 GB as float32 features input: the extractor runs on chunks of them.
+            ais_in_order, features_in_order = self._encode_sequences(batch, chunk_size=ENCODE_CHUNK_SIZE)
             order = batch.flat_indices
             ais = th.empty_like(ais_in_order).index_copy_(0, order, ais_in_order)
             features = th.empty_like(features_in_order).index_copy_(0, order, features_in_order)
@@ -588,7 +626,7 @@ class AISPPO(PPO):
         """
         encoded_actions = self.policy.action_encoder(batch.actions)
         reward_loss = F.mse_loss(self.policy.predict_reward(ais, encoded_actions), batch.ais_rewards)
-        next_state = self.policy.next_state_target(batch.next_observations)
+        next_state = self.policy.next_state_target(batch.next_observations, ais, encoded_actions)
         bandwidth = 1.0 if self.ais_kernel_bandwidth == "median" else float(self.ais_kernel_bandwidth)
         if self.ais_ipm in KERNELS and self.ais_kernel_bandwidth == "median" and next_state.shape[0] > 1:
             bandwidth = median_heuristic_bandwidth(next_state)  # only the kernel IPMs have a bandwidth
@@ -741,6 +779,7 @@ class AISPPO(PPO):
                 self.policy.ais_optimizer.zero_grad()
                 ais_loss.backward()
                 self._step(self.policy.ais_optimizer, self.ais_max_grad_norm, "ais_grad_norm")
+                self.policy.update_ais_target(self.ais_target_tau)
         return ppo_running
 
     def _coupled_epoch(
@@ -796,6 +835,8 @@ class AISPPO(PPO):
             for parameter, grad in zip(parameters, grads):
                 parameter.grad = grad
             self._step(optimizer, max_norm, statistic)
+        if ais_loss is not None:
+            self.policy.update_ais_target(self.ais_target_tau)
 
     def train(self) -> None:
         """Update the AIS generator and the actor-critic with the current rollout buffer."""

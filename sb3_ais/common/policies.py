@@ -34,6 +34,7 @@ from stable_baselines3.common.torch_layers import (
     create_mlp,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from stable_baselines3.common.utils import polyak_update
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from torch import nn
 
@@ -47,6 +48,9 @@ from sb3_ais.common.ipm import (
 )
 
 TRANSITION_HEADS = ("mean", "gaussian", "mixture")
+# What P̂ predicts: the next observation (its features; the paper's AIS) or the next AIS itself as a slowly moving
+# target network computes it (a self-predictive AIS: Subramanian et al., JMLR 2022; Ni et al., ICLR 2024).
+NEXT_STATE_TARGETS = ("observation", "latent")
 # What the actor and critic read: the AIS alone (the paper's "replacing" the feature layers) or the AIS next to the
 # current observation's features (the paper's "augmenting").
 ACTOR_CRITIC_INPUTS = ("ais", "ais_and_features")
@@ -110,6 +114,9 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         observation) the next-state head predicts; None: all of them. For observations that list the Markov state
         next to quantities computed from it (MuJoCo's Humanoid: qpos and qvel, then body inertias, velocities and
         contact forces), the state's indices alone are enough for the AIS
+    :param next_state_target: What P̂ predicts: ``"observation"`` (s_{t+1}, the paper's AIS) or ``"latent"`` (the
+        next AIS from a target extractor and GRU that follow the online ones by Polyak averaging; set by the
+        algorithm from its ``ais_next_state_target``)
     """
 
     def __init__(
@@ -139,6 +146,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         n_mixture_components: int = 5,
         actor_critic_input: str = "ais",
         next_state_indices: list[int] | None = None,
+        next_state_target: str = "observation",
     ):
         if actor_critic_input not in ACTOR_CRITIC_INPUTS:
             raise ValueError(f"actor_critic_input must be one of {ACTOR_CRITIC_INPUTS}, got {actor_critic_input!r}")
@@ -148,6 +156,12 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             raise ValueError(f"transition_head must be one of {TRANSITION_HEADS}, got {transition_head!r}")
         if n_mixture_components < 1:
             raise ValueError(f"n_mixture_components must be >= 1, got {n_mixture_components}")
+        if next_state_target not in NEXT_STATE_TARGETS:
+            raise ValueError(f"next_state_target must be one of {NEXT_STATE_TARGETS}, got {next_state_target!r}")
+        if next_state_target == "latent" and next_state_indices is not None:
+            raise ValueError(
+                "next_state_indices selects entries of the observation: it has no meaning for next_state_target='latent'"
+            )
         if not share_features_extractor:
             raise ValueError("share_features_extractor=False is not supported: actor and critic share the GRU (the AIS)")
         if not use_ais_loss and detach_ais:
@@ -167,6 +181,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         self.n_mixture_components = n_mixture_components
         self.actor_critic_input = actor_critic_input
         self.next_state_indices = None if next_state_indices is None else [int(index) for index in next_state_indices]
+        self.next_state_target_kind = next_state_target
         # ActorCriticPolicy's constructor, not RecurrentActorCriticPolicy's: that one builds LSTMs this policy does not use.
         ActorCriticPolicy.__init__(
             self,
@@ -215,10 +230,15 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             )
         super()._build(lr_schedule)
         # The next-state target for trainable extractors (images, Dict): a frozen copy (after SB3's initialisation),
-        # so that it cannot collapse with the extractor the AIS loss trains.
+        # so that it cannot collapse with the extractor the AIS loss trains. For the latent target, a copy of the
+        # extractor and the GRU that follows the online ones slowly (update_ais_target).
         self.target_features_extractor: nn.Module | None = None
-        if self.use_ais_loss and any(True for _ in self.features_extractor.parameters()):
+        self.target_gru: nn.GRU | None = None
+        latent = self.use_ais_loss and self.next_state_target_kind == "latent"
+        if latent or (self.use_ais_loss and any(True for _ in self.features_extractor.parameters())):
             self.target_features_extractor = copy.deepcopy(self.features_extractor).requires_grad_(False)
+        if latent:
+            self.target_gru = copy.deepcopy(self.gru).requires_grad_(False)
         # Two optimisers on disjoint parameters (paper: the AIS generator runs on a faster time scale).
         self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
         self.ais_optimizer: th.optim.Optimizer | None = None
@@ -243,7 +263,12 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
     @property
     def next_state_dim(self) -> int:
-        """Size of the next-state target: ``len(next_state_indices)``, or the features' size when all are predicted."""
+        """
+        Size of the next-state target: the AIS's for the latent target, else ``len(next_state_indices)``, or the
+        features' size when all are predicted.
+        """
+        if self.next_state_target_kind == "latent":
+            return self.gru_hidden_size
         return self.features_dim if self.next_state_indices is None else len(self.next_state_indices)
 
     def _next_state_head_size(self) -> int:
@@ -293,6 +318,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
                 n_mixture_components=self.n_mixture_components,
                 actor_critic_input=self.actor_critic_input,
                 next_state_indices=self.next_state_indices,
+                next_state_target=self.next_state_target_kind,
             )
         )
         return data
@@ -539,22 +565,51 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     # ----------------------------------------------------------------------------------------------------------------
     # AIS predictors and losses
     # ----------------------------------------------------------------------------------------------------------------
-    def next_state_target(self, next_obs: PyTorchObs) -> th.Tensor:
+    def next_state_target(
+        self, next_obs: PyTorchObs, ais: th.Tensor | None = None, encoded_actions: th.Tensor | None = None
+    ) -> th.Tensor:
         """
-        What the next-state head predicts: for vector observations the flattened s_{t+1} itself; with a trainable
-        features extractor (images, Dict) the output of its frozen copy on s_{t+1}; in both cases only the entries
-        ``next_state_indices`` names, if given.
+        What the next-state head predicts. ``next_state_target="observation"``: for vector observations the
+        flattened s_{t+1} itself; with a trainable features extractor (images, Dict) the output of its frozen copy on
+        s_{t+1}; in both cases only the entries ``next_state_indices`` names, if given. ``"latent"``: the next AIS
+        as the target extractor and GRU compute it, ``z̄_{t+1} = GRU_target([features_target(s_{t+1}), enc(a_t)], z_t)``
+        (one step from the online z_t, without gradient).
 
         :param next_obs: next observations s_{t+1}
+        :param ais: z_t (needed for the latent target)
+        :param encoded_actions: enc(a_t) (needed for the latent target)
         :return: targets, shape ``(batch, next_state_dim)``
         """
         with th.no_grad():
+            if self.target_gru is not None:
+                if ais is None or encoded_actions is None:
+                    raise ValueError("the latent next-state target needs z_t and enc(a_t)")
+                assert self.target_features_extractor is not None
+                preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
+                gru = self.target_gru
+                gru_input = th.cat([self.target_features_extractor(preprocessed), encoded_actions], dim=1)
+                hidden = ais.detach()
+                return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
             if self.target_features_extractor is None:
                 target = self.extract_features(next_obs)
             else:
                 preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
                 target = self.target_features_extractor(preprocessed)
             return target if self.next_state_indices is None else target[:, self.next_state_indices]
+
+    def update_ais_target(self, tau: float) -> None:
+        """
+        Move the latent target's extractor and GRU towards the online ones (Polyak averaging), after an AIS step;
+        nothing for the observation target (its image copy stays frozen).
+
+        :param tau: the fraction of the way to move (1: copy)
+        """
+        if self.target_gru is None:
+            return
+        assert self.target_features_extractor is not None
+        online = [*self.features_extractor.parameters(), *self.gru.parameters()]
+        target = [*self.target_features_extractor.parameters(), *self.target_gru.parameters()]
+        polyak_update(online, target, tau)
 
     def predict_reward(self, ais: th.Tensor, encoded_actions: th.Tensor) -> th.Tensor:
         """

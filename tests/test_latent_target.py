@@ -1,0 +1,97 @@
+"""ais_next_state_target="latent": P̂ predicts the next AIS as a slowly following target extractor and GRU compute it."""
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_ais import AISPPO
+from tests.conftest import FAST
+from tests.helpers import SpaceEnv
+
+
+def _latent(tau: float = 0.05, **kwargs) -> AISPPO:
+    return AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_next_state_target="latent", ais_target_tau=tau, **FAST, **kwargs)
+
+
+def test_the_target_is_one_target_gru_step_from_the_online_ais():
+    model = _latent()
+    model.learn(FAST["n_steps"])  # online and target weights now differ
+    policy = model.policy
+    assert not th.equal(policy.gru.weight_hh_l0, policy.target_gru.weight_hh_l0)
+    batch = next(model.rollout_buffer.sequence_minibatches(32, 8, np.random.default_rng(0)))
+    ais, _ = model._encode_sequences(batch)
+    encoded = policy.action_encoder(batch.actions)
+    target = policy.next_state_target(batch.next_observations, ais, encoded)
+    # By hand: nn.GRU with the target's weights, one step from z_t on [s_{t+1}, enc(a_t)] (Pendulum: features = obs).
+    gru = th.nn.GRU(policy.target_gru.input_size, policy.target_gru.hidden_size, batch_first=True)
+    gru.load_state_dict(policy.target_gru.state_dict())
+    with th.no_grad():
+        expected, _ = gru(th.cat([batch.next_observations, encoded], dim=1).unsqueeze(1), ais.detach().unsqueeze(0))
+    th.testing.assert_close(target, expected.squeeze(1), rtol=1e-5, atol=1e-6)
+    assert not target.requires_grad and target.shape == (ais.shape[0], 16)
+    assert policy.next_state_head[-1].out_features == 16  # P̂ predicts an AIS, not an observation
+
+
+@pytest.mark.parametrize("tau", [1.0, 0.1])
+def test_the_target_follows_the_online_gru_by_polyak_averaging(tau):
+    model = _latent(tau)
+    policy = model.policy
+    online_before = [p.detach().clone() for p in policy.gru.parameters()]
+    target_before = [p.detach().clone() for p in policy.target_gru.parameters()]
+    assert all(th.equal(a, b) for a, b in zip(online_before, target_before))  # a copy at construction
+    steps = []
+    original = policy.update_ais_target
+
+    def recording(rate):
+        steps.append([p.detach().clone() for p in policy.gru.parameters()])
+        original(rate)
+
+    policy.update_ais_target = recording
+    model.learn(FAST["n_steps"])
+    assert len(steps) >= 2
+    expected = target_before
+    for online in steps:
+        expected = [(1 - tau) * t + tau * o for t, o in zip(expected, online)]
+    for got, want in zip(policy.target_gru.parameters(), expected):
+        th.testing.assert_close(got, want, rtol=1e-5, atol=1e-6)
+    if tau == 1.0:
+        assert all(th.equal(t, o) for t, o in zip(policy.target_gru.parameters(), policy.gru.parameters()))
+    else:
+        assert not th.equal(policy.target_gru.weight_hh_l0, policy.gru.weight_hh_l0)
+
+
+def test_latent_target_parameters_belong_to_no_optimiser_and_round_trip(tmp_path):
+    model = _latent()
+    model.learn(FAST["n_steps"])
+    policy = model.policy
+    target = {id(p) for p in [*policy.target_gru.parameters(), *policy.target_features_extractor.parameters()]}
+    optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
+    assert target and target.isdisjoint(optimised)
+    model.save(tmp_path / "latent.zip")
+    loaded = AISPPO.load(tmp_path / "latent.zip")
+    assert loaded.ais_next_state_target == "latent" and loaded.ais_target_tau == 0.05
+    for a, b in zip(policy.target_gru.parameters(), loaded.policy.target_gru.parameters()):
+        assert th.equal(a, b)
+
+
+def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without():
+    image = spaces.Box(0, 255, (36, 36, 3), np.uint8)
+    kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
+    for kind, moves in (("observation", False), ("latent", True)):
+        env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
+        model = AISPPO("CnnAISGRUPolicy", env, seed=0, ais_next_state_target=kind, ais_target_tau=0.5, **kwargs)
+        before = [p.detach().clone() for p in model.policy.target_features_extractor.parameters()]
+        model.learn(FAST["n_steps"])
+        after = list(model.policy.target_features_extractor.parameters())
+        assert any(not th.equal(b, a) for b, a in zip(before, after)) is moves, kind
+
+
+def test_latent_target_settings_are_checked():
+    with pytest.raises(ValueError, match="ais_next_state_target must be one of"):
+        AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="state")
+    with pytest.raises(ValueError, match=r"ais_target_tau must be in \(0, 1\]"):
+        AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", ais_target_tau=0.0)
+    with pytest.raises(ValueError, match="next_state_indices .* no meaning"):
+        AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", policy_kwargs=dict(next_state_indices=[0]))
