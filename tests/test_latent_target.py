@@ -93,5 +93,5 @@ def test_latent_target_settings_are_checked():
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="state")
     with pytest.raises(ValueError, match=r"ais_target_tau must be in \(0, 1\]"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", ais_target_tau=0.0)
-    with pytest.raises(ValueError, match="next_state_indices .* no meaning"):
+    with pytest.raises(ValueError, match=r"next_state_indices .* no meaning"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", policy_kwargs=dict(next_state_indices=[0]))
