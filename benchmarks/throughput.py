@@ -9,6 +9,11 @@ enable_critic_lstm=False``), as the learning benchmark runs it; ``RecurrentPPO-t
 ``"chained"``): the cost of refreshing the sequence-start states. ``AISPPO-undetached`` is AISPPO with
 ``policy_kwargs=dict(detach_ais=False)`` (PPO's gradients into the GRU as well); ``AISPPO-state-target`` is that with
 the next-state head on the MuJoCo state entries of the observation only (Humanoid-v5's entry).
+``--setting memory`` measures the memory benchmark's configuration instead: the shared POPGym entry of each config
+file (8 envs x 128 steps, minibatches of 256, 10 epochs; GRU 128 for the GRU methods, RecurrentPPO with its entry's
+LSTM of 128 and critic LSTM), on a POPGym task (``--envs popgym-...``, wrapped as the entry wraps it), with three more
+AISPPO rows: ``AISPPO-episode`` (whole-episode sequences), ``AISPPO-undetached`` and ``AISPPO-latent`` (the latent
+next-state target).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
 drifts of the machine hit all of them alike. Reports min/median/max steps/s, the ratio to PPO of each repeat,
 the time split into rollout collection and update (and, for AISPPO, the update split into AIS and PPO work is
@@ -37,12 +42,67 @@ from sb3_ais import AISPPO, GRUPPO
 
 ALGORITHMS = (
     "PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact", "AISPPO-undetached",
-    "AISPPO-state-target",
+    "AISPPO-state-target", "AISPPO-episode", "AISPPO-latent",
 )  # fmt: skip
 COMMON = dict(n_steps=2048, batch_size=512, n_epochs=12, gamma=0.99, ent_coef=0.0, clip_range=0.2)
+MEMORY_ALGORITHMS = ("PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-episode", "AISPPO-undetached", "AISPPO-latent")
+# rl-zoo-only keys of a config entry (the rest are constructor arguments).
+_ZOO_KEYS = ("policy", "n_timesteps", "normalize", "n_envs", "env_wrapper", "frame_stack")
+
+
+def memory_entry(config: str) -> dict[str, Any]:
+    """
+    The constructor arguments of a config file's shared POPGym entry (``popgym``), policy_kwargs evaluated.
+
+    :param config: ``ppo``, ``ppo_lstm``, ``gru_ppo`` or ``ais_ppo``
+    :return: keyword arguments for the algorithm
+    """
+    import yaml
+    from torch import nn
+
+    folder = (
+        Path(__file__).parent / "hyperparams"
+        if config.startswith("ppo")
+        else Path(__file__).parents[1] / "sb3_ais" / "hyperparams"
+    )
+    entry = dict(yaml.safe_load((folder / f"{config}.yml").read_text())["popgym"])
+    if isinstance(entry.get("policy_kwargs"), str):
+        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
+    return {key: value for key, value in entry.items() if key not in _ZOO_KEYS}
+
+
+def make_memory_model(name: str, env: Any, seed: int):
+    """A model of the memory benchmark's configuration (the shared POPGym entries), for ``--setting memory``."""
+    if name == "PPO":
+        return PPO("MlpPolicy", env, seed=seed, **memory_entry("ppo"))
+    if name == "RecurrentPPO":
+        return RecurrentPPO("MlpLstmPolicy", env, seed=seed, **memory_entry("ppo_lstm"))
+    if name == "GRU-PPO":
+        return GRUPPO("AISGRUPolicy", env, seed=seed, **memory_entry("gru_ppo"))
+    kwargs = memory_entry("ais_ppo")
+    changes = {
+        "AISPPO": {},
+        "AISPPO-episode": {"sequence_length": "episode"},
+        "AISPPO-undetached": {"policy_kwargs": {**kwargs["policy_kwargs"], "detach_ais": False}},
+        "AISPPO-latent": {"ais_next_state_target": "latent"},
+    }
+    if name not in changes:
+        raise ValueError(f"--setting memory has no {name!r} (one of {', '.join(MEMORY_ALGORITHMS)})")
+    return AISPPO("AISGRUPolicy", env, seed=seed, **{**kwargs, **changes[name]})
+
+
+def make_memory_env(env_id: str, seed: int) -> Any:
+    """The POPGym task as the shared entry makes it: 8 envs, its observation encoding."""
+    import popgym  # noqa: F401  (registers the ids)
+
+    from sb3_ais.common.wrappers import popgym_observation
+
+    return make_vec_env(env_id, n_envs=8, seed=seed, wrapper_class=popgym_observation)
 
 
 def make_model(name: str, env: Any, n_envs: int, seed: int):
+    if name in ("AISPPO-episode", "AISPPO-latent"):
+        raise ValueError(f"{name} is a --setting memory row")
     n_steps = max(COMMON["n_steps"] // n_envs, 64)
     kwargs = {**COMMON, "n_steps": n_steps, "seed": seed}
     if name == "PPO":
@@ -136,12 +196,15 @@ def time_phases(model, updates: int) -> dict[str, float]:
         if model.policy.ais_optimizer is not None:
             _timed(model.policy.ais_optimizer, "step", phases, "ais_step_s")
         _timed(th.Tensor, "backward", phases, "backward_s")
+        _timed(th.autograd, "grad", phases, "backward_s")  # the coupled path's two losses' gradients
     steps = updates * model.n_steps * model.n_envs
     start = time.perf_counter()
+    grad = th.autograd.grad
     try:
         model.learn(steps)
     finally:
         th.Tensor.backward = backward
+        th.autograd.grad = grad
     phases["total_s"] = time.perf_counter() - start
     phases["steps_per_s"] = steps / phases["total_s"]
     return phases
@@ -173,14 +236,16 @@ def peak_rss_of_one_update(name: str, env_id: str, threads: int) -> tuple[float,
     return peak, peak - baseline
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=["HalfCheetah-v5", "Hopper-v5"])
     parser.add_argument(
         "--algos",
         nargs="+",
-        default=["PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO"],
+        default=None,
         choices=list(ALGORITHMS),
+        help="default: PPO, both RecurrentPPOs, GRU-PPO and AISPPO (MuJoCo); every memory row (--setting memory)",
     )
     parser.add_argument("--n-envs", nargs="+", type=int, default=[1])
     parser.add_argument("--repeats", type=int, default=3)
@@ -188,7 +253,19 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="torch threads (same for every algorithm)")
     parser.add_argument("--memory", action="store_true", help="also report peak RSS of one rollout+update")
     parser.add_argument("--output", type=Path, default=Path(__file__).parent / "results" / "throughput.json")
+    parser.add_argument(
+        "--setting", choices=("mujoco", "memory"), default="mujoco", help="the paper's MuJoCo one or the POPGym entries'"
+    )
+    return parser
+
+
+def main() -> None:
+    parser = build_parser()
     args = parser.parse_args()
+    if args.setting == "memory":
+        run_memory(args)
+        return
+    args.algos = args.algos or ["PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO"]
     if args.repeats < 1 or args.updates < 1:
         parser.error("--repeats and --updates must be >= 1")
     th.set_num_threads(args.threads)
@@ -282,6 +359,64 @@ def main() -> None:
                 + " | ".join(f"{values[p]:.3f}" for p in UPDATE_PARTS)
                 + f" | {other:.3f} |"
             )
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps(results, indent=2))
+    print(f"\nwrote {args.output}")
+
+
+def run_memory(args: argparse.Namespace) -> None:
+    """``--setting memory``: the shared POPGym entries side by side, repeats interleaved, ratios per repeat."""
+    algos = args.algos or list(MEMORY_ALGORITHMS)
+    th.set_num_threads(args.threads)
+    results: dict[str, Any] = {
+        "config": {
+            name: memory_entry(config) for name, config in (("ppo", "ppo"), ("ppo_lstm", "ppo_lstm"), ("ais_ppo", "ais_ppo"))
+        },
+        "machine": f"{platform.processor() or platform.machine()}, {th.get_num_threads()} torch thread(s)",
+        "command": f"python benchmarks/throughput.py --setting memory --envs {' '.join(args.envs)} --algos {' '.join(algos)} "
+        f"--repeats {args.repeats} --updates {args.updates} --threads {args.threads}",
+        "runs": [],
+    }
+    results["config"] = json.loads(json.dumps(results["config"], default=str))
+    for name in algos:  # one untimed update each: the first model of a process pays one-off start-up costs
+        make_memory_model(name, make_memory_env(args.envs[0], 0), 0).learn(1024)
+    for env_id in args.envs:
+        samples: dict[str, list[dict[str, float]]] = {name: [] for name in algos}
+        for repeat in range(args.repeats):
+            for name in algos:
+                env = make_memory_env(env_id, repeat)
+                samples[name].append(time_phases(make_memory_model(name, env, repeat), args.updates))
+                env.close()
+                print(f"{env_id} repeat {repeat} {name:18s} {samples[name][-1]['steps_per_s']:8.0f} steps/s", flush=True)
+        for name in algos:
+            row: dict[str, Any] = {"env": env_id, "algo": name}
+            for label, reference in (
+                ("steps_per_s", None),
+                ("ratio_to_recurrent_ppo", "RecurrentPPO"),
+                ("ratio_to_aisppo", "AISPPO"),
+            ):
+                if reference is not None and reference not in samples:
+                    continue
+                values = [
+                    s["steps_per_s"] / (1.0 if reference is None else r["steps_per_s"])
+                    for s, r in zip(samples[name], samples[reference or name])
+                ]
+                row[label] = {"min": min(values), "median": statistics.median(values), "max": max(values)}
+            row["collect_s_per_update"] = statistics.median(s["collect_s"] / args.updates for s in samples[name])
+            row["train_s_per_update"] = statistics.median(s["train_s"] / args.updates for s in samples[name])
+            results["runs"].append(row)
+    print("\n| env | algorithm | steps/s (min / median / max) | × RecurrentPPO (median, range) | × AISPPO (median) |")
+    print("|---|---|---|---|---|")
+    for row in results["runs"]:
+        s, r = (
+            row["steps_per_s"],
+            row.get("ratio_to_recurrent_ppo", {"median": float("nan"), "min": float("nan"), "max": float("nan")}),
+        )
+        a = row.get("ratio_to_aisppo", {"median": float("nan")})
+        print(
+            f"| {row['env']} | {row['algo']} | {s['min']:.0f} / {s['median']:.0f} / {s['max']:.0f} | "
+            f"{r['median']:.2f} ({r['min']:.2f}–{r['max']:.2f}) | {a['median']:.2f} |"
+        )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(results, indent=2))
     print(f"\nwrote {args.output}")
