@@ -334,6 +334,14 @@ def main() -> None:
             results["peak_rss_mib"][name] = {"peak": peak, "above_imports": above_imports}
             print(f"peak RSS of one rollout+update, {name}: {peak:.0f} MiB ({above_imports:.0f} MiB above the imports)")
 
+    print_tables(results)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps(results, indent=2))
+    print(f"\nwrote {args.output}")
+
+
+def print_tables(results: dict[str, Any]) -> None:
+    """Markdown tables of the MuJoCo setting's speeds and (for the GRU methods) the parts of their update."""
     print()
     header = ["env", "n_envs", "algorithm", "steps/s (min / median / max)", "× PPO (median, range)", "× RecurrentPPO"]
     print("| " + " | ".join([*header, "rollout s/update", "update s/update"]) + " |")
@@ -359,9 +367,6 @@ def main() -> None:
                 + " | ".join(f"{values[p]:.3f}" for p in UPDATE_PARTS)
                 + f" | {other:.3f} |"
             )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps(results, indent=2))
-    print(f"\nwrote {args.output}")
 
 
 def run_memory(args: argparse.Namespace) -> None:
