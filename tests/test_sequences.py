@@ -2,9 +2,16 @@ import numpy as np
 import pytest
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais.common.policies import AISActorCriticPolicy
-from sb3_ais.common.sequences import build_sequences, minibatch_sequence_ids, padded_indices, scatter_to_sequences
+from sb3_ais.common.sequences import (
+    SequenceLayout,
+    build_sequences,
+    minibatch_sequence_ids,
+    padded_indices,
+    scatter_to_sequences,
+)
 
 
 def test_build_sequences_cuts_at_episode_starts_and_length():
@@ -149,3 +156,29 @@ def test_minibatches_mix_short_and_long_sequences():
         batches = minibatch_sequence_ids(layout, 256, np.random.default_rng(seed))
         mean_lengths = [layout.lengths[b].mean() for b in batches[:-1]]  # the last minibatch may be small
         assert min(mean_lengths) > 0.6 * layout.lengths.mean(), mean_lengths
+
+
+def test_sequences_longer_than_a_minibatch_get_minibatches_of_their_own():
+    # sequence_length="episode": a whole episode segment may be longer than batch_size.
+    layout = SequenceLayout(starts=np.array([0, 100, 110, 120]), lengths=np.array([100, 10, 10, 8]))
+    for seed in range(5):
+        groups = minibatch_sequence_ids(layout, 32, np.random.default_rng(seed))
+        assert all(len(group) > 0 for group in groups)
+        assert sorted(np.concatenate(groups)) == [0, 1, 2, 3]
+
+
+def test_whole_episode_sequences_are_cut_only_at_episode_starts_and_rollout_ends():
+    from sb3_ais import AISPPO
+    from tests.helpers import CounterEnv
+
+    env = make_vec_env(lambda: CounterEnv(length=40), n_envs=2)
+    model = AISPPO("AISGRUPolicy", env, n_steps=64, batch_size=32, n_epochs=1, sequence_length="episode", seed=0,
+                   policy_kwargs=dict(gru_hidden_size=8))  # fmt: skip
+    assert model.training_sequence_length == 64
+    model.learn(256)
+    buffer = model.rollout_buffer
+    buffer.prepare_sequences(model.training_sequence_length)
+    starts = buffer.episode_starts.T.reshape(-1).astype(bool)  # env-major, as the layout's flat indices
+    cut_at = set(buffer.layout.starts.tolist())
+    assert cut_at == {i for i in range(128) if starts[i] or i % 64 == 0}
+    assert buffer.layout.lengths.max() > 32  # longer than the minibatch: it trains on a minibatch of its own

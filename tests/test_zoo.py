@@ -100,3 +100,20 @@ def test_optuna_study_shared_through_sqlite(tmp_path):
     complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     assert len(complete) == 2
     assert {"ais_lambda", "ais_learning_rate", "ais_ipm", "gru_hidden_size"} <= set(complete[0].params)
+
+
+def test_optuna_parameters_convert_to_aisppo_arguments():
+    from sb3_ais.zoo import convert_ais_ppo_params
+
+    params = dict(
+        n_steps_pow=6, batch_size_pow=5, one_minus_gamma=0.01, one_minus_gae_lambda=0.05, learning_rate=1e-3,
+        n_epochs=5, clip_range=0.2, sequence_length=64, gru_hidden_size=64, ais_lambda=0.5, ais_learning_rate=2e-3,
+        ais_ipm="mmd_energy",
+    )  # fmt: skip
+    converted = convert_ais_ppo_params(params)
+    assert converted["n_steps"] == 64 and converted["batch_size"] == 32 and converted["gamma"] == pytest.approx(0.99)
+    assert converted["sequence_length"] == 32  # no longer than a minibatch of sequences
+    assert convert_ais_ppo_params({**params, "sequence_length": "episode"})["sequence_length"] == "episode"
+    without_ais = {key: value for key, value in params.items() if not key.startswith("ais_")}
+    assert "ais_lambda" not in convert_ais_ppo_params(without_ais)
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **{**converted, "sequence_length": "episode"})  # a legal configuration

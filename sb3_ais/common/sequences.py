@@ -78,7 +78,8 @@ def minibatch_sequence_ids(layout: SequenceLayout, batch_size: int, rng: np.rand
     Shuffle the sequences and group them into minibatches of about ``batch_size`` steps each.
 
     A sequence is never split. Groups are formed by the running step count, so every minibatch but the last holds
-    at least ``batch_size - sequence_length + 1`` steps. The order is a plain shuffle on purpose: grouping sequences
+    at least ``batch_size - sequence_length + 1`` steps, and one that starts with a sequence longer than
+    ``batch_size`` holds that sequence (and nothing else). The order is a plain shuffle on purpose: grouping sequences
     of similar length (less padding) puts the short ones, which are mostly episode ends, into the same minibatches,
     and that biased minibatches enough to stop AISPPO learning CartPoleNoVel-v1 (benchmarks/RESULTS.md).
 
@@ -90,7 +91,8 @@ def minibatch_sequence_ids(layout: SequenceLayout, batch_size: int, rng: np.rand
     order = rng.permutation(layout.n_sequences)
     steps_before = np.cumsum(layout.lengths[order]) - layout.lengths[order]
     group = steps_before // batch_size
-    return [order[group == g] for g in range(int(group.max()) + 1)]
+    # A sequence longer than batch_size (sequence_length="episode") spans several group numbers: skip the empty ones.
+    return [order[group == g] for g in np.unique(group)]
 
 
 def scatter_to_sequences(values: th.Tensor, mask: th.Tensor) -> th.Tensor:

@@ -44,7 +44,8 @@ def convert_ais_ppo_params(params: dict[str, Any]) -> dict[str, Any]:
         hyperparams.update(
             ais_lambda=params["ais_lambda"], ais_learning_rate=params["ais_learning_rate"], ais_ipm=params["ais_ipm"]
         )
-    hyperparams["sequence_length"] = min(hyperparams["sequence_length"], hyperparams["batch_size"])
+    if hyperparams["sequence_length"] != "episode":
+        hyperparams["sequence_length"] = min(hyperparams["sequence_length"], hyperparams["batch_size"])
     return hyperparams
 
 
@@ -57,7 +58,7 @@ def _suggest_common_params(trial: Any) -> None:
     trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True)
     trial.suggest_categorical("n_epochs", [5, 10, 12, 20])
     trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
-    trial.suggest_categorical("sequence_length", [16, 32, 64])
+    trial.suggest_categorical("sequence_length", [16, 32, 64, "episode"])
     trial.suggest_categorical("gru_hidden_size", [64, 128, 256])
 
 
