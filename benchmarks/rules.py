@@ -1,0 +1,84 @@
+"""
+The rules selections are judged by, as functions of the committed results: a study's declaration names its rule
+(``rule_check``), the report evaluates it, so an outcome is computed, not typed.
+"""
+
+import statistics
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs
+
+
+def mmer(record: dict) -> float:
+    """POPGym's MMER of one run: the maximum over evaluations of the mean episodic return."""
+    return float(max(np.mean(returns) for returns in record["returns"]))
+
+
+def final_return(record: dict) -> float:
+    """The mean return of a run's last evaluation."""
+    return float(np.mean(record["returns"][-1]))
+
+
+def median_over_seeds(runs: Sequence[dict], metric: Callable[[dict], float]) -> float:
+    """:return: the median of ``metric`` over the runs (NaN without runs)"""
+    return statistics.median(metric(run) for run in runs) if runs else float("nan")
+
+
+def popgym_score(by_env: Mapping[str, Sequence[dict]]) -> float:
+    """
+    POPGym's normalised mean of one row: the mean over its POPGym tasks of the median MMER over seeds (returns of
+    POPGym tasks lie in [-1, 1] already).
+
+    :param by_env: env -> the row's finished runs
+    :return: the score (NaN if a POPGym task has no run)
+    """
+    medians = [median_over_seeds(runs, mmer) for env, runs in by_env.items() if env.startswith("popgym-")]
+    return float(np.mean(medians)) if medians and not any(np.isnan(medians)) else float("nan")
+
+
+def memory_default_choice(
+    records: Records,
+    shipped: str,
+    factors: Sequence[str],
+    margin: float,
+    novel_tolerance: Mapping[str, float],
+    seeds: Sequence[int],
+) -> dict:
+    """
+    The memory selection's rule: a factor is adopted if its POPGym score is at least ``margin`` above the shipped
+    entry's and, on each non-POPGym task, its median final return is not below the shipped entry's by more than that
+    task's tolerance. Only complete rows (every task, every seed) are judged.
+
+    :param records: row -> env -> finished runs
+    :param shipped: the row of the shipped entry
+    :param factors: the rows with one change each
+    :param margin: how far above the shipped entry's score a factor must be
+    :param novel_tolerance: non-POPGym task -> how far below the shipped entry's median final return a factor may be
+    :param seeds: the seeds every (row, task) must have
+    :return: ``{"scores": row -> score, "adopted": [rows], "complete": [rows], "novel": row -> env -> median final}``
+    """
+    envs = set(records.get(shipped, {}))
+
+    def complete(row: str) -> bool:
+        by_env = records.get(row, {})
+        return set(by_env) >= envs and all({r["seed"] for r in by_env[env]} >= set(seeds) for env in envs)
+
+    def kept(runs: Sequence[dict]) -> list[dict]:
+        return [run for run in runs if run["seed"] in seeds]
+
+    rows = [shipped, *factors]
+    judged = [row for row in rows if complete(row)]
+    scores = {row: popgym_score({env: kept(runs) for env, runs in records[row].items()}) for row in judged}
+    novel = {row: {env: median_over_seeds(kept(records[row][env]), final_return) for env in novel_tolerance} for row in judged}
+    adopted = []
+    if shipped in scores:
+        for row in factors:
+            if row not in scores:
+                continue
+            above = scores[row] >= scores[shipped] + margin
+            holds = all(novel[row][env] >= novel[shipped][env] - tolerance for env, tolerance in novel_tolerance.items())
+            if above and holds:
+                adopted.append(row)
+    return {"scores": scores, "adopted": adopted, "complete": judged, "novel": novel}

@@ -1,0 +1,54 @@
+"""The selection rules computed from results (benchmarks/rules.py)."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _rules():
+    spec = importlib.util.spec_from_file_location("rules", ROOT / "benchmarks" / "rules.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _run(seed: int, curve: list[float]) -> dict:
+    return {"seed": seed, "returns": [[value, value] for value in curve]}
+
+
+def test_popgym_score_is_the_mean_over_tasks_of_the_median_mmer():
+    rules = _rules()
+    by_env = {
+        "popgym-A": [_run(0, [0.1, 0.5, 0.2]), _run(1, [0.3, 0.3]), _run(2, [0.9])],  # MMER 0.5, 0.3, 0.9 -> 0.5
+        "popgym-B": [_run(0, [-1.0, -0.2]), _run(1, [-0.6])],  # MMER -0.2, -0.6 -> -0.4
+        "CartPoleNoVel-v1": [_run(0, [500.0])],  # not a POPGym task
+    }
+    assert rules.popgym_score(by_env) == pytest.approx((0.5 - 0.4) / 2)
+
+
+def test_memory_default_choice_adopts_only_what_clears_the_margin_and_holds_on_novel_tasks():
+    rules = _rules()
+
+    def row(popgym_mmer: float, cartpole_final: float, seeds=(0, 1)) -> dict:
+        return {
+            "popgym-A": [_run(s, [popgym_mmer]) for s in seeds],
+            "CartPoleNoVel-v1": [_run(s, [0.0, cartpole_final]) for s in seeds],
+        }
+
+    records = {
+        "shipped": row(0.10, 400.0),
+        "better": row(0.14, 380.0),  # +0.04, CartPole within 50: adopted
+        "too_little": row(0.12, 400.0),  # +0.02 < 0.03
+        "breaks_novel": row(0.30, 300.0),  # far above on POPGym, 100 below on CartPole
+        "incomplete": row(0.90, 500.0, seeds=(0,)),  # one seed: not judged
+    }
+    outcome = rules.memory_default_choice(
+        records, "shipped", ["better", "too_little", "breaks_novel", "incomplete"], 0.03, {"CartPoleNoVel-v1": 50.0}, [0, 1]
+    )
+    assert outcome["adopted"] == ["better"]
+    assert "incomplete" not in outcome["complete"]
+    assert outcome["scores"]["better"] == pytest.approx(0.14)
+    assert outcome["novel"]["breaks_novel"]["CartPoleNoVel-v1"] == 300.0
