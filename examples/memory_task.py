@@ -3,9 +3,10 @@ AISPPO on a POPGym memory task with the plain SB3 API (no rl-zoo): the observati
 diagnostics of the paper's theorem (ε, δ) logged during training, acting with a recurrent state, and save/load.
 
 ``popgym-RepeatPreviousEasy-v0``: each step shows a card's suit; the reward is for naming the suit shown 4 steps ago,
-so a memoryless policy is at chance. The values below are the shipped POPGym entry of ``sb3_ais/hyperparams/ais_ppo.yml``
-(a test checks that they are); with them AISPPO reaches POPGym's MMER 0.99-1.00 here at 500k steps, seeds 0-2
-(benchmarks/RESULTS.md).
+so a memoryless policy is at chance. The values below are the shipped POPGym entry of
+``sb3_ais/hyperparams/ais_ppo.yml`` (a test checks that they are; ``sb3_ais.make_shipped("ais_ppo", env_id)`` builds
+the same model and environment in one call); with them AISPPO reaches POPGym's MMER 0.99-1.00 here at 500k steps,
+seeds 0-2 (benchmarks/RESULTS.md).
 
     python examples/memory_task.py                                   # 200k steps, a few minutes on one core
     python examples/memory_task.py --env popgym-CountRecallEasy-v0 --undetached   # PPO's gradients into the GRU too
@@ -26,7 +27,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_ais import AISPPO
-from sb3_ais.common.wrappers import OneHotObservation
+from sb3_ais.common.wrappers import popgym_observation
 from sb3_ais.theory import AISDiagnosticsCallback
 
 # The shipped POPGym entry (ais_ppo.yml): 8 envs x 128 steps, PPO on minibatches of 256 for 10 epochs, the AIS
@@ -50,15 +51,11 @@ N_ENVS = 8
 
 def make_env(env_id: str, n_envs: int, seed: int) -> VecEnv:
     """
-    The task vectorised; discrete observations (POPGym's Discrete, MultiDiscrete and Tuple spaces; SB3 takes no Tuple)
-    as one-hot vectors, with the previous action where the task says its observation needs it (Battleship).
+    The task vectorised with the shipped entry's wrapper: discrete observations (POPGym's Discrete, MultiDiscrete and
+    Tuple spaces) as one-hot vectors, with the previous action where the task says its observation needs it
+    (Battleship, MultiarmedBandit); Box observations as they are.
     """
-    task = gym.make(env_id).unwrapped
-    kwargs = {"n_envs": n_envs, "seed": seed}
-    if isinstance(task.observation_space, gym.spaces.Box):
-        return make_vec_env(env_id, **kwargs)
-    previous_action = bool(getattr(task, "obs_requires_prev_action", False))
-    return make_vec_env(env_id, wrapper_class=OneHotObservation, wrapper_kwargs={"previous_action": previous_action}, **kwargs)
+    return make_vec_env(env_id, n_envs=n_envs, seed=seed, wrapper_class=popgym_observation)
 
 
 def acts_the_same(model: AISPPO, other: AISPPO, env: VecEnv, n_steps: int) -> bool:

@@ -2,6 +2,7 @@
 
 from sb3_ais.ais_ppo import AISPPO, AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy, NonFiniteLossError
 from sb3_ais.gru_ppo import GRUPPO
+from sb3_ais.hyperparams import ShippedHyperparameters, make_shipped, shipped_hyperparameters
 
 __version__ = "0.1.0"
 
@@ -12,5 +13,8 @@ __all__ = [
     "CnnAISGRUPolicy",
     "MultiInputAISGRUPolicy",
     "NonFiniteLossError",
+    "ShippedHyperparameters",
     "__version__",
+    "make_shipped",
+    "shipped_hyperparameters",
 ]
