@@ -11,6 +11,11 @@ Hyperparameters: ``ais_ppo``/``gru_ppo`` from ``sb3_ais/hyperparams``; ``ppo`` a
 ``benchmarks/hyperparams`` (rl-zoo's tuned values where rl-zoo has them, see the comments there).
 
     python benchmarks/learning.py --envs Hopper-v5 CartPoleNoVel-v1 --budget 50000 --seeds 0 1 2 --jobs 2
+
+A study declared in ``benchmarks/studies/<NAME>.yml`` (rows, tasks, seeds, budgets, evaluation, folder; see
+docs/benchmarks.md) runs by name, on one machine or split over several (``--shard K/N``: every N-th job from the K-th):
+
+    python benchmarks/learning.py --study memory_500k --shard 2/4
 """
 
 import argparse
@@ -32,7 +37,7 @@ import numpy as np
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from studies import expand_policy_kwargs_overrides, load_studies
+from studies import expand_policy_kwargs_overrides, load_studies, load_study
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -124,47 +129,32 @@ _SWIMMER_PPO_SETTINGS = [
 ]  # fmt: skip
 # The policy_kwargs of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml); a test checks that they are the yaml's.
 _POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
-# Ablations of the paper (MMD kernels; MMD vs KL): AISPPO in the paper's configuration with one parameter changed.
+# The rows' configurations. What each row asks, and for a probe its rule and outcome, are in the study declarations
+# under benchmarks/studies/ (named after each entry; `grep -l NAME benchmarks/studies/*.yml`).
 VARIANTS = {
+    # The paper's IPM ablation (learning_100k, ablations_100k): the paper's configuration with one parameter changed.
     "ais_ppo_mmd_gaussian": ("ais_ppo_paper", ["ais_ipm:'mmd_gaussian'"]),
     "ais_ppo_mmd_laplace": ("ais_ppo_paper", ["ais_ipm:'mmd_laplace'"]),
     "ais_ppo_kl_gaussian": ("ais_ppo_paper", ["ais_ipm:'kl_gaussian'"]),
-    # PPO gradients reach the GRU too (AIS loss kept). The policy_kwargs are those of the memory-task yaml entries.
+    # learning_100k's one-change rows. PPO gradients reach the GRU too, with the memory-task policy_kwargs of the time.
     "ais_ppo_undetached": (
         "ais_ppo",
         ["policy_kwargs:dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"],
     ),
-    # Constant learning rate and clip range instead of the memory-task yaml's lin_ schedules (same for both GRU methods).
     "ais_ppo_constant_lr": ("ais_ppo", ["learning_rate:0.001", "clip_range:0.2"]),
     "gru_ppo_constant_lr": ("gru_ppo", ["learning_rate:0.001", "clip_range:0.2"]),
-    # Without VecNormalize (the memory-task yaml entries normalise observations and rewards, but ais_ppo's CartPoleNoVel).
     "ais_ppo_no_normalize": ("ais_ppo", ["normalize:False"]),
     "gru_ppo_no_normalize": ("gru_ppo", ["normalize:False"]),
-    # With VecNormalize: on MuJoCo (as rl-zoo's tuned PPO has; the paper's table does not) and on CartPoleNoVel.
     "ais_ppo_normalize": ("ais_ppo_paper", ["normalize:True"]),
     "gru_ppo_normalize": ("gru_ppo_paper", ["normalize:True"]),
+    # mujoco_300k's control on Ant-v5.
     "ppo_ais_settings": ("ppo", {"Ant-v5": _AIS_PPO_SETTINGS}),
-    # Swimmer needs a long horizon (rl-zoo's tuned PPO: γ 0.9999, GAE λ 0.98; Franceschetti et al. 2022, "Making
-    # Reinforcement Learning Work on Swimmer"), the shipped MuJoCo default has γ 0.99: AISPPO with tuned PPO's two values.
-    # Rule, fixed before the jobs ran: ais_ppo.yml's Swimmer entry takes them only if this row's median final return
-    # (300k, seeds 0-2) is above the shipped entry's (then the MuJoCo default) and it is ahead on at least two of the three
-    # seeds. Outcome: not adopted (27 / 169 / 37, median 37, against the MuJoCo default's 98 / 96 / 63, median 96).
+    # mujoco_probes_300k: the probes on Swimmer-v5, Walker2d-v5 and Humanoid-v5, and the MuJoCo default entries that
+    # were those tasks' AISPPO (and Walker2d's GRU-PPO) rows until their own entries.
     "ais_ppo_tuned_discount": ("ais_ppo", {"Swimmer-v5": [*_AIS_MUJOCO_DEFAULT, "gamma:0.9999", "gae_lambda:0.98"]}),
-    # Second Swimmer probe, from the other end: AISPPO with every PPO-side value of tuned PPO's Swimmer entry (rl-zoo's
-    # values on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256, 10 epochs, lr 6e-4, γ 0.9999, GAE λ 0.98,
-    # initial log-std 0, 64-64 tanh actor and critic, orthogonal init; tanh reaches the AIS predictors too), the GRU and
-    # AIS values of the MuJoCo default. If it reaches tuned PPO, the GRU and the AIS loss are not what loses on Swimmer
-    # and the settings can be separated next; if not, they are. Rule, fixed before the jobs ran: as for the tuned
-    # discount (ais_ppo.yml's Swimmer entry takes these values if the median is above the MuJoCo default's and it is
-    # ahead on at least two of three seeds). Outcome: adopted (336 / 352 on seeds 0-1 decided it; ADOPTED_PROBES).
     "ais_ppo_tuned_ppo_settings": ("ais_ppo", {"Swimmer-v5": _SWIMMER_PPO_SETTINGS}),
-    # The MuJoCo default entry on Swimmer, Walker2d and Humanoid, the AISPPO rows until their probes were adopted, and
-    # GRU-PPO's default entry on Walker2d (its GRU-PPO row until then).
     "ais_ppo_mujoco_default": ("ais_ppo", {env: _AIS_MUJOCO_DEFAULT for env in ("Swimmer-v5", "Walker2d-v5", "Humanoid-v5")}),
     "gru_ppo_mujoco_default": ("gru_ppo", {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET})"]}),
-    # Third Swimmer probe, after the second reached tuned PPO's level (seed 0 at 140k): is a long discount plus
-    # tuned PPO's exploration enough? The tuned discount with the initial log-std of SB3's default (0, tuned PPO's)
-    # instead of the default's -2, all else the MuJoCo default's. Two seeds: an explanation, not an entry.
     "ais_ppo_tuned_discount_log_std_0": (
         "ais_ppo",
         {
@@ -176,18 +166,6 @@ VARIANTS = {
             ]
         },
     ),
-    # Humanoid-v5 probe: GRU-PPO (the same settings, PPO's gradients train the GRU, no AIS loss) beat AISPPO on every
-    # seed at 300k (590 / 572 / 698 vs 550 / 505 / 528). Is the AIS loss or the detached GRU the difference (as on
-    # POPGym's CountRecall)? The shipped entry with PPO's gradients reaching the GRU as well (detach_ais=False), nothing
-    # else changed. Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes detach_ais=False if this row's
-    # median final return (300k, seeds 0-2) is above the shipped entry's (528) and it is ahead on at least two of three
-    # seeds; either way the row says which of the two the loss came from. Outcome: adopted (552 / 499 / 551, median
-    # 551; ADOPTED_PROBES).
-    # The same question on Walker2d-v5, after its entry took initial log-std 0: GRU-PPO with that entry beat AISPPO on
-    # the median (3188 / 2160 / 1095, median 2160, against 904 / 3975 / 1749, median 1749). The shipped Walker2d entry with
-    # detach_ais=False, nothing else changed. Rule, fixed before the jobs ran: ais_ppo.yml's Walker2d entry takes
-    # detach_ais=False if this row's median final return (300k, seeds 0-2) is above 1749 and it is ahead on at least
-    # two of the three seeds. Outcome: not adopted (1171 / 3777 / 844, median 1171; ahead on seed 0 only).
     "ais_ppo_undetached_mujoco": (
         "ais_ppo",
         {
@@ -197,88 +175,30 @@ VARIANTS = {
             ],
         },
     ),
-    # Second Humanoid-v5 probe: GRU-PPO is still ahead of the shipped entry on every seed (finals 590 / 572 / 698 vs
-    # 552 / 499 / 551). Humanoid-v5's 348 observation entries are qpos[2:] and qvel (45: the simulator's state without
-    # the x-y position), then 303 quantities computed from that state (body inertias, body velocities, actuator and
-    # contact forces). The next-state head has to predict all 348, so the transition loss is mostly about the derived
-    # ones. The shipped entry with the next-state target restricted to the 45 state entries, nothing else changed.
-    # Rule, fixed before the jobs ran: ais_ppo.yml's Humanoid entry takes next_state_indices=list(range(45)) if this
-    # row's median final return (300k, seeds 0-2) is above the shipped entry's (551) and it is ahead of the shipped
-    # entry on at least two of the three seeds. Outcome: adopted (557 / 692 on seeds 0-1 decided it; seed 2: 582;
-    # ADOPTED_PROBES).
     "ais_ppo_state_target": (
         "ais_ppo",
         {"Humanoid-v5": [f"policy_kwargs:dict({_PPO_NET}, detach_ais=False, next_state_indices=list(range(45)))"]},
     ),
-    # Third Humanoid-v5 probe: with the state-only target the shipped entry is still behind GRU-PPO on two of three
-    # seeds (557 / 692 / 582 against 590 / 572 / 698). With detach_ais=False the two differ by more than the AIS loss:
-    # PPO's gradients into the GRU are stepped by the AIS optimiser, at ais_learning_rate (1.5e-3, 4.3 times the
-    # 3.5e-4 at which GRU-PPO's optimiser steps its GRU) and without GRU-PPO's gradient clipping (max_grad_norm 0.5;
-    # ais_max_grad_norm is None). The first of the two: the shipped entry with ais_learning_rate equal to its PPO
-    # learning_rate, nothing else changed: is the loss to GRU-PPO the GRU's faster steps? Rule, fixed before the jobs
-    # ran: ais_ppo.yml's Humanoid entry takes ais_learning_rate 3.5e-4 if this row's median final return (300k, seeds
-    # 0-2) is above the shipped entry's (582) and it is ahead of it on at least two of the three seeds. Outcome: not
-    # adopted (560 / 576 on seeds 0-1 decided it: both below 582, so the median cannot pass it; seed 2 was stopped).
     "ais_ppo_matched_lr": ("ais_ppo", {"Humanoid-v5": ["ais_learning_rate:0.00035"]}),
-    # Walker2d-v5 probe: AISPPO (the MuJoCo default: 2048-step rollouts, PPO on 4 minibatches x 12 epochs) lags tuned
-    # PPO for most of the 300k steps (its curve stays near 260 for 100k steps; PPO's rises from the start) and draws
-    # level only at the end (989 vs 967). Tuned PPO's Walker2d entry updates on 512-step rollouts in minibatches of 32
-    # for 20 epochs, 27 times as many PPO steps per environment step; on Hopper taking those values (with the AIS on
-    # its own 512-step minibatches) was what made AISPPO stand. The shipped entry with tuned PPO's Walker2d rollout,
-    # minibatch, epoch and optimiser values, nothing else changed (the nets stay the shipped ones). Rule, fixed before
-    # the jobs ran: ais_ppo.yml's Walker2d entry takes them if this row's median final return (300k, seeds 0-2) is
-    # above the shipped entry's (989) and it is ahead on at least two of three seeds (1127 / 581 / 989). Outcome: not
-    # adopted (578 / 832 on seeds 0-1 decided it: two of three below 989; seed 2 not run).
-    # (From the MuJoCo default explicitly: Walker2d's own entry is the second probe's since that passed its rule.)
+    # From the MuJoCo default explicitly: Walker2d's own entry is ais_ppo_log_std_0's since that passed its rule.
     "ais_ppo_tuned_rollout": ("ais_ppo", {"Walker2d-v5": [*_AIS_MUJOCO_DEFAULT, *_PPO_ROLLOUT["Walker2d-v5"]]}),
-    # Second Walker2d-v5 probe, after the first rose earlier but ended lower (seed 0: 578 vs 1127): the shipped
-    # entry's curve sits near 260 (the walker falls after ~200 steps) for its first 100k steps, tuned PPO's does not.
-    # Tuned PPO's Walker2d entry keeps SB3's initial log-std 0 (action std 1); the shipped entry starts at -2 (std
-    # 0.14). Is it too little exploration early? The shipped entry with initial log-std 0, nothing else changed. Rule,
-    # fixed before the jobs ran: as for the first probe (the Walker2d entry takes it if the median final return, 300k,
-    # seeds 0-2, is above 989 and it is ahead on at least two of three seeds). Outcome: adopted (ADOPTED_PROBES).
     "ais_ppo_log_std_0": (
         "ais_ppo",
         {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})"]},
     ),
-    # The POPGym selection study (issue "Memory tasks"): the shared POPGym entry of ais_ppo.yml with one value changed.
+    # popgym_selection_200k (the shared POPGym entry of ais_ppo.yml with one value changed) and memory_probes_500k.
     "popgym_ais_and_features": (
         "ais_ppo",
         [f"policy_kwargs:dict({_POPGYM_NET}, actor_critic_input='ais_and_features')"],
     ),
     "popgym_lambda_07": ("ais_ppo", ["ais_lambda:0.7"]),
-    # Also a probe of the memory study (RESULTS.md, "POPGym probes"): on BattleshipEasy both GRU methods trail
-    # frame-stacked PPO by far (MMER -0.68 / -0.78 against -0.43 with 4 frames); their curves start lower (-1.2, the
-    # deterministic policy repeating shots) and are still rising at 500k. Every Battleship episode runs its full 64
-    # steps, so the shipped sequences of 32 cut each one in two for backpropagation through time. Rule, fixed before
-    # the jobs ran: ais_ppo.yml's Battleship entry takes sequence_length 64 if this row's median MMER (500k, seeds 0-2)
-    # is above the shipped entry's (-0.68) and it is ahead of it on at least two of the three seeds. Outcome: not
-    # adopted (-0.75 / -0.84 on seeds 0-1 decided it: both below -0.68, so the median cannot pass it; seed 2 not run).
     "popgym_sequence_64": ("ais_ppo", ["sequence_length:64"]),
-    # Probe (RESULTS.md, "POPGym probes"): GRU-PPO beats AISPPO on CountRecallEasy (and is ahead on AutoencodeEasy);
-    # with PPO's gradients reaching the GRU as well as the AIS loss (GRU-PPO plus the AIS loss), is the AIS loss or the
-    # detached GRU the difference?
-    # Also the selection study's second round, against the entry it chose (`popgym_lambda_07`, the shipped entry): its
-    # rule (report.py SELECTION_ROUNDS) was fixed before these 200k jobs ran. Then at 500k on the other four POPGym tasks
-    # as well: what the setting does across the suite, with no rule to adopt anything.
     "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
-    # Probe of the one above: on NoisyPositionOnlyPendulumEasy its seed 0 reached ~0.80 and fell to ~0.25 at 330k
-    # (final 0.28; the detached entry's three seeds end at 0.75-0.84). With detach_ais=False, PPO's gradients into the
-    # GRU are stepped by the AIS optimiser (learning rate 1e-3) and that one is not clipped (ais_max_grad_norm None),
-    # where GRU-PPO's GRU is clipped at 0.5. The same setting with the AIS optimiser clipped at 0.5 as well, nothing
-    # else changed, seeds 0-2: a question about the collapse, no rule to adopt anything. Then on CountRecallEasy (seeds
-    # 0-2) and RepeatPreviousEasy (seeds 0-2), where the unclipped setting gained: does the clip keep the gain?
     "popgym_undetached_clipped": (
         "ais_ppo",
         [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
     ),
-    # Probe (RESULTS.md, "POPGym probes"): on CountRecallEasy RecurrentPPO (MMER -0.38) is ahead of GRU-PPO (-0.47) and
-    # AISPPO (-0.82). Its LSTM trains on whole rollout segments of up to n_steps=128 steps; the GRU methods cut
-    # sequences at 32, and a CountRecallEasy episode is 51 steps. Is the cut what holds them back? GRU-PPO and AISPPO
-    # (popgym_sequence_64) with sequences of 64, one change each, no rule to adopt anything (a description).
     "gru_ppo_sequence_64": ("gru_ppo", ["sequence_length:64"]),
-    # Then, as popgym_sequence_64 lifted the detached entry on CountRecallEasy: does the longer cut add to what
-    # detach_ais=False gives there? popgym_undetached with sequences of 64 (one change against it; a description).
     "popgym_undetached_sequence_64": (
         "ais_ppo",
         [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "sequence_length:64"],
@@ -288,17 +208,18 @@ VARIANTS = {
 }
 
 
+def _shipped_mujoco_jobs() -> dict[str, str]:
+    """Per MuJoCo env, the row whose jobs are AISPPO's shipped-entry row (``jobs_of`` of mujoco_300k's ``ais_ppo``)."""
+    return dict(load_study(HERE / "studies" / "mujoco_300k.yml").row("ais_ppo").jobs_of)
+
+
 # The factor-study variant that ais_ppo.yml's entry ships, per MuJoCo env (tests check that the two are the same
 # configuration): its jobs in results/factors_300k are the shipped defaults' results.
-SHIPPED_VARIANTS = {"HalfCheetah-v5": "combo_norm_net", "Hopper-v5": "combo_norm_net_rollout_features"}
+SHIPPED_VARIANTS = {env: name for env, name in _shipped_mujoco_jobs().items() if name in FACTORS}
 # The probe that ais_ppo.yml's entry ships since it passed its rule, per env (a test checks that the two are the same
 # configuration): its jobs in results/learning_300k are the shipped entry's results. The ais_ppo jobs that ran on the
 # MuJoCo default before are kept as `ais_ppo_mujoco_default`.
-ADOPTED_PROBES = {
-    "Swimmer-v5": "ais_ppo_tuned_ppo_settings",
-    "Walker2d-v5": "ais_ppo_log_std_0",
-    "Humanoid-v5": "ais_ppo_state_target",
-}
+ADOPTED_PROBES = {env: name for env, name in _shipped_mujoco_jobs().items() if name not in FACTORS}
 
 
 # Feed-forward PPO on the last k observations (rl-zoo's frame_stack: VecFrameStack), the memory baseline sb3-contrib's
@@ -320,7 +241,8 @@ def study_rows() -> dict[str, tuple[str, list[str]]]:
     rows: dict[str, tuple[str, list[str]]] = {}
     for study in load_studies().values():
         for row in study.rows:
-            if row.name in VARIANTS or frame_stack_size(row.name) is not None:
+            # A row that shows another row's jobs (jobs_of) is not a configuration of its own.
+            if row.name in VARIANTS or frame_stack_size(row.name) is not None or row.jobs_of:
                 continue
             declared = (row.config, list(row.overrides))
             if rows.setdefault(row.name, declared) != declared:
@@ -524,7 +446,7 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str
             task.budget,
             task.eval_freq,
             task.eval_episodes,
-            row.results_folder(task.env, study.results),
+            study.folder(row, task),
         )
         for row, task, seed in study.jobs()
         if ("algos" not in given or row.name in args.algos)

@@ -4,8 +4,8 @@ the report and the Makefile.
 
 A study names its rows (a base config file and ``-params`` overrides), its tasks, seeds, budget and evaluation, the
 folder its results go to and, for a selection or a probe, the rule it is judged by (written before its jobs ran) and,
-once run, its outcome. A row whose jobs belong to another study names that study's folders (``results_from``) and is
-not run again. See docs/benchmarks.md.
+once run, its outcome. A row whose jobs belong to another study names that study's folders (``results_from``) or the
+row whose jobs they are (``jobs_of``) and is not run again there. See docs/benchmarks.md.
 """
 
 import ast
@@ -23,6 +23,9 @@ KINDS = ("study", "selection", "probe")
 # An override ``policy_kwargs.KEY:VALUE`` sets one key of the task's entry's policy_kwargs (one factor at a time
 # without restating the entry's net, which differs between tasks).
 POLICY_KWARGS_PREFIX = "policy_kwargs."
+# The key of a per-task mapping (results_from, jobs_of, seeds) that stands for every task not named.
+DEFAULT = "default"
+ROW_FIELDS = ("config", "overrides", "label", "colour", "results_from", "tasks", "seeds", "jobs_of", "rule", "outcome")
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,12 @@ class Row:
     :param colour: its colour in figures (None: the figure picks one)
     :param results_from: task (or ``default``) -> the folder that already holds its jobs (they are not run again)
     :param tasks: the study's tasks this row runs on (None: all of them)
+    :param seeds: task (or ``default``) -> its seeds there, where they are not the study's (e.g. a probe stopped once
+        its first seeds decided its rule)
+    :param jobs_of: task (or ``default``) -> the row whose job files are this row's there (e.g. the probe that became
+        the shipped entry); those jobs are that row's, not run again under this name
+    :param rule: for a probe row inside a study, the rule it is judged by, written before its jobs ran
+    :param outcome: what that rule gave
     """
 
     name: str
@@ -46,11 +55,32 @@ class Row:
     colour: str | None = None
     results_from: dict[str, str] = field(default_factory=dict)
     tasks: tuple[str, ...] | None = None
+    seeds: dict[str, tuple[int, ...]] = field(default_factory=dict)
+    jobs_of: dict[str, str] = field(default_factory=dict)
+    rule: str | None = None
+    outcome: str | None = None
 
     def results_folder(self, env: str, study_results: Path) -> Path:
         """Where the row's job on ``env`` writes (or, with ``results_from``, already wrote) its result."""
-        folder = self.results_from.get(env, self.results_from.get("default"))
+        folder = self.results_from.get(env, self.results_from.get(DEFAULT))
         return study_results if folder is None else ROOT / folder
+
+    def source(self, env: str) -> str:
+        """The name in the file names of this row's jobs on ``env`` (its own, or the ``jobs_of`` row's)."""
+        return self.jobs_of.get(env, self.jobs_of.get(DEFAULT, self.name))
+
+    def seeds_on(self, env: str, study_seeds: tuple[int, ...]) -> tuple[int, ...]:
+        """The seeds of this row on ``env``: its own there, else the study's."""
+        return self.seeds.get(env, self.seeds.get(DEFAULT, study_seeds))
+
+    def shows(self, env: str) -> bool:
+        """Whether the study's table has this row on ``env``."""
+        return self.tasks is None or env in self.tasks
+
+    def runs(self, env: str) -> bool:
+        """Whether the study runs this row's job on ``env`` itself (not another study's or another row's jobs)."""
+        borrowed = any(env in mapping or DEFAULT in mapping for mapping in (self.results_from, self.jobs_of))
+        return self.shows(env) and not borrowed
 
 
 @dataclass(frozen=True)
@@ -60,12 +90,39 @@ class Task:
     :param budget: environment steps per job
     :param eval_freq: steps between evaluations
     :param eval_episodes: episodes per evaluation
+    :param results: the folder this task's jobs write to, where it is not the study's (None: the study's)
     """
 
     env: str
     budget: int
     eval_freq: int
     eval_episodes: int
+    results: Path | None = None
+
+
+@dataclass(frozen=True)
+class Cell:
+    """
+    What a study shows of one row on one task: the job files ``<source>__<env>__<seed>.json`` in ``folder``.
+
+    :param row: the row
+    :param task: the task
+    :param seeds: the seeds
+    :param folder: where the files are (or go)
+    :param source: the name in the file names (the row's, or its ``jobs_of`` row's)
+    :param runs: whether this study runs them (False: another study's or row's jobs)
+    """
+
+    row: Row
+    task: Task
+    seeds: tuple[int, ...]
+    folder: Path
+    source: str
+    runs: bool
+
+    def paths(self) -> list[Path]:
+        """The job files of this cell, one per seed."""
+        return [self.folder / f"{self.source}__{self.task.env}__{seed}.json" for seed in self.seeds]
 
 
 @dataclass(frozen=True)
@@ -81,7 +138,11 @@ class Study:
     :param tasks: its tasks with their budgets and evaluation
     :param rows: its rows
     :param rule: for a selection or probe, the rule it is judged by, written before its jobs ran
-    :param outcome: what the rule gave, once the jobs ran (None: not yet)
+    :param outcome: what the rule gave, once the jobs ran (None: not yet); a study with an outcome is finished
+    :param title: the heading of its section in RESULTS.md (default: its name)
+    :param report: settings for the report only (benchmarks/reporting reads them; e.g. ``rounds`` of a selection)
+    :param rule_check: how the rule is computed from the results (a function of ``benchmarks/rules.py`` and its
+        arguments), where the declaration names one; kept as written
     """
 
     name: str
@@ -93,6 +154,9 @@ class Study:
     rows: tuple[Row, ...]
     rule: str | None = None
     outcome: str | None = None
+    title: str = ""
+    report: dict[str, Any] = field(default_factory=dict)
+    rule_check: Any = None
 
     def row(self, name: str) -> Row:
         """:return: the row called ``name``"""
@@ -101,27 +165,88 @@ class Study:
                 return row
         raise KeyError(f"study {self.name!r} has no row {name!r} (rows: {', '.join(r.name for r in self.rows)})")
 
+    def task(self, env: str) -> Task:
+        """:return: the task on ``env``"""
+        for task in self.tasks:
+            if task.env == env:
+                return task
+        raise KeyError(f"study {self.name!r} has no task {env!r}")
+
+    def folder(self, row: Row, task: Task) -> Path:
+        """Where ``row``'s jobs on ``task`` are: its ``results_from`` folder, else the task's, else the study's."""
+        return row.results_folder(task.env, task.results or self.results)
+
+    def cells(self) -> list[Cell]:
+        """Every (row, task) the study shows, rows in declaration order, with where its job files are."""
+        return [
+            Cell(
+                row, task, row.seeds_on(task.env, self.seeds), self.folder(row, task), row.source(task.env), row.runs(task.env)
+            )
+            for row in self.rows
+            for task in self.tasks
+            if row.shows(task.env)
+        ]
+
     def jobs(self) -> list[tuple[Row, Task, int]]:
         """
-        Every (row, task, seed) job this study runs itself (rows with ``results_from`` are not run), seeds outermost,
-        so that a study stopped early has complete rows for its first seeds.
+        Every (row, task, seed) job this study runs itself (not those with ``results_from`` or ``jobs_of``), seeds
+        outermost, so that a study stopped early has complete rows for its first seeds.
         """
+        extra = sorted({seed for cell in self.cells() for seed in cell.seeds} - set(self.seeds))
+        seeds = [*self.seeds, *extra]
         return [
             (row, task, seed)
-            for seed, task, row in itertools.product(self.seeds, self.tasks, self.rows)
-            if not row.results_from and (row.tasks is None or task.env in row.tasks)
+            for seed, task, row in itertools.product(seeds, self.tasks, self.rows)
+            if row.runs(task.env) and seed in row.seeds_on(task.env, self.seeds)
         ]
 
 
 def _task(env: str, settings: dict[str, Any] | None, defaults: dict[str, Any], where: str) -> Task:
     merged = {**defaults, **(settings or {})}
-    unknown = set(merged) - {"budget", "eval_freq", "eval_episodes"}
+    unknown = set(merged) - {"budget", "eval_freq", "eval_episodes", "results"}
     if unknown:
         raise ValueError(f"{where}: task {env} has unknown settings {sorted(unknown)}")
-    task = Task(env, int(merged["budget"]), int(merged["eval_freq"]), int(merged["eval_episodes"]))
+    results = ROOT / merged["results"] if merged.get("results") else None
+    task = Task(env, int(merged["budget"]), int(merged["eval_freq"]), int(merged["eval_episodes"]), results)
     if not 0 < task.eval_freq <= task.budget or task.eval_episodes < 1:
         raise ValueError(f"{where}: task {env} needs 0 < eval_freq <= budget and eval_episodes >= 1, got {task}")
     return task
+
+
+def _per_task(value: Any, tasks: set[str], what: str, where: str) -> dict[str, Any]:
+    """A per-task mapping (``{task or default: value}``); a value that is not a mapping stands for every task."""
+    mapping = dict(value) if isinstance(value, dict) else {DEFAULT: value}
+    unknown = set(mapping) - tasks - {DEFAULT}
+    if unknown:
+        raise ValueError(f"{where}: {what} names tasks the study does not have: {sorted(unknown)}")
+    return mapping
+
+
+def _row(name: str, row: dict[str, Any], tasks: set[str], where: str) -> Row:
+    unknown = set(row) - set(ROW_FIELDS)
+    if unknown or "config" not in row:
+        raise ValueError(f"{where}: row {name} needs a config and takes only {', '.join(ROW_FIELDS[1:])}")
+    if row.get("tasks") is not None and not set(row["tasks"]) <= tasks:
+        raise ValueError(f"{where}: row {name} names tasks the study does not have: {set(row['tasks']) - tasks}")
+    seeds = {} if row.get("seeds") is None else _per_task(row["seeds"], tasks, f"row {name}'s seeds", where)
+    return Row(
+        name=name,
+        config=row["config"],
+        overrides=tuple(row.get("overrides", ())),
+        label=row.get("label", name),
+        colour=row.get("colour"),
+        results_from=_per_task(row.get("results_from", {}), tasks, f"row {name}'s results_from", where),
+        tasks=None if row.get("tasks") is None else tuple(row["tasks"]),
+        seeds={task: tuple(int(seed) for seed in values) for task, values in seeds.items()},
+        jobs_of=_per_task(row.get("jobs_of", {}), tasks, f"row {name}'s jobs_of", where),
+        rule=_text(row.get("rule")),
+        outcome=_text(row.get("outcome")),
+    )
+
+
+def _text(value: Any) -> str | None:
+    """Prose from YAML on one line (folded or literal blocks alike), None for an empty field."""
+    return " ".join(str(value).split()) if value else None
 
 
 def load_study(path: Path) -> Study:
@@ -137,46 +262,31 @@ def load_study(path: Path) -> Study:
     missing = required - set(data)
     if missing:
         raise ValueError(f"{where}: missing {sorted(missing)}")
-    unknown = set(data) - required - {"rule", "outcome"}
+    unknown = set(data) - required - {"rule", "outcome", "title", "report", "rule_check"}
     if unknown:
         raise ValueError(f"{where}: unknown fields {sorted(unknown)}")
     if data["kind"] not in KINDS:
         raise ValueError(f"{where}: kind must be one of {KINDS}, got {data['kind']!r}")
-    if data["kind"] != "study" and not data.get("rule"):
+    rows_data = data["rows"]
+    if data["kind"] != "study" and not (data.get("rule") or any(row.get("rule") for row in rows_data.values())):
         raise ValueError(f"{where}: a {data['kind']} needs its rule, written before its jobs run")
+    if not isinstance(data.get("report", {}), dict):
+        raise ValueError(f"{where}: report must be a mapping of report settings")
     defaults = {key: data[key] for key in ("budget", "eval_freq", "eval_episodes")}
-    rows = []
-    for name, row in data["rows"].items():
-        unknown = set(row) - {"config", "overrides", "label", "colour", "results_from", "tasks"}
-        if unknown or "config" not in row:
-            raise ValueError(
-                f"{where}: row {name} needs a config and takes only overrides, label, colour, results_from, tasks"
-            )
-        if row.get("tasks") is not None and not set(row["tasks"]) <= set(data["tasks"]):
-            raise ValueError(
-                f"{where}: row {name} names tasks the study does not have: {set(row['tasks']) - set(data['tasks'])}"
-            )
-        rows.append(
-            Row(
-                name=name,
-                config=row["config"],
-                overrides=tuple(row.get("overrides", ())),
-                label=row.get("label", name),
-                colour=row.get("colour"),
-                results_from=dict(row.get("results_from", {})),
-                tasks=None if row.get("tasks") is None else tuple(row["tasks"]),
-            )
-        )
+    tasks = set(data["tasks"])
     return Study(
         name=path.stem,
         kind=data["kind"],
-        description=" ".join(str(data["description"]).split()),
+        description=_text(data["description"]) or "",
         results=ROOT / data["results"],
         seeds=tuple(int(seed) for seed in data["seeds"]),
         tasks=tuple(_task(env, settings, defaults, where) for env, settings in data["tasks"].items()),
-        rows=tuple(rows),
-        rule=data.get("rule"),
-        outcome=data.get("outcome"),
+        rows=tuple(_row(name, row, tasks, where) for name, row in rows_data.items()),
+        rule=_text(data.get("rule")),
+        outcome=_text(data.get("outcome")),
+        title=_text(data.get("title")) or path.stem,
+        report=dict(data.get("report") or {}),
+        rule_check=data.get("rule_check"),
     )
 
 

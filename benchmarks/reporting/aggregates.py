@@ -1,0 +1,155 @@
+"""
+The statistics of the report, on the evaluation curves of job files (``record["returns"]``: one list of episode returns
+per evaluation).
+
+The interquartile mean (IQM) with a percentile-bootstrap confidence interval over runs and the probability of
+improvement are those of Agarwal et al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021); rliable
+implements the same, but its dependency ``arch`` fails to import with pandas 3.
+"""
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.stats import trim_mean
+
+# How many of a run's last evaluations ``late_return`` averages (less noisy than the final one for choosing).
+LAST = 5
+
+
+def final_return(record: dict) -> float:
+    """The mean return of a run's last evaluation."""
+    return float(np.mean(record["returns"][-1]))
+
+
+def final_returns(records: list[dict]) -> np.ndarray:
+    """
+    :param records: the job files of one algorithm in one study
+    :return: each run's final return: the mean over the episodes of its last evaluation, shape ``(runs,)``
+    """
+    return np.array([final_return(r) for r in records])
+
+
+def late_return(record: dict, last: int = LAST) -> float:
+    """The mean return of a run's last ``last`` evaluations (less noisy than the final one for choosing)."""
+    return float(np.mean([np.mean(returns) for returns in record["returns"][-last:]]))
+
+
+def mmer(record: dict) -> float:
+    """POPGym's MMER of one run: the maximum over evaluations of the mean episodic return."""
+    return float(max(np.mean(returns) for returns in record["returns"]))
+
+
+def iqm(scores: np.ndarray) -> float:
+    """The interquartile mean: the mean of the middle half of all scores (25% trimmed from each end)."""
+    return float(trim_mean(np.asarray(scores, dtype=float).reshape(-1), 0.25))
+
+
+def bootstrap_ci(
+    scores: np.ndarray,
+    statistic: Callable[[np.ndarray], np.ndarray],
+    reps: int = 2000,
+    seed: int = 0,
+    level: float = 0.95,
+) -> tuple[float, float]:
+    """
+    A percentile-bootstrap interval of ``statistic``, resampling runs (the first axis of ``scores``) with replacement.
+
+    :param scores: shape ``(runs, ...)``
+    :param statistic: maps a batch of resamples, shape ``(reps, runs * ...)``, to one value per resample
+    :param reps: bootstrap resamples
+    :param seed: seed of the resampling
+    :param level: coverage of the interval
+    :return: ``(low, high)``
+    """
+    scores = np.asarray(scores, dtype=float)
+    rng = np.random.default_rng(seed)
+    runs = rng.integers(0, len(scores), (reps, len(scores)))
+    resampled = statistic(scores[runs].reshape(reps, -1))
+    tail = round(50 * (1 - level), 10)  # 2.5 for 95%, without 1 - 0.95's rounding error
+    low, high = np.percentile(resampled, [tail, 100 - tail])
+    return float(low), float(high)
+
+
+def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """
+    Interquartile mean of all scores (runs x episodes) and a 95% percentile-bootstrap interval, resampling runs.
+
+    :param scores: final evaluation returns, shape ``(runs, episodes)``
+    :param reps: bootstrap resamples
+    :param seed: seed of the resampling
+    :return: ``(iqm, low, high)``
+    """
+    # All resamples in one call: scipy's trim_mean costs milliseconds per call, reps calls per row dominated the report.
+    low, high = bootstrap_ci(scores, lambda batch: trim_mean(batch, 0.25, axis=1), reps=reps, seed=seed)
+    return iqm(scores), low, high
+
+
+def probability_of_improvement(ours: np.ndarray, theirs: np.ndarray) -> float:
+    """
+    P(X > Y) for a run X of ours and a run Y of theirs drawn at random, ties counting one half: the Mann-Whitney U
+    statistic over all pairs, divided by their number (Agarwal et al.'s probability of improvement on one task).
+
+    :param ours: one score per run
+    :param theirs: one score per run
+    :return: a probability in [0, 1]; 0.5 when neither is ahead
+    """
+    ours, theirs = np.asarray(ours, dtype=float).reshape(-1, 1), np.asarray(theirs, dtype=float).reshape(1, -1)
+    if not ours.size or not theirs.size:
+        raise ValueError("probability of improvement needs at least one run on each side")
+    return float(np.mean((ours > theirs) + 0.5 * (ours == theirs)))
+
+
+def fullest_seeds(by_algo: dict[str, list[dict]]) -> set[int]:
+    """
+    :param by_algo: algo -> finished runs on one task
+    :return: the seeds of the row with the most finished seeds (empty without runs)
+    """
+    return max(({r["seed"] for r in runs} for runs in by_algo.values()), key=len, default=set())
+
+
+def complete_rows(by_algo: dict[str, list[dict]]) -> set[str]:
+    """
+    The rows of one task that have every seed the task's fullest row has: only they are compared (wins, ties,
+    losses, normalised mean), so that a comparison is always over the same seeds.
+
+    :param by_algo: algo -> finished runs on one task
+    :return: the algorithms whose seeds include every seed of the fullest row
+    """
+    fullest = fullest_seeds(by_algo)
+    return {algo for algo, runs in by_algo.items() if {r["seed"] for r in runs} >= fullest}
+
+
+def normalised_means(medians: dict[str, dict[str, float]], popgym_envs: list[str], rows: list[str]) -> dict[str, float]:
+    """
+    POPGym's normalised mean of each row: the mean over the POPGym tasks of its median MMER, for the rows compared on
+    every task (their returns already lie on POPGym's normalised scale, about [-1, 1]).
+
+    :param medians: env -> algo -> median MMER, compared rows only (``complete_rows``)
+    :param popgym_envs: the POPGym tasks
+    :param rows: the memory study's rows
+    :return: algo -> normalised mean, only for rows with a compared median on every POPGym task
+    """
+    return {
+        algo: float(np.mean([medians[env][algo] for env in popgym_envs]))
+        for algo in rows
+        if popgym_envs and all(algo in medians.get(env, {}) for env in popgym_envs)
+    }
+
+
+def choose_configuration(scores: dict[str, float], shipped: str = "ais_ppo", margin: float = 0.05) -> tuple[str, str]:
+    """
+    The selection rule: the best-scoring configuration if it beats the shipped one by more than ``margin``, else the
+    shipped one.
+
+    :param scores: configuration -> score (higher is better); must contain ``shipped``
+    :param shipped: the configuration that is kept unless another one beats it clearly
+    :param margin: how much better a change must be
+    :return: the chosen configuration and a sentence saying why
+    """
+    if shipped not in scores:
+        raise ValueError(f"the shipped configuration {shipped!r} has no score (scores: {sorted(scores)})")
+    best = max(scores, key=scores.__getitem__)
+    gain = scores[best] - scores[shipped]
+    if best != shipped and gain > margin:
+        return best, f"`{best}` beats the entry as it was by {gain:.3f} (> {margin})"
+    return shipped, f"no change beats the entry as it was by more than {margin} (best: `{best}`, {gain:+.3f})"

@@ -1,0 +1,231 @@
+"""
+The memory sections of RESULTS.md: the memory study on POPGym and the NoVel tasks (``report: {section: memory}``;
+MMER, POPGym's normalised mean, AISPPO's wins, ties and losses, the policies that learn nothing) and the rerun of some
+of its jobs on another day (``report: {section: rerun}``).
+"""
+
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from .aggregates import complete_rows, final_returns, mmer, normalised_means
+from .figures import panels, plot_env, save
+from .records import HERE, frame_stack_size, label, memory_rows, read_by_algo_and_env
+from .tables import command_lines
+
+# Returns of policies that learn nothing on the POPGym tasks (benchmarks/reference_policies.py).
+REFERENCE_POLICIES = HERE / "results" / "reference_policies.json"
+# The NoVel tasks of the memory study (rl-zoo's), scored by their final return where POPGym's are scored by MMER.
+NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
+# POPGym scales its rewards so that returns lie in about [-1, 1]; a difference of medians within this is a tie.
+POPGYM_TIE = 0.05
+
+
+def popgym_summary_table(folder: Path) -> list[str]:
+    """
+    One row per POPGym task, one column per memory-study row: the median MMER over the seeds run and the median wall
+    seconds of a job, and a last row with POPGym's normalised mean (``normalised_means``; a column short of seeds on a
+    task has none yet) beside the sum of those wall seconds over the tasks. The README's memory table; a test checks
+    that the README shows these lines.
+
+    :param folder: job files of the POPGym runs
+    :return: Markdown lines (empty if no POPGym job has finished)
+    """
+    records = read_by_algo_and_env(folder)
+    if not records:
+        return []
+    rows = memory_rows(set(records))
+    envs = sorted({env for by_env in records.values() for env in by_env if env.startswith("popgym-")})
+    lines = [
+        "| task | " + " | ".join(label(algo) for algo in rows) + " |",
+        "|---|" + "---|" * len(rows),
+    ]
+    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER, compared rows only
+    walls: dict[str, float] = defaultdict(float)  # algo -> sum over tasks of the median wall seconds of a job
+    for env in envs:
+        by_algo = {algo: records[algo][env] for algo in rows if records.get(algo, {}).get(env)}
+        compared = complete_rows(by_algo)
+        cells = []
+        for algo in rows:
+            runs = by_algo.get(algo, [])
+            if not runs:
+                cells.append("not run")
+                continue
+            score = float(np.median([mmer(r) for r in runs]))
+            if algo in compared:
+                medians[env][algo] = score
+            seeds = "" if len(runs) == 3 else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
+            wall = float(np.median([r["wall_seconds"] for r in runs]))
+            walls[algo] += wall
+            cells.append(f"{score:.2f} ({wall:.0f} s{seeds})")
+        lines.append(f"| {env.removeprefix('popgym-')} | " + " | ".join(cells) + " |")
+    overall = normalised_means(medians, envs, rows)
+    cells = [f"{overall[algo]:.2f} ({walls[algo]:.0f} s in all)" if algo in overall else "— (seeds missing)" for algo in rows]
+    lines.append("| **normalised mean** | " + " | ".join(cells) + " |")
+    return lines
+
+
+def memory_win_tie_loss(medians: dict[str, dict[str, float]], envs: list[str], rows: list[str]) -> list[str]:
+    """
+    AISPPO's wins, ties and losses against each other row, one line per row.
+
+    :param medians: env -> algo -> median MMER (POPGym) or median final return (NoVel), compared rows only
+    :param envs: the tasks in table order
+    :param rows: the memory study's rows
+    :return: Markdown list lines (none for a row that shares no task with AISPPO)
+    """
+    lines = []
+    for baseline in ("ppo_lstm", *(a for a in rows if frame_stack_size(a) is not None), "gru_ppo", "ppo"):
+        outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
+        for env in envs:
+            if "ais_ppo" not in medians[env] or baseline not in medians[env]:
+                continue
+            ours, theirs = medians[env]["ais_ppo"], medians[env][baseline]
+            tie = POPGYM_TIE if env.startswith("popgym-") else 0.05 * abs(theirs)
+            key = "ties" if abs(ours - theirs) <= tie else "wins" if ours > theirs else "losses"
+            outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
+        if any(outcome.values()):
+            lines.append(
+                f"- vs {label(baseline)}: "
+                + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
+            )
+    return lines
+
+
+def reference_policy_lines(path: Path) -> tuple[list[str], dict[str, dict[str, float]]]:
+    """
+    The returns of policies that learn nothing (``benchmarks/reference_policies.py``), as a Markdown table.
+
+    :param path: the JSON file the script writes
+    :return: the table's lines and env -> policy -> mean return (both empty if the file does not exist)
+    """
+    if not path.exists():
+        return [], {}
+    data = json.loads(path.read_text())
+    means = {env: {name: row["mean"] for name, row in by_policy.items()} for env, by_policy in data["returns"].items()}
+    lines = [
+        f"What policies that learn nothing score (`{data['command']}`; uniform random is stochastic, the rows above are",
+        "evaluated deterministically; Battleship's sweep and one-cell policies need nothing but the previous action,",
+        "which every Battleship row is given): a row at the uniform-random return has learnt nothing.",
+        "",
+        "| task | policy | mean return ± standard error | episodes |",
+        "|---|---|---|---|",
+    ]
+    for env, by_policy in data["returns"].items():
+        for name, row in by_policy.items():
+            lines.append(f"| {env} | {name} | {row['mean']:.2f} ± {row['standard_error']:.2f} | {row['episodes']} |")
+    return lines, means
+
+
+def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_file: Path = REFERENCE_POLICIES) -> list[str]:
+    """
+    The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
+    AISPPO's wins, ties and losses against RecurrentPPO and frame-stacked PPO; POPGym's normalised mean per row. Each row
+    is shown over the seeds it has; only rows with all of a task's seeds are compared (``complete_rows``).
+
+    :param folder: job files of the POPGym runs
+    :param novel_folder: job files of the memory study's NoVel tasks (the suite's two rl-zoo tasks; the folder its
+        declaration gives them, report.py's ``--novel``)
+    :param figure: where to write the learning curves (one panel per task)
+    :param reference_file: returns of policies that learn nothing (``benchmarks/reference_policies.py``), shown as a
+        table and as grey lines in the figure where it exists
+    :return: Markdown lines (empty if no POPGym job has finished)
+    """
+    records = read_by_algo_and_env(folder)
+    if not records:
+        return []
+    reference_lines, reference_means = reference_policy_lines(reference_file)
+    rows = memory_rows(set(records))
+    by_env: dict[str, dict[str, list[dict]]] = defaultdict(dict)
+    for algo, envs in records.items():
+        for env, runs in envs.items():
+            by_env[env][algo] = runs
+    novel = read_by_algo_and_env(novel_folder)
+    for env in NOVEL_ENVS:
+        for algo in rows:
+            if novel.get(algo, {}).get(env):
+                by_env[env][algo] = novel[algo][env]
+    envs = sorted(e for e in by_env if e.startswith("popgym-")) + [e for e in NOVEL_ENVS if e in by_env]
+    lines = [
+        "| task | row | seeds | final return, median (IQR) | MMER, median | steps/s, median | time to result (s), median |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER (POPGym) / final (NoVel)
+    fig, axes = panels(len(envs), columns=4)
+    partial: list[str] = []  # rows shown with fewer seeds than the task's fullest row, not yet compared
+    for index, env in enumerate(envs):
+        by_algo = {algo: sorted(by_env[env][algo], key=lambda r: r["seed"]) for algo in rows if algo in by_env[env]}
+        compared = complete_rows(by_algo)
+        plot_env(axes.flat[index], (env, next(iter(by_algo.values()))[0]["budget"]), by_algo, reference_means.get(env))
+        for algo, runs in by_algo.items():
+            finals = final_returns(runs)
+            q1, q3 = np.percentile(finals, [25, 75])
+            popgym = env.startswith("popgym-")
+            score = float(np.median([mmer(r) for r in runs]))
+            if algo in compared:
+                medians[env][algo] = score if popgym else float(np.median(finals))
+            else:
+                partial.append(f"{env.removeprefix('popgym-')} / {label(algo)} (seeds {[r['seed'] for r in runs]})")
+            walls = [r["wall_seconds"] for r in runs]
+            speed = np.median([r["budget"] / r["wall_seconds"] for r in runs])
+            lines.append(
+                f"| {env} | {label(algo)} | {len(runs)} | {np.median(finals):.2f} ({q1:.2f} – {q3:.2f}) | "
+                f"{f'{score:.2f}' if popgym else '—'} | {speed:.0f} | {np.median(walls):.0f} |"
+            )
+    save(fig, figure)
+
+    popgym_envs = [e for e in envs if e.startswith("popgym-")]
+    overall = normalised_means(medians, popgym_envs, rows)
+    if partial:
+        lines += ["", "Shown with fewer seeds than the task's other rows, and left out of the comparisons below until "
+                  f"they have them: {'; '.join(partial)}."]  # fmt: skip
+    if reference_lines:
+        lines += ["", *reference_lines]
+    lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
+    lines += [f"- {label(algo)}: {mean:.3f}" for algo, mean in overall.items()]
+    missing = [label(algo) for algo in rows if algo not in overall]
+    if missing:
+        lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
+    lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
+              "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
+    lines += memory_win_tie_loss(medians, envs, rows)
+    commands = command_lines(
+        r for env in popgym_envs for algo in rows for r in sorted(by_env[env].get(algo, []), key=lambda r: r["seed"])
+    )
+    return [*lines, "", f"![memory tasks](figures/{figure.name})", "", "Commands (POPGym jobs):", "", *commands, ""]
+
+
+def rerun_section(folder: Path, study_folder: Path) -> list[str]:
+    """
+    Jobs of a study run again on a later day: whether each gives the same evaluation returns as the committed job and
+    how its wall time changed, then every rerun's time against the slowest rerun's (one day's jobs side by side).
+
+    :param folder: job files of the reruns
+    :param study_folder: the study's job files (the same algo, env and seed)
+    :return: Markdown lines (a table; empty if no rerun has a job to compare with)
+    """
+    pairs = []
+    for path in sorted(folder.glob("*.json")):
+        first = study_folder / path.name
+        if first.exists():
+            pairs.append((json.loads(first.read_text()), json.loads(path.read_text())))
+    if not pairs:
+        return []
+    pairs.sort(key=lambda pair: -pair[1]["wall_seconds"])
+    slowest = pairs[0][1]["wall_seconds"]
+    lines = [
+        "| task | row | seed | same returns | first run: s (commit) | rerun: s (commit, date) | first / rerun "
+        "| rerun's time / slowest rerun's |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for first, again in pairs:
+        same = "yes" if first["returns"] == again["returns"] else "**no**"
+        date = again.get("machine", {}).get("date", "?")
+        lines.append(
+            f"| {again['env']} | {label(again['algo'])} | {again['seed']} | {same} | {first['wall_seconds']:.0f} "
+            f"({first['commit']}) | {again['wall_seconds']:.0f} ({again['commit']}, {date}) | "
+            f"{first['wall_seconds'] / again['wall_seconds']:.2f} | {again['wall_seconds'] / slowest:.2f} |"
+        )
+    return lines

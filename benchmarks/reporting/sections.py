@@ -1,0 +1,154 @@
+"""
+One section of RESULTS.md per declared study, from its declaration alone: its title, what it asks, its rule and
+outcome (and those of its probe rows), a table of its rows on its tasks (median, IQR and each seed's final return)
+and its commands. What a study's ``report:`` settings ask for is computed above the table:
+
+- ``rounds`` (with ``last``, ``margin``): a selection's score table and each round's choice (``choose_configuration``);
+- ``pair`` (``ours``, ``theirs``, ``seeds``): the reading of two rows by their median final return and median mean of
+  the last evaluations, once both have every one of ``seeds``, and the probability of improvement;
+- ``mmer``: POPGym's MMER, median over seeds, per row and task;
+- ``digits``: decimals of the returns (default: 2 for a study of POPGym tasks only, else 0).
+"""
+
+import textwrap
+
+import numpy as np
+
+from .aggregates import LAST, choose_configuration, final_return, late_return, mmer, probability_of_improvement
+from .records import Study, study_records
+from .tables import configuration_table
+
+Records = dict[str, dict[str, list[dict]]]
+
+
+def paragraph(text: str) -> list[str]:
+    """Prose wrapped at 120 characters (words and inline code kept whole)."""
+    return textwrap.wrap(text, width=120, break_long_words=False, break_on_hyphens=False)
+
+
+def study_section(study: Study) -> list[str]:
+    """
+    The study's section: heading, description, rules and outcomes, ``report:`` extras, its table and commands.
+
+    :param study: a declared study
+    :return: Markdown lines (empty until one of its own jobs has finished)
+    """
+    records, finished, declared = study_records(study)
+    own = {cell.row.name for cell in study.cells() if cell.runs}
+    envs = sorted({env for name in own for env in records.get(name, {})})
+    if not envs:
+        return []
+    records = {name: {env: runs for env, runs in by_env.items() if env in envs} for name, by_env in records.items()}
+    lines = [f"## {study.title}", "", *paragraph(study.description), ""]
+    if study.rule:
+        lines += [*paragraph(f"Rule (written before its jobs ran): {study.rule}"), ""]
+    probes = [row for row in study.rows if row.rule]
+    if probes:
+        lines += ["Rows with a rule of their own (written before their jobs ran):", ""]
+        for row in probes:
+            tasks = f" ({', '.join(row.tasks)})" if row.tasks else ""
+            outcome = f" Outcome: {row.outcome}" if row.outcome else " Outcome: not yet."
+            lines.append(f"- `{row.name}`{tasks}: {row.rule}{outcome}")
+        lines.append("")
+    lines += [*paragraph(f"Outcome: {study.outcome}" if study.outcome else "Outcome: not yet."), ""]
+    if finished < declared:
+        lines += [f"Jobs finished so far: {finished} of {declared}.", ""]
+    if "rounds" in study.report:
+        lines += [*selection_lines(study, records, envs), ""]
+    if "pair" in study.report:
+        lines += [*pair_lines(study, records, envs), ""]
+    if study.report.get("mmer"):
+        lines += [*mmer_lines(study, records, envs), ""]
+    labels = {row.name: row.label for row in study.rows}
+    references = tuple(row.name for row in study.rows if row.name not in own)
+    popgym = all(env.startswith("popgym-") for env in envs)
+    digits = int(study.report.get("digits", 2 if popgym else 0))
+    return [*lines, *configuration_table(records, labels, references=references, digits=digits)]
+
+
+def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """
+    A selection's score table (per row and task the mean over seeds of the mean return of the last ``last``
+    evaluations; the score is the mean over tasks) and, for each of ``rounds``, the row the rule chooses.
+    """
+    last, margin = int(study.report.get("last", LAST)), float(study.report.get("margin", 0.05))
+    complete = [row.name for row in study.rows if row.name in records and all(records[row.name].get(env) for env in envs)]
+    lines = [
+        f"Score: mean over tasks and seeds of the mean return of the last {last} evaluations.",
+        "",
+        "| configuration | " + " | ".join(envs) + " | score |",
+        "|---|" + "---|" * (len(envs) + 1),
+    ]
+    scores = {}
+    for name in complete:
+        per_env = [np.mean([late_return(r, last) for r in records[name][env]]) for env in envs]
+        scores[name] = float(np.mean(per_env))
+        lines.append(f"| `{name}` | " + " | ".join(f"{v:.3f}" for v in per_env) + f" | {scores[name]:.3f} |")
+    seeds = sorted({r["seed"] for by_env in records.values() for runs in by_env.values() for r in runs})
+    for number, round_ in enumerate(study.report["rounds"], start=1):
+        shipped = round_["against"]
+        entrants = {name: scores[name] for name in (shipped, *round_["changes"]) if name in scores}
+        if shipped in entrants and len(entrants) > 1:
+            chosen, why = choose_configuration(entrants, shipped=shipped, margin=margin)
+            lines += ["", f"Round {number}, against `{shipped}` ({len(envs)} tasks, seeds {seeds}): **`{chosen}`**: {why}."]
+    missing = [row.name for row in study.rows if row.name not in complete]
+    if missing:
+        lines += ["", f"Not on every task yet: {', '.join(f'`{name}`' for name in missing)}."]
+    return lines
+
+
+def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """
+    Two rows on one task, by the rule of ``pair``: ``ours`` is ahead of (behind) ``theirs`` if both its median final
+    return and its median mean of the last ``LAST`` evaluations are above (below) theirs, over the seeds both have and
+    only once they have every one of ``seeds``; otherwise they are not separated.
+    """
+    pair = study.report["pair"]
+    ours, theirs = pair["ours"], pair["theirs"]
+    lines = []
+    for env in envs:
+        if not (records.get(ours, {}).get(env) and records.get(theirs, {}).get(env)):
+            continue
+        common = {r["seed"] for r in records[ours][env]} & {r["seed"] for r in records[theirs][env]}
+        runs = {name: [r for r in records[name][env] if r["seed"] in common] for name in (ours, theirs)}
+        finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in runs}
+        lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in runs}
+        lines += [
+            f"Mean of the last {LAST} evaluations per seed (seed {min(common)} first): "
+            + "; ".join(
+                f"`{name}` " + ", ".join(f"{late_return(r):.0f}" for r in runs[name]) + f" (median {lates[name]:.0f})"
+                for name in runs
+            )
+            + ".",
+            "",
+        ]
+        if common != set(pair["seeds"]):
+            reading = f"seeds {sorted(common)} so far; the rule reads the rows once both have seeds {list(pair['seeds'])}."
+        elif finals[ours] > finals[theirs] and lates[ours] > lates[theirs]:
+            reading = f"`{ours}` is ahead of `{theirs}` (median final return and median of the last evaluations both higher)."
+        elif finals[ours] < finals[theirs] and lates[ours] < lates[theirs]:
+            reading = f"`{ours}` is behind `{theirs}` (median final return and median of the last evaluations both lower)."
+        else:
+            reading = "not separated: the median final return and the median of the last evaluations disagree."
+        improvement = probability_of_improvement(*([final_return(r) for r in runs[name]] for name in (ours, theirs)))
+        lines += [
+            f"Reading on {env} (median final return {finals[ours]:.0f} vs {finals[theirs]:.0f}, last {LAST} evaluations "
+            f"{lates[ours]:.0f} vs {lates[theirs]:.0f}): {reading} Probability that a seed of `{ours}` ends above one of "
+            f"`{theirs}` (final returns, ties half): {improvement:.2f}.",
+        ]
+    return lines
+
+
+def mmer_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """POPGym's MMER, median over seeds, of every row on every task it has runs on, in one line."""
+    return [
+        "MMER, median over seeds: "
+        + "; ".join(
+            f"`{row.name}` {env.removeprefix('popgym-')} {np.median([mmer(r) for r in records[row.name][env]]):.2f}"
+            for row in study.rows
+            if row.name in records
+            for env in envs
+            if records[row.name].get(env)
+        )
+        + "."
+    ]

@@ -1,0 +1,509 @@
+"""The report (benchmarks/report.py, benchmarks/reporting/) on synthetic job files and on the committed ones."""
+
+import importlib
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+REPORT = [sys.executable, str(ROOT / "benchmarks" / "report.py")]
+
+
+def _reporting(module: str):
+    """A module of benchmarks/reporting, imported as report.py imports it."""
+    if str(ROOT / "benchmarks") not in sys.path:
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+    return importlib.import_module(f"reporting.{module}")
+
+
+def _fake_result(folder: Path, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0) -> None:
+    record = {
+        "algo": algo, "env": env, "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
+        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 2 * best], [final / 2, final / 2], [final, final + 1.0]],
+        "wall_seconds": 1.0 + seed, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
+    }  # fmt: skip
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))
+
+
+def _study(tmp_path: Path, text: str, name: str = "probe"):
+    """A study declared in ``text`` (YAML, with the budget of the fake job files), loaded as the runner loads it."""
+    _reporting("records")  # puts benchmarks/ on the path
+    from studies import load_study
+
+    path = tmp_path / f"{name}.yml"
+    path.write_text(text)
+    return load_study(path)
+
+
+def test_report_writes_table_and_figures(tmp_path):
+    results = tmp_path / "results"
+    results.mkdir()
+    for seed in range(3):
+        _fake_result(results, "ppo", seed, 10.0 + seed)
+        _fake_result(results, "ais_ppo", seed, 20.0 + seed)
+    out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
+    subprocess.run(
+        [*REPORT, "--results", str(results), "--figures", str(figures), "--output", str(out)], check=True, capture_output=True,
+    )  # fmt: skip
+    text = out.read_text()
+    assert "| Fake-v0 | AISPPO (shipped defaults) | 3 | 21.5 |" in text  # median over seeds of the last evaluation means
+    assert "| Fake-v0 | PPO (MLP) | 3 | 11.5 |" in text
+    assert "| not recorded | 3000 |" in text  # the fake files carry no episode lengths
+    assert (figures / "learning_Fake-v0_3k.png").exists() and (figures / "learning_overview.png").exists()
+
+
+def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
+    results, memory = tmp_path / "results", tmp_path / "memory"
+    results.mkdir(), memory.mkdir()
+    for seed in range(3):
+        _fake_result(results, "ppo", seed, 10.0)
+        # MMER = max over evaluations of the mean over episodes: the first evaluation's mean is `best`.
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+        _fake_result(memory, "ppo_frame_stack_4", seed, -0.9, env="popgym-A-v0", best=0.78)
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)
+        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-B-v0", best=0.6)
+    out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
+    subprocess.run(
+        [*REPORT, "--results", str(results), "--figures", str(figures), "--output", str(out), "--memory", str(memory),
+         "--novel", str(results)], check=True, capture_output=True,
+    )  # fmt: skip
+    text = out.read_text()
+    # Final return: mean of the last evaluation (-0.9, 0.1) = -0.4; wall 1, 2, 3 s -> 3000 / 2 steps/s median.
+    assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 | -0.40 (-0.40 – -0.40) | 0.80 | 1500 | 2 |" in text
+    assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 3 | -0.40 (-0.40 – -0.40) | 0.50 |" in text
+    assert "- vs RecurrentPPO (LSTM): wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 1 (B-v0 0.10 vs 0.60)" in text
+    assert "- vs PPO, 4 frames stacked: wins 0, ties 1 (A-v0 0.80 vs 0.78), losses 0" in text
+    assert "- AISPPO (shipped defaults): 0.450" in text and "- RecurrentPPO (LSTM): 0.550" in text
+    assert "not on every POPGym task yet: PPO (MLP); PPO, 4 frames stacked; PPO, 16 frames stacked; GRU-PPO" in text
+    assert (figures / "memory_overview.png").exists()
+
+
+def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
+    results, memory = tmp_path / "results", tmp_path / "memory"
+    results.mkdir(), memory.mkdir()
+    _fake_result(results, "ppo", 0, 10.0)
+    for seed in range(3):
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        _fake_result(memory, "ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
+    for seed in range(2):  # RecurrentPPO has two of the three seeds
+        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.9)
+    out = tmp_path / "RESULTS.md"
+    subprocess.run(
+        [*REPORT, "--results", str(results), "--figures", str(tmp_path), "--output", str(out), "--memory", str(memory),
+         "--novel", str(results)], check=True, capture_output=True,
+    )  # fmt: skip
+    text = out.read_text()
+    # Every row keeps its own seeds (the complete rows are not cut down to RecurrentPPO's two).
+    assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 |" in text and "| popgym-A-v0 | RecurrentPPO (LSTM) | 2 |" in text
+    assert "left out of the comparisons below until they have them: A-v0 / RecurrentPPO (LSTM) (seeds [0, 1])" in text
+    assert "- vs RecurrentPPO" not in text
+    assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in text
+
+
+PROBE = """
+kind: probe
+title: A probe
+description: One change at a time beside the memory study's rows.
+results: {probes}
+seeds: [0, 1]
+budget: 3000
+eval_freq: 1000
+eval_episodes: 2
+tasks:
+  popgym-A-v0:
+  popgym-B-v0:
+rows:
+  gru_ppo:
+    config: gru_ppo
+    label: GRU-PPO (from the memory study)
+    results_from: {{default: {memory}}}
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO (from the memory study)
+    results_from: {{default: {memory}}}
+  popgym_undetached:
+    config: popgym_undetached
+    label: AISPPO with PPO's gradients into the GRU too
+    tasks: [popgym-A-v0]
+    rule: adopted if its median MMER is above AISPPO's.
+report:
+  mmer: true
+rule: No rule but the row's own.
+"""
+
+
+def test_study_section_shows_the_studys_rows_beside_its_references(tmp_path):
+    sections = _reporting("sections")
+    memory, probes = tmp_path / "memory", tmp_path / "probes"
+    for seed in range(3):  # the memory study's third seed is not this study's
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
+        _fake_result(memory, "gru_ppo", seed, -0.5, env="popgym-A-v0", best=0.5)
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)  # a task without probes: not shown
+    study = _study(tmp_path, PROBE.format(probes=probes, memory=memory))
+    assert sections.study_section(study) == []  # none of its own jobs has finished
+    _fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0", best=0.6)
+    _fake_result(probes, "popgym_undetached", 1, -0.4, env="popgym-A-v0", best=0.6)
+    text = "\n".join(sections.study_section(study))
+    assert text.startswith("## A probe\n\nOne change at a time beside the memory study's rows.\n\nRule (written before")
+    assert "- `popgym_undetached` (popgym-A-v0): adopted if its median MMER is above AISPPO's. Outcome: not yet." in text
+    assert "Outcome: not yet." in text and "Jobs finished so far" not in text  # both of its own jobs are there
+    assert "`gru_ppo` A-v0 0.50; `ais_ppo` A-v0 0.10; `popgym_undetached` A-v0 0.60." in text
+    assert "| `popgym_undetached`: AISPPO with PPO's gradients into the GRU too |" in text and "B-v0" not in text
+    # Final return: the mean of the last evaluation's episodes (final, final + 1): -0.4 + 0.5 for the probe; POPGym
+    # tasks only, so two decimals; the references on the study's seeds 0-1 only.
+    assert "GRU too | 0.10 (0.10 – 0.10) [0.10, 0.10] |" in text
+    assert "| `ais_ppo`: AISPPO (from the memory study) | -0.40 (-0.40 – -0.40) [-0.40, -0.40] |" in text
+    assert text.count("--algo popgym_undetached") == 2 and "--algo ais_ppo" not in text  # references: commands elsewhere
+
+
+def test_study_section_counts_its_own_jobs_and_skips_another_budget(tmp_path):
+    sections = _reporting("sections")
+    probes = tmp_path / "probes"
+    _fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0")
+    other = json.loads((probes / "popgym_undetached__popgym-A-v0__0.json").read_text()) | {"budget": 9000, "seed": 1}
+    (probes / "popgym_undetached__popgym-A-v0__1.json").write_text(json.dumps(other))  # not the declared job
+    study = _study(tmp_path, PROBE.format(probes=probes, memory=tmp_path / "none"))
+    text = "\n".join(sections.study_section(study))
+    assert "Jobs finished so far: 1 of 2." in text and "[0.10] |" in text and "gru_ppo" not in text.split("|---|")[1]
+
+
+PAIR = """
+kind: probe
+title: Two more seeds
+description: Seeds 3 and 4 join the study's 0-2.
+results: {extra}
+seeds: [3, 4]
+budget: 3000
+eval_freq: 1000
+eval_episodes: 2
+tasks:
+  Walker2d-v5:
+report:
+  joins: [{study}]
+  pair: {{ours: ais_ppo_log_std_0, theirs: gru_ppo, seeds: [0, 1, 2, 3, 4]}}
+rows:
+  ais_ppo_log_std_0: {{config: ais_ppo_log_std_0, label: AISPPO}}
+  gru_ppo: {{config: gru_ppo, label: GRU-PPO}}
+rule: Ahead if both medians are above.
+"""
+
+
+def test_pair_reading_joins_the_other_studys_seeds_and_reads_only_the_full_set(tmp_path):
+    sections = _reporting("sections")
+    study_folder, extra = tmp_path / "study", tmp_path / "extra"
+
+    def write(folder, seeds, ais=(30.0, 0.0), gru=(20.0, 41.0)):  # (final, best) of each row's fake runs
+        for seed in seeds:
+            _fake_result(folder, "ais_ppo_log_std_0", seed, ais[0], env="Walker2d-v5", best=ais[1])
+            _fake_result(folder, "gru_ppo", seed, gru[0], env="Walker2d-v5", best=gru[1])
+
+    study = _study(tmp_path, PAIR.format(extra=extra, study=study_folder))
+    write(study_folder, range(3))
+    _fake_result(study_folder, "ppo", 0, 99.0, env="Walker2d-v5")  # not one of the two rows
+    _fake_result(extra, "ais_ppo_log_std_0", 3, 30.0, env="Walker2d-v5")  # GRU-PPO's seed 3 has not run yet
+    text = "\n".join(sections.study_section(study))
+    assert "seeds [0, 1, 2] so far" in text and "[30, 30, 30, 30] |" in text and "--algo ppo " not in text
+    assert "Jobs finished so far: 1 of 4." in text
+    # Final returns 30.5 vs 20.5, but the means of the last evaluations, (0 + 15 + 30.5) / 3 against
+    # (41 + 10 + 20.5) / 3, disagree with them.
+    write(extra, (3, 4))
+    text = "\n".join(sections.study_section(study))
+    assert "(median final return 30 vs 20, last 5 evaluations 15 vs 24): not separated" in text
+    assert "[30, 30, 30, 30, 30] |" in text and text.count("--algo gru_ppo") == 5
+    assert "ends above one of `gru_ppo` (final returns, ties half): 1.00." in text
+    for folder, seeds in ((study_folder, range(3)), (extra, (3, 4))):
+        write(folder, seeds, ais=(30.0, 41.0), gru=(20.0, 0.0))
+    assert "`ais_ppo_log_std_0` is ahead of `gru_ppo`" in "\n".join(sections.study_section(study))
+    for folder, seeds in ((study_folder, range(3)), (extra, (3, 4))):
+        write(folder, seeds, ais=(20.0, 0.0), gru=(30.0, 41.0))
+    text = "\n".join(sections.study_section(study))
+    assert "`ais_ppo_log_std_0` is behind `gru_ppo`" in text and "(final returns, ties half): 0.00." in text
+
+
+SELECTION = """
+kind: selection
+description: One change at a time.
+results: {folder}
+seeds: [0, 1]
+budget: 3000
+eval_freq: 1000
+eval_episodes: 2
+tasks:
+  popgym-A-v0:
+report:
+  last: 5
+  margin: 0.05
+  rounds:
+    - {{against: ais_ppo, changes: [popgym_ais_and_features, popgym_lambda_07, popgym_sequence_64]}}
+    - {{against: popgym_lambda_07, changes: [popgym_undetached]}}
+rows:
+  ais_ppo: {{config: ais_ppo}}
+  popgym_ais_and_features: {{config: popgym_ais_and_features}}
+  popgym_lambda_07: {{config: popgym_lambda_07}}
+  popgym_sequence_64: {{config: popgym_sequence_64}}
+  popgym_undetached: {{config: popgym_undetached}}
+rule: The best change if it beats the entry by more than 0.05.
+outcome: λ 0.7.
+"""
+
+
+def test_selection_scores_the_last_evaluations_and_chooses_by_its_rounds(tmp_path):
+    sections, aggregates = _reporting("sections"), _reporting("aggregates")
+    # Evaluation means of a fake run: best, final / 2, final + 0.5; with last=2 the score is the mean of the last two.
+    for seed in range(2):
+        _fake_result(tmp_path, "ais_ppo", seed, 0.2, env="popgym-A-v0")
+        _fake_result(tmp_path, "popgym_lambda_07", seed, 0.6, env="popgym-A-v0")
+        _fake_result(tmp_path, "popgym_sequence_64", seed, 0.6, env="popgym-A-v0")
+    record = json.loads((tmp_path / "ais_ppo__popgym-A-v0__0.json").read_text())
+    assert aggregates.late_return(record, last=2) == pytest.approx((0.1 + 0.7) / 2)
+    study = _study(tmp_path, SELECTION.format(folder=tmp_path), name="select")
+    text = "\n".join(sections.study_section(study))
+    assert text.startswith("## select\n") and "Outcome: λ 0.7." in text and "Jobs finished so far: 6 of 10." in text
+    # Score with last 5 (all three evaluations): ais_ppo (1 + 0.1 + 0.7) / 3 = 0.6, λ 0.7 (1 + 0.3 + 1.1) / 3.
+    assert "| `ais_ppo` | 0.600 | 0.600 |" in text and "| `popgym_lambda_07` | 0.800 | 0.800 |" in text
+    assert "Round 1, against `ais_ppo`" in text and "**`popgym_lambda_07`**" in text  # ties with sequences of 64 at 0.8:
+    # max() takes the first in declaration order
+    assert "Not on every task yet: `popgym_ais_and_features`, `popgym_undetached`." in text
+    assert "Round 2" not in text  # its change has not run
+    for seed in range(2):
+        _fake_result(tmp_path, "popgym_undetached", seed, 0.62, env="popgym-A-v0")  # score 0.82: within the margin
+    text = "\n".join(sections.study_section(study))
+    assert "Round 2, against `popgym_lambda_07` (1 tasks, seeds [0, 1]): **`popgym_lambda_07`**" in text
+
+
+def test_every_declared_study_with_results_has_a_section_in_results_md_order():
+    assemble, records = _reporting("assemble"), _reporting("records")
+    ordered = [study.name for study in assemble.ordered_studies()]
+    assert ordered[: len(assemble.ORDER)] == list(assemble.ORDER)  # every study ORDER names is declared
+    learning = {name for name, study in records.STUDIES.items() if study.report.get("section") == "learning"}
+    assert set(ordered) | learning == set(records.STUDIES) and not set(ordered) & learning
+
+
+def test_memory_rows_take_any_frame_stack_size_in_order():
+    records = _reporting("records")
+    rows = records.memory_rows({"ppo_frame_stack_8", "ais_ppo", "ppo_frame_stack_32"})
+    stacks = ["ppo_frame_stack_4", "ppo_frame_stack_8", "ppo_frame_stack_16", "ppo_frame_stack_32"]
+    assert rows == ["ppo", *stacks, "ppo_lstm", "gru_ppo", "ais_ppo"]
+    assert records.label("ppo_frame_stack_8") == "PPO, 8 frames stacked"
+
+
+def test_labels_and_colours_come_from_the_declarations_in_their_order():
+    records = _reporting("records")
+    assert list(records.LABELS)[:4] == ["ppo", "ppo_lstm", "gru_ppo", "ais_ppo"]  # learning_100k's first rows
+    assert records.LABELS["ais_ppo"] == "AISPPO (shipped defaults)" and records.COLORS["ais_ppo"] == "tab:red"
+    assert records.LABELS["ais_ppo_matched_lr"].startswith("AISPPO with the AIS optimiser")  # a probe's row
+    assert records.MAIN_FOLDERS == [ROOT / "benchmarks/results/learning", ROOT / "benchmarks/results/learning_300k"]
+
+
+def test_readme_table_matches_committed_results():
+    """Every number in the README's median table is the median that the committed job files give."""
+    main_table, records, aggregates = _reporting("main_table"), _reporting("records"), _reporting("aggregates")
+    runs, _ = main_table.load(records.MAIN_FOLDERS, main_table.declared_aliases())
+    readme = (ROOT / "README.md").read_text()
+    table = readme.split("Median over the 3 seeds of the final evaluation return:")[1].split("\n\n")[1]
+    header, _, *rows = table.splitlines()
+    algos = {
+        "PPO (MLP)": "ppo",
+        "RecurrentPPO": "ppo_lstm",
+        "GRU-PPO": "gru_ppo",
+        "AISPPO": "ais_ppo",
+        "GRU-PPO, paper's config": "gru_ppo_paper",
+        "AISPPO, paper's config": "ais_ppo_paper",
+    }
+    columns = [algos[name.strip()] for name in header.strip("|").split("|")[2:]]
+    assert len(rows) >= 6
+    for row in rows:
+        env, budget, *cells = (cell.strip() for cell in row.strip("|").split("|"))
+        by_algo = runs[(env.split(" ")[0], int(budget.rstrip("k")) * 1000)]
+        for algo, cell in zip(columns, cells):
+            # "—": no such configuration (the paper's on a memory task); "running": not every seed has finished
+            if cell in ("not run", "—") or cell.startswith("running"):
+                assert algo not in by_algo, f"{env} {budget} {algo}: README says {cell}"
+                continue
+            # A cell starts with the rounded median ("**1360**", "−14", "500 (165 with VecNormalize)").
+            shown = float(cell.replace("**", "").replace("\u2212", "-").split(" ")[0])
+            assert shown == round(float(np.median(aggregates.final_returns(by_algo[algo])))), f"{env} {budget} {algo}"
+
+
+def test_readme_popgym_table_matches_committed_results():
+    """The README's POPGym table is the one report.py makes from the committed job files, line for line."""
+    memory, records = _reporting("memory"), _reporting("records")
+    expected = memory.popgym_summary_table(records.STUDIES["memory_500k"].results)
+    assert expected, "no POPGym job files committed"
+    assert "\n".join(expected) in (ROOT / "README.md").read_text()
+
+
+def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(tmp_path):
+    memory = _reporting("memory")
+    for seed in range(3):
+        _fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        _fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
+        _fake_result(tmp_path, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+    _fake_result(tmp_path, "ppo_lstm", 0, -0.9, env="popgym-B-v0", best=0.9)  # one seed of three on B
+    lines = memory.popgym_summary_table(tmp_path)
+    header, overall = ([c.strip() for c in line.strip("|").split("|")] for line in (lines[0], lines[-1]))
+    cell = dict(zip(header, overall))
+    # AISPPO: mean of the median MMERs (0.8 + 0.2) / 2; wall: median 2 s per task (1, 2, 3 s), summed over two tasks.
+    assert cell["AISPPO (shipped defaults)"] == "0.50 (4 s in all)" and overall[0] == "**normalised mean**"
+    assert cell["RecurrentPPO (LSTM)"] == "— (seeds missing)"  # short of seeds on B: no mean over unequal seeds
+    assert "| B-v0 |" in lines[3] and "0.90 (1 s, 1 seed)" in lines[3]  # the task row still shows the partial column
+    assert cell["PPO (MLP)"] == "— (seeds missing)"  # a column not run at all has no mean either
+
+
+def test_report_shows_an_aliased_row_as_aisppos_row(tmp_path):
+    main_table = _reporting("main_table")
+    aliases = [main_table.Alias("Fake-v0", "ais_ppo", "ais_ppo_tuned_ppo_settings", tmp_path)]
+    for seed in range(2):
+        _fake_result(tmp_path, "ppo", seed, 10.0)
+        _fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0)
+        _fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0, env="Other-v0")
+    runs, _ = main_table.load([tmp_path], aliases)
+    block = runs[("Fake-v0", 3000)]
+    assert [r["seed"] for r in block["ais_ppo"]] == [0, 1] and len(block["ais_ppo_tuned_ppo_settings"]) == 2
+    assert "ais_ppo" not in runs[("Other-v0", 3000)]  # aliased on its env only
+    # From a folder not read (the factor study's): joins the blocks read, and no other.
+    factors = tmp_path / "factors"
+    _fake_result(factors, "combo_norm_net", 0, 50.0, env="Other-v0")
+    _fake_result(factors, "combo_norm_net", 0, 50.0, env="Unread-v0")
+    more = [*aliases, *(main_table.Alias(env, "ais_ppo", "combo_norm_net", factors) for env in ("Other-v0", "Unread-v0"))]
+    runs, _ = main_table.load([tmp_path], more)
+    assert [r["algo"] for r in runs[("Other-v0", 3000)]["ais_ppo"]] == ["ais_ppo"] and ("Unread-v0", 3000) not in runs
+    _fake_result(tmp_path, "ais_ppo", 0, 30.0)  # the same seed twice in AISPPO's row: an error, not a double count
+    with pytest.raises(ValueError, match="both ais_ppo and ais_ppo_tuned_ppo_settings job files"):
+        main_table.load([tmp_path], aliases)
+
+
+def test_declared_aliases_are_aisppos_shipped_rows():
+    main_table = _reporting("main_table")
+    aliases = {(a.env, a.name): (a.source, a.folder.name) for a in main_table.declared_aliases()}
+    assert aliases[("HalfCheetah-v5", "ais_ppo")] == ("combo_norm_net", "factors_300k")
+    assert aliases[("Swimmer-v5", "ais_ppo")] == ("ais_ppo_tuned_ppo_settings", "learning_300k")
+    assert ("Ant-v5", "ais_ppo") not in aliases  # its own jobs
+
+
+def test_mujoco_win_loss_counts_tasks_with_every_seed_and_names_the_rest():
+    report, aggregates = _reporting("main_table"), _reporting("aggregates")
+
+    def rows(final: float, seeds: int) -> list[dict]:
+        return [{"seed": seed, "returns": [[final, final]]} for seed in range(seeds)]
+
+    budget = report.MUJOCO_BUDGET
+    runs = {
+        ("HalfCheetah-v5", budget): {"ais_ppo": rows(30.0, 3), "ppo": rows(20.0, 3)},
+        ("Hopper-v5", budget): {"ais_ppo": rows(10.0, 3), "ppo": rows(20.0, 3), "gru_ppo": rows(5.0, 3)},
+        ("Humanoid-v5", budget): {"ais_ppo": rows(50.0, 1), "ppo": rows(40.0, 1)},
+    }
+    ppo, gru_ppo, lstm = report.mujoco_win_loss(runs)
+    assert ppo == (
+        "- AISPPO vs PPO (MLP): ahead on 1 of 2 tasks run (HalfCheetah-v5 30 vs 20), behind on 1 (Hopper-v5 10 vs 20); "
+        "not all seeds yet: Humanoid-v5 50 vs 40 on 1 seed; 3 of the six without both rows complete yet (Left out, above)."
+    )
+    assert gru_ppo.startswith("- AISPPO vs GRU-PPO: ahead on 1 of 1 tasks run (Hopper-v5 10 vs 5)")
+    assert lstm == (
+        "- AISPPO vs RecurrentPPO (LSTM): not run on any of the 3 tasks it runs on (HalfCheetah-v5, Hopper-v5, "
+        "Walker2d-v5) for both yet."
+    )
+    runs[("Humanoid-v5", budget)]["ppo_lstm"] = rows(40.0, 3)  # not one of RecurrentPPO's tasks: not counted
+    runs[("Hopper-v5", budget)]["ppo_lstm"] = rows(5.0, 3)
+    assert report.mujoco_win_loss(runs)[2] == (
+        "- AISPPO vs RecurrentPPO (LSTM): ahead on 1 of 1 tasks run (Hopper-v5 10 vs 5); 2 of the 3 tasks it runs on "
+        "(HalfCheetah-v5, Hopper-v5, Walker2d-v5) without both rows complete yet (Left out, above)."
+    )
+    del runs[("Humanoid-v5", budget)]["ppo_lstm"], runs[("Hopper-v5", budget)]["ppo_lstm"]
+    # Scored by the last evaluations instead: a late lead that the final evaluation hides counts.
+    runs[("HalfCheetah-v5", budget)]["ppo"] = [{"seed": r["seed"], "returns": [[90.0], [90.0], [1.0]]} for r in rows(0, 3)]
+    final = report.mujoco_win_loss(runs)[0]
+    assert final.startswith("- AISPPO vs PPO (MLP): ahead on 1 of 2 tasks run (HalfCheetah-v5 30 vs 1)")
+    late = report.mujoco_win_loss(runs, score=aggregates.late_return)[0]
+    assert late.startswith("- AISPPO vs PPO (MLP): ahead on 0 of 2 tasks run, behind on 2 (HalfCheetah-v5 30 vs 60; ")
+
+
+def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_ones(tmp_path):
+    report = _reporting("main_table")
+    for seed in range(3):
+        _fake_result(tmp_path, "ppo", seed, 10.0)
+        _fake_result(tmp_path, "ais_ppo", seed, 20.0)
+    _fake_result(tmp_path, "gru_ppo", 0, 15.0)
+    runs, notes = report.load([tmp_path])
+    block = runs[("Fake-v0", 3000)]
+    assert sorted(block) == ["ais_ppo", "ppo"] and len(block["ppo"]) == 3
+    assert any(
+        "GRU-PPO: only seeds [0] finished (final returns 16), left out until the row has seeds [0, 1, 2]" in n for n in notes
+    )
+    # Seeds that are not the fullest row's are not complete either, however many there are.
+    _fake_result(tmp_path, "gru_ppo", 1, 15.0)
+    _fake_result(tmp_path, "gru_ppo", 3, 15.0)
+    runs, notes = report.load([tmp_path])
+    assert sorted(runs[("Fake-v0", 3000)]) == ["ais_ppo", "ppo"]
+    assert any("only seeds [0, 1, 3] finished" in n for n in notes)
+
+
+def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_return(tmp_path):
+    report = _reporting("tables")
+    for seed in range(3):
+        _fake_result(tmp_path, "ais_ppo", seed, 20.0 + seed)
+    records = [json.loads(path.read_text()) for path in sorted(tmp_path.glob("*.json"))]
+    # Seed s: evaluation means 1, (20 + s) / 2, 20.5 + s; all three are within the last LAST (5).
+    (row,) = report.final_table("Fake-v0", {"ais_ppo": records})
+    cells = [cell.strip() for cell in row.strip("|").split("|")]
+    assert cells[3] == "21.5" and cells[6] == "11.0", cells
+
+
+def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
+    # An adopted probe's job files are also AISPPO's row (report.load): RESULTS.md lists each job's command once.
+    report = _reporting("tables")
+    _fake_result(tmp_path, "ais_ppo_log_std_0", 0, 10.0)
+    _fake_result(tmp_path, "ais_ppo_log_std_0", 1, 12.0)
+    records = [json.loads(path.read_text()) for path in sorted(tmp_path.glob("*.json"))]
+    aliases = [{**record, "algo": "ais_ppo"} for record in records]
+    lines = report.command_lines([*records, *aliases])
+    assert lines == report.command_lines(records) and len(lines) == 2
+    assert "--seed 0" in lines[0] and "--seed 1" in lines[1] and "(commit ?, 1 s)" in lines[0]
+
+
+def test_memory_section_shows_the_reference_policies_in_its_table_and_figure(tmp_path):
+    report = _reporting("memory")
+    memory = tmp_path / "memory"
+    memory.mkdir()
+    for seed in range(3):
+        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+    reference_file = tmp_path / "reference.json"
+    reference_file.write_text(json.dumps({
+        "command": "python benchmarks/reference_policies.py --episodes 4",
+        "returns": {"popgym-A-v0": {"uniform random": {"mean": -0.456, "standard_error": 0.012, "episodes": 4}}},
+    }))  # fmt: skip
+    figure = tmp_path / "memory.png"
+    text = "\n".join(report.memory_section(memory, tmp_path / "none", figure, reference_file))
+    assert "| popgym-A-v0 | uniform random | -0.46 ± 0.01 | 4 |" in text
+    assert "`python benchmarks/reference_policies.py --episodes 4`" in text and figure.exists()
+    assert "uniform random" not in "\n".join(report.memory_section(memory, tmp_path / "none", figure, tmp_path / "no.json"))
+
+
+def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(tmp_path):
+    report = _reporting("memory")
+    study, rerun = tmp_path / "study", tmp_path / "rerun"
+    study.mkdir()
+    rerun.mkdir()
+    for algo, final in (("ppo_lstm", 0.5), ("ais_ppo", 0.7)):
+        _fake_result(study, algo, 0, final, env="popgym-A-v0")
+        _fake_result(rerun, algo, 0, final if algo == "ppo_lstm" else 0.6, env="popgym-A-v0")
+    _fake_result(rerun, "gru_ppo", 0, 0.1, env="popgym-A-v0")  # nothing to compare with: left out
+    for folder, walls in ((study, {"ppo_lstm": 40.0, "ais_ppo": 12.0}), (rerun, {"ppo_lstm": 20.0, "ais_ppo": 5.0})):
+        for algo, wall in walls.items():
+            path = folder / f"{algo}__popgym-A-v0__0.json"
+            record = json.loads(path.read_text()) | {"wall_seconds": wall, "commit": folder.name}
+            if folder is rerun:
+                record["machine"] = {"date": "2026-12-17"}
+            path.write_text(json.dumps(record))
+    lines = report.rerun_section(rerun, study)
+    assert len(lines) == 4, lines  # header, separator, the two rows with a first run, slowest rerun first
+    assert lines[2] == "| popgym-A-v0 | RecurrentPPO (LSTM) | 0 | yes | 40 (study) | 20 (rerun, 2026-12-17) | 2.00 | 1.00 |"
+    assert lines[3].startswith("| popgym-A-v0 | AISPPO (shipped defaults) | 0 | **no** | 12 (study) | 5 (rerun, 2026-12-17)")
+    assert lines[3].endswith("| 2.40 | 0.25 |")
+    assert report.rerun_section(tmp_path / "nothing", study) == []

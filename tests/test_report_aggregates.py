@@ -1,0 +1,93 @@
+"""The report's statistics (benchmarks/reporting/aggregates.py) against cases with a closed form."""
+
+import importlib
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+aggregates = importlib.import_module("reporting.aggregates")
+
+
+def _run(*curve: float, seed: int = 0) -> dict:
+    return {"seed": seed, "returns": [[value - 1.0, value + 1.0] for value in curve]}  # two episodes around each value
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    assert aggregates.iqm(np.arange(1.0, 9.0)) == 4.5  # 3, 4, 5, 6 of 1..8
+    assert aggregates.iqm(np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 100.0]])) == 4.5  # the outlier is trimmed
+    assert aggregates.iqm(np.full(7, 2.5)) == 2.5
+
+
+def test_iqm_with_ci_pools_runs_and_episodes_and_brackets_the_iqm():
+    scores = np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 100.0]])
+    iqm, low, high = aggregates.iqm_with_ci(scores, reps=200)
+    assert iqm == 4.5 and low <= iqm <= high
+    # Resampling the first run twice gives IQM 2.5, the second twice 6.5: the interval's ends at 200 resamples.
+    assert (low, high) == (2.5, 6.5)
+    assert aggregates.iqm_with_ci(np.full((3, 5), 7.0)) == (7.0, 7.0, 7.0)  # no spread, no interval
+
+
+def test_bootstrap_ci_of_the_mean_of_two_runs():
+    # Two runs 0 and 1 resampled in pairs: means 0, 0.5, 1 with probabilities 1/4, 1/2, 1/4, so the 95% interval's
+    # ends are 0 and 1 and a 40% interval (30th to 70th percentile) is the middle value.
+    scores = np.array([0.0, 1.0])
+    assert aggregates.bootstrap_ci(scores, lambda batch: batch.mean(axis=1), reps=4000) == (0.0, 1.0)
+    assert aggregates.bootstrap_ci(scores, lambda batch: batch.mean(axis=1), reps=4000, level=0.4) == (0.5, 0.5)
+    # The same seed resamples the same runs.
+    many = np.random.default_rng(1).normal(size=20)
+    assert aggregates.bootstrap_ci(many, np.mean, reps=50, seed=3) == aggregates.bootstrap_ci(many, np.mean, reps=50, seed=3)
+
+
+@pytest.mark.parametrize(
+    "ours, theirs, expected",
+    [
+        ([3.0, 4.0], [1.0, 2.0], 1.0),  # every run ahead
+        ([1.0, 2.0], [3.0, 4.0], 0.0),  # every run behind
+        ([1.0, 2.0, 3.0], [2.0], 0.5),  # behind, tied, ahead: (0 + 1/2 + 1) / 3
+        ([3.0, 4.0], [1.0, 2.0, 5.0], 4 / 6),  # 4 of the 6 pairs ahead
+        ([5.0, 5.0], [5.0], 0.5),  # all ties
+    ],
+)
+def test_probability_of_improvement_counts_pairs_ahead_and_half_the_ties(ours, theirs, expected):
+    assert aggregates.probability_of_improvement(ours, theirs) == pytest.approx(expected)
+    # P(X > Y) + P(Y > X) = 1 with ties counted half on each side.
+    assert aggregates.probability_of_improvement(theirs, ours) == pytest.approx(1 - expected)
+
+
+def test_probability_of_improvement_needs_runs_on_both_sides():
+    with pytest.raises(ValueError, match="at least one run on each side"):
+        aggregates.probability_of_improvement([], [1.0])
+
+
+def test_final_late_and_mmer_of_a_curve():
+    run = _run(0.0, 4.0, 1.0, 3.0, 2.0, 6.0)  # episode means 0, 4, 1, 3, 2, 6
+    assert aggregates.final_return(run) == 6.0
+    assert aggregates.late_return(run) == (4.0 + 1.0 + 3.0 + 2.0 + 6.0) / 5  # the last LAST = 5
+    assert aggregates.late_return(run, last=2) == 4.0
+    assert aggregates.mmer(run) == 6.0 and aggregates.mmer(_run(0.5, 0.9, 0.1)) == pytest.approx(0.9)
+    assert list(aggregates.final_returns([run, _run(2.0)])) == [6.0, 2.0]
+
+
+def test_complete_rows_are_those_with_every_seed_of_the_fullest():
+    by_algo = {"a": [_run(1.0, seed=s) for s in (0, 1, 2)], "b": [_run(1.0, seed=s) for s in (0, 1)], "c": []}
+    assert aggregates.fullest_seeds(by_algo) == {0, 1, 2} and aggregates.complete_rows(by_algo) == {"a"}
+    assert aggregates.fullest_seeds({}) == set()
+
+
+def test_normalised_means_only_for_rows_on_every_task():
+    medians = {"popgym-A": {"x": 0.2, "y": 0.4}, "popgym-B": {"x": 0.6}}
+    assert aggregates.normalised_means(medians, ["popgym-A", "popgym-B"], ["x", "y"]) == {"x": pytest.approx(0.4)}
+    assert aggregates.normalised_means(medians, [], ["x"]) == {}
+
+
+def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly():
+    assert aggregates.choose_configuration({"ais_ppo": 0.50, "a": 0.54, "b": 0.30}, margin=0.05)[0] == "ais_ppo"
+    chosen, why = aggregates.choose_configuration({"ais_ppo": 0.50, "a": 0.56, "b": 0.60}, margin=0.05)
+    assert chosen == "b" and "0.100" in why
+    assert aggregates.choose_configuration({"ais_ppo": 0.50}, margin=0.05)[0] == "ais_ppo"
+    with pytest.raises(ValueError, match="'ais_ppo' has no score"):
+        aggregates.choose_configuration({"a": 0.5})

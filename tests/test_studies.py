@@ -1,0 +1,110 @@
+"""The study declarations' format (benchmarks/studies.py): per-row and per-task seeds, jobs_of, task folders."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _studies():
+    spec = importlib.util.spec_from_file_location("studies", ROOT / "benchmarks" / "studies.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+BASE = """
+kind: study
+description: A study.
+results: {results}
+seeds: [0, 1, 2]
+budget: 1000
+eval_freq: 100
+eval_episodes: 2
+tasks:
+  A-v0:
+  B-v0: {{budget: 500, results: {other}}}
+"""
+
+
+def _load(tmp_path: Path, rows: str, extra: str = ""):
+    path = tmp_path / "s.yml"
+    path.write_text(BASE.format(results=tmp_path / "mine", other=tmp_path / "other") + "rows:\n" + rows + extra)
+    return _studies().load_study(path)
+
+
+def test_rows_run_their_own_seeds_and_tasks_into_the_tasks_folders(tmp_path):
+    study = _load(
+        tmp_path,
+        """
+  full: {config: ppo}
+  short: {config: ppo, seeds: [0]}
+  per_task: {config: ppo, seeds: {B-v0: [1]}, tasks: [B-v0]}
+""",
+    )
+    jobs = [(row.name, task.env, seed) for row, task, seed in study.jobs()]
+    assert jobs[:4] == [("full", "A-v0", 0), ("short", "A-v0", 0), ("full", "B-v0", 0), ("short", "B-v0", 0)]  # seeds first
+    assert ("short", "A-v0", 1) not in jobs and ("per_task", "B-v0", 1) in jobs and ("per_task", "B-v0", 0) not in jobs
+    assert len(jobs) == 3 * 2 + 2 + 1
+    task_b = study.task("B-v0")
+    assert task_b.budget == 500 and study.folder(study.row("full"), task_b) == tmp_path / "other"
+    assert study.folder(study.row("full"), study.task("A-v0")) == tmp_path / "mine"
+    cell = next(c for c in study.cells() if c.row.name == "per_task")
+    assert cell.paths() == [tmp_path / "other" / "per_task__B-v0__1.json"] and cell.runs
+
+
+def test_rows_that_show_other_jobs_are_not_run_there(tmp_path):
+    study = _load(
+        tmp_path,
+        f"""
+  shipped:
+    config: ais_ppo
+    results_from: {{B-v0: {tmp_path / "elsewhere"}}}
+    jobs_of: {{A-v0: probe}}
+  reference: {{config: ppo, results_from: {{default: {tmp_path / "elsewhere"}}}}}
+""",
+    )
+    assert study.jobs() == []  # shipped: A-v0 is the probe's jobs, B-v0 another folder's; reference: all another's
+    cells = {(c.row.name, c.task.env): c for c in study.cells()}
+    assert cells[("shipped", "A-v0")].source == "probe" and cells[("shipped", "A-v0")].folder == tmp_path / "mine"
+    assert cells[("shipped", "B-v0")].source == "shipped" and cells[("shipped", "B-v0")].folder == tmp_path / "elsewhere"
+    assert not any(c.runs for c in cells.values())
+
+
+def test_a_probe_row_carries_its_rule_and_a_probe_needs_one(tmp_path):
+    probe_row = "  p: {config: ppo, rule: 'adopted if ahead.', outcome: 'adopted.'}\n"
+    study = _load(tmp_path, probe_row, extra="report: {mmer: true}\ntitle: A probe\n")
+    assert study.row("p").rule == "adopted if ahead." and study.row("p").outcome == "adopted."
+    assert study.title == "A probe" and study.report == {"mmer": True} and study.outcome is None
+    text = (tmp_path / "s.yml").read_text().replace("kind: study", "kind: probe")
+    (tmp_path / "s.yml").write_text(text)
+    assert _studies().load_study(tmp_path / "s.yml").kind == "probe"  # the row's rule is the probe's
+    (tmp_path / "s.yml").write_text(text.replace(", rule: 'adopted if ahead.'", ""))
+    with pytest.raises(ValueError, match="a probe needs its rule"):
+        _studies().load_study(tmp_path / "s.yml")
+
+
+@pytest.mark.parametrize(
+    "rows, message",
+    [
+        ("  r: {config: ppo, seeds: {C-v0: [0]}}\n", "row r's seeds names tasks the study does not have"),
+        ("  r: {config: ppo, jobs_of: {C-v0: x}}\n", "row r's jobs_of names tasks the study does not have"),
+        ("  r: {config: ppo, colour: red, size: 3}\n", "row r needs a config and takes only"),
+        ("  r: {config: ppo, tasks: [C-v0]}\n", "row r names tasks the study does not have"),
+    ],
+)
+def test_malformed_rows_are_named(tmp_path, rows, message):
+    with pytest.raises(ValueError, match=message):
+        _load(tmp_path, rows)
+
+
+def test_every_declaration_loads_and_names_its_rows_once():
+    studies = _studies().load_studies()
+    assert {"learning_100k", "mujoco_300k", "memory_500k", "popgym_selection_200k", "memory_probes_500k"} <= set(studies)
+    for study in studies.values():
+        names = [row.name for row in study.rows]
+        assert len(names) == len(set(names)) and study.tasks and study.seeds, study.name
+        if study.kind != "study":
+            assert study.rule or any(row.rule for row in study.rows), study.name
