@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-mujoco-fresh report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-mujoco-fresh benchmark-mujoco-recurrent report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -97,6 +97,9 @@ benchmark-memory-test: $(STAMP)
 # The six MuJoCo tasks on fresh seeds 3-5 (the shipped entries were chosen on seeds 0-2).
 benchmark-mujoco-fresh: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_fresh $(STUDY_ARGS)
+# RecurrentPPO with AISPPO's shipped MuJoCo settings (the six-task table's RecurrentPPO rows ran the paper's).
+benchmark-mujoco-recurrent: $(STAMP)
+	$(PY) benchmarks/learning.py --study mujoco_recurrent_300k $(STUDY_ARGS)
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py

@@ -45,6 +45,8 @@ RESULTS = HERE / "results" / "learning"
 CONFIG = {
     "ppo": HERE / "hyperparams" / "ppo.yml",
     "ppo_lstm": HERE / "hyperparams" / "ppo_lstm.yml",
+    # RecurrentPPO with the preprocessing, rollout and policy settings of AISPPO's shipped MuJoCo entries.
+    "ppo_lstm_ais_settings": HERE / "hyperparams" / "ppo_lstm_ais_settings.yml",
     "gru_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "gru_ppo.yml",
     "ais_ppo": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo.yml",
     "ais_ppo_paper": HERE.parent / "sb3_ais" / "hyperparams" / "ais_ppo_paper.yml",
@@ -52,7 +54,7 @@ CONFIG = {
 }
 
 # The rl-zoo algorithm of each config file that is not named after its algorithm.
-ZOO_NAMES = {"ais_ppo_paper": "ais_ppo", "gru_ppo_paper": "gru_ppo"}
+ZOO_NAMES = {"ais_ppo_paper": "ais_ppo", "gru_ppo_paper": "gru_ppo", "ppo_lstm_ais_settings": "ppo_lstm"}
 # The factor study on MuJoCo (issue "AISPPO learns MuJoCo at least as well as tuned PPO"): the paper's configuration
 # (ais_ppo_paper.yml) with one thing changed per variant, then combinations. Policy settings of tuned PPO
 # (benchmarks/hyperparams/ppo.yml): initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init.

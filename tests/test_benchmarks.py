@@ -442,3 +442,19 @@ def test_a_job_writes_its_curve_wall_time_and_machine(tmp_path):
     machine = record["machine"]
     assert machine["logical_cpus"] == os.cpu_count() and machine["versions"]["torch"] == torch.__version__
     assert machine["versions"]["stable_baselines3"] and len(machine["date"]) == len("2026-01-01")
+
+
+def test_recurrent_ppo_on_ais_settings_takes_the_shipped_entries_values():
+    import yaml
+
+    shipped = yaml.safe_load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text())
+    recurrent = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo_lstm_ais_settings.yml").read_text())
+    ppo_side = ("normalize", "n_envs", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
+                "ent_coef", "learning_rate", "max_grad_norm", "vf_coef")  # fmt: skip
+    for env in ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5"):
+        assert {k: shipped[env].get(k) for k in ppo_side} == {k: recurrent[env].get(k) for k in ppo_side}, env
+        ours = evaluated_entry(shipped[env], [])["policy_kwargs"]
+        theirs = evaluated_entry(recurrent[env], [])["policy_kwargs"]
+        for key in ("log_std_init", "ortho_init", "activation_fn", "net_arch"):
+            assert ours[key] == theirs[key], (env, key)
+        assert theirs["lstm_hidden_size"] == ours["gru_hidden_size"] and theirs["shared_lstm"]

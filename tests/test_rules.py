@@ -1,18 +1,17 @@
-"""The selection rules computed from results (benchmarks/rules.py)."""
+"""The selection rules computed from results (benchmarks/reporting/rules.py)."""
 
-import importlib.util
+import importlib
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
 def _rules():
-    spec = importlib.util.spec_from_file_location("rules", ROOT / "benchmarks" / "rules.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return importlib.import_module("reporting.rules")
 
 
 def _run(seed: int, curve: list[float]) -> dict:
@@ -52,3 +51,20 @@ def test_memory_default_choice_adopts_only_what_clears_the_margin_and_holds_on_n
     assert "incomplete" not in outcome["complete"]
     assert outcome["scores"]["better"] == pytest.approx(0.14)
     assert outcome["novel"]["breaks_novel"]["CartPoleNoVel-v1"] == 300.0
+
+
+def test_rule_check_lines_show_scores_and_what_is_adopted():
+    rules = _rules()
+    records = {
+        "shipped": {"popgym-A": [_run(0, [0.1]), _run(1, [0.1])], "CartPoleNoVel-v1": [_run(0, [400.0]), _run(1, [400.0])]},
+        "better": {"popgym-A": [_run(0, [0.2]), _run(1, [0.2])], "CartPoleNoVel-v1": [_run(0, [400.0]), _run(1, [400.0])]},
+    }
+    check = dict(
+        function="memory_default_choice", shipped="shipped", factors=["better", "later"], margin=0.03,
+        novel_tolerance={"CartPoleNoVel-v1": 50.0}, seeds=[0, 1],
+    )  # fmt: skip
+    lines = rules.rule_check_lines(check, records)
+    assert "| `better` | 0.200 | 400.0 |" in lines
+    assert "Not complete yet: `later`." in lines and "Adopted so far: `better`." in lines
+    with pytest.raises(ValueError, match="not one of"):
+        rules.rule_check_lines({**check, "function": "typed_outcome"}, records)

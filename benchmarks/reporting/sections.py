@@ -7,6 +7,7 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
 - ``pair`` (``ours``, ``theirs``, ``seeds``): the reading of two rows by their median final return and median mean of
   the last evaluations, once both have every one of ``seeds``, and the probability of improvement;
 - ``mmer``: POPGym's MMER, median over seeds, per row and task;
+- a declaration's ``rule_check`` (a function of ``rules.py``): the rule evaluated on the results so far;
 - ``digits``: decimals of the returns (default: 2 for a study of POPGym tasks only, else 0).
 """
 
@@ -16,6 +17,7 @@ import numpy as np
 
 from .aggregates import LAST, choose_configuration, final_return, late_return, mmer, probability_of_improvement
 from .records import Study, study_records
+from .rules import rule_check_lines
 from .tables import configuration_table
 
 Records = dict[str, dict[str, list[dict]]]
@@ -53,6 +55,8 @@ def study_section(study: Study) -> list[str]:
     lines += [*paragraph(f"Outcome: {study.outcome}" if study.outcome else "Outcome: not yet."), ""]
     if finished < declared:
         lines += [f"Jobs finished so far: {finished} of {declared}.", ""]
+    if study.rule_check:
+        lines += [*rule_check_lines(study.rule_check, records), ""]
     if "rounds" in study.report:
         lines += [*selection_lines(study, records, envs), ""]
     if "pair" in study.report:

@@ -57,4 +57,13 @@ rule: >
   (CartPoleNoVel 50 of 0 to 500, PendulumNoVel 150 of -1500 to 0). Adopted factors are then combined; the combination
   replaces the best adopted factor if its score is at least 0.03 above that factor's, under the same NoVel condition.
   With no factor adopted, the memory default stays the shipped entry.
+rule_check:
+  function: memory_default_choice
+  shipped: ais_ppo
+  factors: [memory_episode, memory_undetached, memory_latent, memory_lambda_09]
+  margin: 0.03
+  novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
+  seeds: [0, 1]
+report:
+  mmer: true
 outcome:

@@ -1,24 +1,17 @@
 """
 The rules selections are judged by, as functions of the committed results: a study's declaration names its rule
-(``rule_check``), the report evaluates it, so an outcome is computed, not typed.
+(``rule_check``: ``function`` and its arguments), the report evaluates it, so an outcome is computed, not typed.
 """
 
 import statistics
 from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
+from .aggregates import final_return, mmer
+
 Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs
-
-
-def mmer(record: dict) -> float:
-    """POPGym's MMER of one run: the maximum over evaluations of the mean episodic return."""
-    return float(max(np.mean(returns) for returns in record["returns"]))
-
-
-def final_return(record: dict) -> float:
-    """The mean return of a run's last evaluation."""
-    return float(np.mean(record["returns"][-1]))
 
 
 def median_over_seeds(runs: Sequence[dict], metric: Callable[[dict], float]) -> float:
@@ -82,3 +75,35 @@ def memory_default_choice(
             if above and holds:
                 adopted.append(row)
     return {"scores": scores, "adopted": adopted, "complete": judged, "novel": novel}
+
+
+def rule_check_lines(rule_check: Mapping[str, Any], records: Records) -> list[str]:
+    """
+    The Markdown lines of a declared ``rule_check`` evaluated on the results so far.
+
+    :param rule_check: ``{"function": name, **arguments}`` (a function of this module)
+    :param records: row -> env -> finished runs
+    :return: the scores, the guard values and what the rule adopts (only complete rows are judged)
+    """
+    arguments = dict(rule_check)
+    function = arguments.pop("function")
+    if function != "memory_default_choice":
+        raise ValueError(f"rule_check function {function!r} is not one of benchmarks/reporting/rules.py's")
+    outcome = memory_default_choice(records, **arguments)
+    shipped, guard = arguments["shipped"], list(arguments["novel_tolerance"])
+    lines = [
+        f"Computed from the results (only rows with every task and seeds {list(arguments['seeds'])} are judged):",
+        "",
+        "| row | POPGym score | " + " | ".join(f"{env}, median final" for env in guard) + " |",
+        "|---|---|" + "---|" * len(guard),
+    ]
+    for row in outcome["complete"]:
+        novel = " | ".join(f"{outcome['novel'][row][env]:.1f}" for env in guard)
+        lines.append(f"| `{row}` | {outcome['scores'][row]:.3f} | {novel} |")
+    waiting = [row for row in [shipped, *arguments["factors"]] if row not in outcome["complete"]]
+    if waiting:
+        lines += ["", f"Not complete yet: {', '.join(f'`{row}`' for row in waiting)}."]
+    if shipped in outcome["complete"] and len(outcome["complete"]) > 1:
+        adopted = ", ".join(f"`{row}`" for row in outcome["adopted"]) or "none"
+        lines += ["", f"Adopted so far: {adopted}."]
+    return lines
