@@ -91,3 +91,25 @@ def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly
     assert aggregates.choose_configuration({"ais_ppo": 0.50}, margin=0.05)[0] == "ais_ppo"
     with pytest.raises(ValueError, match="'ais_ppo' has no score"):
         aggregates.choose_configuration({"a": 0.5})
+
+
+def test_aggregate_reading_normalises_by_the_reference_and_compares_on_common_seeds():
+    sections = importlib.import_module("reporting.sections")
+    records = {
+        "ours": {"A": [_run(4.0, seed=0), _run(6.0, seed=1)], "B": [_run(30.0, seed=0), _run(30.0, seed=1)]},
+        "base": {"A": [_run(2.0, seed=0), _run(2.0, seed=1)], "B": [_run(10.0, seed=0), _run(10.0, seed=1)]},
+        "late": {"A": [_run(1.0, seed=0)]},  # one seed only: task A cannot compare it, B has none
+    }
+    lines = sections.aggregate_lines({"ours": "ours", "against": ["base"], "normalise_by": "base"}, records, ["A", "B"])
+    # Normalised: ours 2, 3 (A) and 3, 3 (B): IQM of [2, 3, 3, 3] = 3; base 1 everywhere; ours ahead on every pair.
+    assert "| `ours` | 3.00 (" in "\n".join(lines) and "| `base` | 1.00 (1.00 to 1.00) | 1.00 |" in lines
+    assert "Aggregate over 2 task(s) (A, B)" in lines[0]
+    lines = sections.aggregate_lines({"ours": "ours", "against": ["late"], "normalise_by": "base"}, records, ["A", "B"])
+    assert lines[0].startswith("Aggregate: no task yet")
+
+
+def test_stratified_bootstrap_keeps_every_task_in_every_resample():
+    sections = importlib.import_module("reporting.sections")
+    # Task scores far apart: a resample without one of the tasks would move the IQM outside [10, 20].
+    value, low, high = sections.stratified_iqm_ci([np.array([10.0, 10.0]), np.array([20.0, 20.0])], reps=200)
+    assert value == 15.0 and low == 15.0 and high == 15.0

@@ -8,6 +8,9 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
   the last evaluations, once both have every one of ``seeds``, and the probability of improvement;
 - ``mmer``: POPGym's MMER, median over seeds, per row and task;
 - a declaration's ``rule_check`` (a function of ``rules.py``): the rule evaluated on the results so far;
+- ``aggregate`` (``ours``, ``against``, ``normalise_by``): over the tasks where every one of those rows has the same
+  seeds, the IQM of scores normalised by the median final return of ``normalise_by`` on each task, with a stratified
+  bootstrap interval, and the probability that ``ours`` improves on each row (Agarwal et al., NeurIPS 2021);
 - ``digits``: decimals of the returns (default: 2 for a study of POPGym tasks only, else 0).
 """
 
@@ -15,7 +18,7 @@ import textwrap
 
 import numpy as np
 
-from .aggregates import LAST, choose_configuration, final_return, late_return, mmer, probability_of_improvement
+from .aggregates import LAST, choose_configuration, final_return, iqm, late_return, mmer, probability_of_improvement
 from .records import Study, study_records
 from .rules import rule_check_lines
 from .tables import configuration_table
@@ -63,6 +66,8 @@ def study_section(study: Study) -> list[str]:
         lines += [*pair_lines(study, records, envs), ""]
     if study.report.get("mmer"):
         lines += [*mmer_lines(study, records, envs), ""]
+    if "aggregate" in study.report:
+        lines += [*aggregate_lines(study.report["aggregate"], records, envs), ""]
     labels = {row.name: row.label for row in study.rows}
     references = tuple(row.name for row in study.rows if row.name not in own)
     popgym = all(env.startswith("popgym-") for env in envs)
@@ -156,3 +161,55 @@ def mmer_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
         )
         + "."
     ]
+
+
+def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """
+    IQM of all runs of all tasks and a 95% bootstrap interval that resamples runs within each task (rliable's
+    stratified bootstrap), so that every resample keeps every task.
+
+    :param scores: one array of per-run scores per task
+    :param reps: bootstrap resamples
+    :param seed: seed of the resampling
+    :return: ``(iqm, low, high)``
+    """
+    rng = np.random.default_rng(seed)
+    resampled = np.concatenate([task[rng.integers(0, len(task), (reps, len(task)))] for task in scores], axis=1)
+    statistics = [iqm(row) for row in resampled]
+    low, high = np.percentile(statistics, [2.5, 97.5])
+    return iqm(np.concatenate(scores)), float(low), float(high)
+
+
+def aggregate_lines(settings: dict, records: Records, envs: list[str]) -> list[str]:
+    """The ``aggregate`` reading: normalised IQM with its interval per row, and ``ours``'s probability of improvement."""
+    ours, against, reference = settings["ours"], list(settings["against"]), settings["normalise_by"]
+    rows = [ours, *[row for row in against if row != ours]]
+    tasks = []
+    for env in envs:
+        seeds = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, reference}]
+        if all(seeds) and all(s == seeds[0] for s in seeds):
+            tasks.append(env)
+    if not tasks:
+        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have the same seeds."]
+    scale = {env: abs(float(np.median([final_return(r) for r in records[reference][env]]))) or 1.0 for env in tasks}
+
+    def scores(row: str) -> list[np.ndarray]:
+        return [np.array([final_return(r) for r in records[row][env]]) / scale[env] for env in tasks]
+
+    lines = [
+        f"Aggregate over {len(tasks)} task(s) ({', '.join(tasks)}): final returns divided by `{reference}`'s median "
+        "on each task; IQM with a 95% stratified-bootstrap interval; probability that a run of "
+        f"`{ours}` ends above one of the row on the same task (ties half), averaged over the tasks.",
+        "",
+        "| row | IQM (95% CI) | P(`" + ours + "` > row) |",
+        "|---|---|---|",
+    ]
+    for row in rows:
+        value, low, high = stratified_iqm_ci(scores(row))
+        improvement = (
+            ""
+            if row == ours
+            else f"{np.mean([probability_of_improvement(a, b) for a, b in zip(scores(ours), scores(row))]):.2f}"
+        )
+        lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {improvement} |")
+    return lines

@@ -32,3 +32,7 @@ rows:
     config: ppo_ais_settings
     label: PPO with AISPPO's settings
     tasks: [Ant-v5]
+report:
+  # The paper's question on seeds that chose nothing: does the AIS loss add to the same settings without it (GRU-PPO),
+  # and where does AISPPO stand against tuned PPO?
+  aggregate: {ours: ais_ppo, against: [gru_ppo, ppo], normalise_by: ppo}
