@@ -78,9 +78,9 @@ def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
     assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 | -0.40 (-0.40 – -0.40) | 0.80 | 1500 | 2 |" in text
     assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 3 | -0.40 (-0.40 – -0.40) | 0.50 |" in text
     assert "- vs RecurrentPPO (LSTM): wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 1 (B-v0 0.10 vs 0.60)" in text
-    assert "- vs PPO, 4 frames stacked: wins 0, ties 1 (A-v0 0.80 vs 0.78), losses 0" in text
+    assert "- vs PPO, 4 frames: wins 0, ties 1 (A-v0 0.80 vs 0.78), losses 0" in text
     assert "- AISPPO (shipped defaults): 0.450" in text and "- RecurrentPPO (LSTM): 0.550" in text
-    assert "not on every POPGym task yet: PPO (MLP); PPO, 4 frames stacked; PPO, 16 frames stacked; GRU-PPO" in text
+    assert "not on every POPGym task yet: PPO (MLP); PPO, 4 frames; PPO, 16 frames; GRU-PPO" in text
     assert (figures / "memory_overview.png").exists()
 
 
@@ -290,7 +290,7 @@ def test_memory_rows_take_any_frame_stack_size_in_order():
     rows = records.memory_rows({"ppo_frame_stack_8", "ais_ppo", "ppo_frame_stack_32"})
     stacks = ["ppo_frame_stack_4", "ppo_frame_stack_8", "ppo_frame_stack_16", "ppo_frame_stack_32"]
     assert rows == ["ppo", *stacks, "ppo_lstm", "gru_ppo", "ais_ppo"]
-    assert records.label("ppo_frame_stack_8") == "PPO, 8 frames stacked"
+    assert records.label("ppo_frame_stack_8") == "PPO, 8 frames"
 
 
 def test_labels_and_colours_come_from_the_declarations_in_their_order():
@@ -350,9 +350,9 @@ def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(
     header, overall = ([c.strip() for c in line.strip("|").split("|")] for line in (lines[0], lines[-1]))
     cell = dict(zip(header, overall))
     # AISPPO: mean of the median MMERs (0.8 + 0.2) / 2; wall: median 2 s per task (1, 2, 3 s), summed over two tasks.
-    assert cell["AISPPO (shipped defaults)"] == "0.50 (4 s in all)" and overall[0] == "**normalised mean**"
+    assert cell["AISPPO (shipped defaults)"] == "0.50 (4s)" and overall[0] == "**normalised mean**"
     assert cell["RecurrentPPO (LSTM)"] == "— (seeds missing)"  # short of seeds on B: no mean over unequal seeds
-    assert "| B-v0 |" in lines[3] and "0.90 (1 s, 1 seed)" in lines[3]  # the task row still shows the partial column
+    assert "| B |" in lines[3] and "0.90 (1s, 1 seed)" in lines[3]  # the task row still shows the partial column
     assert cell["PPO (MLP)"] == "— (seeds missing)"  # a column not run at all has no mean either
 
 

@@ -59,10 +59,10 @@ def popgym_summary_table(folder: Path) -> list[str]:
             seeds = "" if len(runs) == 3 else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
             wall = float(np.median([r["wall_seconds"] for r in runs]))
             walls[algo] += wall
-            cells.append(f"{score:.2f} ({wall:.0f} s{seeds})")
-        lines.append(f"| {env.removeprefix('popgym-')} | " + " | ".join(cells) + " |")
+            cells.append(f"{score:.2f} ({wall:.0f}s{seeds})")
+        lines.append(f"| {env.removeprefix('popgym-').removesuffix('-v0')} | " + " | ".join(cells) + " |")
     overall = normalised_means(medians, envs, rows)
-    cells = [f"{overall[algo]:.2f} ({walls[algo]:.0f} s in all)" if algo in overall else "— (seeds missing)" for algo in rows]
+    cells = [f"{overall[algo]:.2f} ({walls[algo]:.0f}s)" if algo in overall else "— (seeds missing)" for algo in rows]
     lines.append("| **normalised mean** | " + " | ".join(cells) + " |")
     return lines
 

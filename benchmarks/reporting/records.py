@@ -47,7 +47,7 @@ def label(algo: str) -> str:
     if algo in LABELS:
         return LABELS[algo]
     size = frame_stack_size(algo)
-    return algo if size is None else f"PPO, {size} frames stacked"
+    return algo if size is None else f"PPO, {size} frames"
 
 
 def memory_rows(algos: set[str]) -> list[str]:

@@ -52,7 +52,7 @@ def memory_default_choice(
     :param seeds: the seeds every (row, task) must have
     :return: ``{"scores": row -> score, "adopted": [rows], "complete": [rows], "novel": row -> env -> median final}``
     """
-    envs = set(records.get(shipped, {}))
+    envs = set(records.get(shipped, {})) | set(novel_tolerance)
 
     def complete(row: str) -> bool:
         by_env = records.get(row, {})

@@ -41,11 +41,11 @@ rows:
   # suggest trying before a recurrent policy. Any ppo_frame_stack_<k> is a row (learning.py); add one here.
   ppo_frame_stack_4:
     config: ppo_frame_stack_4
-    label: PPO, 4 frames stacked
+    label: PPO, 4 frames
     colour: tab:olive
   ppo_frame_stack_16:
     config: ppo_frame_stack_16
-    label: PPO, 16 frames stacked
+    label: PPO, 16 frames
     colour: tab:green
   ppo_lstm:
     config: ppo_lstm

@@ -33,10 +33,10 @@ rows:
     label: PPO (MLP)
   ppo_frame_stack_4:
     config: ppo_frame_stack_4
-    label: PPO, 4 frames stacked
+    label: PPO, 4 frames
   ppo_frame_stack_16:
     config: ppo_frame_stack_16
-    label: PPO, 16 frames stacked
+    label: PPO, 16 frames
 outcome: >
   Every rerun gave the same evaluation returns as the first run, to the last digit; the first runs took 1.3-1.9x the
   rerun's time (RESULTS.md, "Memory study rerun").
