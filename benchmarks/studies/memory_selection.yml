@@ -1,6 +1,7 @@
 # The memory default of AISPPO (issue "AISPPO on memory tasks"), selection round: one factor at a time from the shipped
 # POPGym entry, on the six POPGym tasks of the memory study and the two rl-zoo NoVel tasks, seeds 0-1. These tasks
 # and seeds choose; the test study (memory_test) reports on others.
+title: AISPPO memory default, selection (500k POPGym, 100k NoVel; seeds 0-1)
 kind: selection
 description: >
   Which changes to the shipped POPGym entry make AISPPO keep what the task needs? One factor at a time: whole-episode
@@ -59,7 +60,7 @@ rows:
     overrides: ["policy_kwargs.detach_ais:False", "ais_learning_rate:0.0003"]
     label: AISPPO, PPO's gradients into the GRU, AIS at PPO's rate
 rule: >
-  Written before the jobs ran. A row's score is POPGym's normalised mean over the six POPGym tasks: the mean of its
+  A row's score is POPGym's normalised mean over the six POPGym tasks: the mean of its
   per-task median MMER over seeds 0-1. A factor is adopted if its score is at least 0.03 above the shipped entry's and,
   on each NoVel task, its median final return is not below the shipped entry's by more than a tenth of the task's range
   (CartPoleNoVel 50 of 0 to 500, PendulumNoVel 150 of -1500 to 0). Adopted factors are then combined; the combination

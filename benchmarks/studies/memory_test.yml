@@ -1,6 +1,7 @@
 # The memory test table (issue "AISPPO on memory tasks"): every row on the same shared POPGym entry, on tasks and
 # seeds that chose nothing (the selection study, memory_selection, chose AISPPO's memory default on other tasks and
 # seeds 0-1). The README's memory claims come from this table.
+title: Memory test table (POPGym tasks that chose nothing, seeds 10-12, 500k steps)
 kind: study
 description: >
   PPO, PPO with 4 and 16 stacked frames, RecurrentPPO, GRU-PPO and AISPPO on six POPGym tasks none of them was chosen

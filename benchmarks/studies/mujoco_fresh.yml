@@ -1,6 +1,7 @@
 # Fresh seeds for the six-task MuJoCo table (issue "MuJoCo claims that survive a sceptical reader"): the shipped
 # entries of AISPPO and GRU-PPO, tuned PPO, and PPO with AISPPO's settings on Ant-v5, on seeds that chose nothing,
 # with the code a user installs. The six-task study's seeds 0-2 chose the shipped entries (a selection result).
+title: MuJoCo on fresh seeds 3-5 (300k steps)
 kind: study
 description: >
   The shipped MuJoCo entries of AISPPO and GRU-PPO against tuned PPO (and, on Ant-v5, which has no tuned PPO, PPO with
