@@ -397,7 +397,10 @@ def _commit() -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The command line (also read by the test that checks the Makefile's jobs against the committed results)."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    # No abbreviations: --study narrows by the flags given as written (--seeds, not --seed).
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter, allow_abbrev=False
+    )
     parser.add_argument(
         "--algos",
         nargs="+",
@@ -468,7 +471,7 @@ def main() -> None:
         parser.error(f"--jobs must be at least 1, got {args.jobs}")
 
     if args.study:
-        given = {name for name in ("algos", "envs", "seeds") if f"--{name}" in sys.argv}
+        given = {name for name in ("algos", "envs", "seeds") if any(a.split("=")[0] == f"--{name}" for a in sys.argv)}
         todo = study_todo(args, given)
     else:
         # Seeds outermost: a study stopped early still has complete (algo x env) sets for the first seeds.

@@ -50,7 +50,9 @@ def test_the_target_follows_the_online_gru_by_polyak_averaging(tau):
 
     policy.update_ais_target = recording
     model.learn(FAST["n_steps"])
-    assert len(steps) >= 2
+    # One Polyak step after every AIS optimiser step (2 epochs x 2 minibatches of 32), each after that step.
+    assert len(steps) == int(policy.ais_optimizer.state[policy.gru.weight_hh_l0]["step"]) == 4
+    assert not th.equal(steps[0][0], online_before[0])
     expected = target_before
     for online in steps:
         expected = [(1 - tau) * t + tau * o for t, o in zip(expected, online)]

@@ -63,8 +63,20 @@ def test_rule_check_lines_show_scores_and_what_is_adopted():
         function="memory_default_choice", shipped="shipped", factors=["better", "later"], margin=0.03,
         novel_tolerance={"CartPoleNoVel-v1": 50.0}, seeds=[0, 1],
     )  # fmt: skip
-    lines = rules.rule_check_lines(check, records)
+    lines = rules.rule_check_lines(check, records, ["popgym-A", "CartPoleNoVel-v1"])
     assert "| `better` | 0.200 | 400.0 |" in lines
     assert "Not complete yet: `later`." in lines and "Adopted so far: `better`." in lines
     with pytest.raises(ValueError, match="not one of"):
-        rules.rule_check_lines({**check, "function": "typed_outcome"}, records)
+        rules.rule_check_lines({**check, "function": "typed_outcome"}, records, ["popgym-A"])
+
+
+def test_the_rule_scores_every_row_on_the_declared_tasks_only():
+    rules = _rules()
+    records = {
+        "shipped": {"popgym-A": [_run(0, [0.5]), _run(1, [0.5])]},  # B not finished yet
+        "factor": {"popgym-A": [_run(0, [0.4]), _run(1, [0.4])], "popgym-B": [_run(0, [0.9]), _run(1, [0.9])]},
+    }
+    outcome = rules.memory_default_choice(records, "shipped", ["factor"], 0.03, {}, [0, 1], tasks=["popgym-A", "popgym-B"])
+    assert outcome["complete"] == ["factor"] and outcome["adopted"] == []  # the shipped row is not complete: no verdict
+    outcome = rules.memory_default_choice(records, "shipped", ["factor"], 0.03, {}, [0, 1], tasks=["popgym-A"])
+    assert outcome["scores"] == {"shipped": 0.5, "factor": 0.4} and outcome["adopted"] == []

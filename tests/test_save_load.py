@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 import torch as th
 
 from sb3_ais import AISPPO, GRUPPO
@@ -57,3 +58,26 @@ def test_gru_ppo_save_load(tmp_path):
     a, _ = model.predict(obs, deterministic=True)
     b, _ = loaded.predict(obs, deterministic=True)
     np.testing.assert_array_equal(a, b)
+
+
+def test_an_undetached_model_saved_before_ppo_stepped_the_gru_still_loads(tmp_path, monkeypatch):
+    from sb3_ais.common.policies import AISActorCriticPolicy
+
+    def old_ppo_parameters(policy):  # the PPO optimiser's parameters before it held the GRU
+        ais_ids = {id(p) for p in policy.ais_parameters()}
+        return [p for p in policy.parameters() if id(p) not in ais_ids and p.requires_grad]
+
+    with monkeypatch.context() as patch:
+        patch.setattr(AISActorCriticPolicy, "ppo_parameters", old_ppo_parameters)
+        old = AISPPO(
+            "AISGRUPolicy", "Pendulum-v1", seed=0, **{**FAST, "policy_kwargs": dict(gru_hidden_size=16, detach_ais=False)}
+        )
+        old.learn(FAST["n_steps"])
+        old.save(tmp_path / "old.zip")
+    with pytest.warns(UserWarning, match="starts afresh"):
+        loaded = AISPPO.load(tmp_path / "old.zip", env=old.get_env())
+    for a, b in zip(old.policy.parameters(), loaded.policy.parameters()):
+        assert th.equal(a, b)
+    gru = {id(p) for p in loaded.policy.gru.parameters()}
+    assert gru <= {id(p) for group in loaded.policy.optimizer.param_groups for p in group["params"]}
+    loaded.learn(FAST["n_steps"])  # and trains on

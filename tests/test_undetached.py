@@ -103,3 +103,32 @@ def test_ppo_and_ais_optimisers_hold_the_gru_as_their_losses_reach_it(detach_ais
     ais = {id(p) for group in model.policy.ais_optimizer.param_groups for p in group["params"]}
     assert gru <= ais
     assert (gru <= ppo) is (not detach_ais) and gru.isdisjoint(ppo) is detach_ais
+
+
+@pytest.mark.parametrize("detach_ais", [True, False])
+def test_target_kl_stops_ppo_for_the_rest_of_the_update(detach_ais, monkeypatch):
+    model = AISPPO(
+        "AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, n_epochs=6, sequence_length=8, target_kl=1e-12, seed=0,
+        policy_kwargs=dict(gru_hidden_size=16, detach_ais=detach_ais),
+    )  # fmt: skip
+    epochs_with_ppo = []
+    epoch = {"now": -1}
+    encode = model.encode_rollout
+
+    def counting_encode():
+        epoch["now"] += 1
+        return encode()
+
+    ppo_losses = model.ppo_losses
+
+    def recording(*args, **kwargs):
+        epochs_with_ppo.append(epoch["now"])
+        return ppo_losses(*args, **kwargs)
+
+    monkeypatch.setattr(model, "ppo_losses", recording)
+    monkeypatch.setattr(model, "encode_rollout", counting_encode)
+    model.learn(64)
+    # The first minibatch's KL is 0, the second's is not: PPO stops there and does not come back in later epochs.
+    assert len(epochs_with_ppo) == 2 and len(set(epochs_with_ppo)) == 1
+    predictor_steps = model.policy.ais_optimizer.state[next(model.policy.reward_head.parameters())]["step"]
+    assert int(predictor_steps) >= 6  # the AIS ran all its epochs

@@ -38,6 +38,7 @@ def memory_default_choice(
     margin: float,
     novel_tolerance: Mapping[str, float],
     seeds: Sequence[int],
+    tasks: Sequence[str] | None = None,
 ) -> dict:
     """
     The memory selection's rule: a factor is adopted if its POPGym score is at least ``margin`` above the shipped
@@ -50,9 +51,10 @@ def memory_default_choice(
     :param margin: how far above the shipped entry's score a factor must be
     :param novel_tolerance: non-POPGym task -> how far below the shipped entry's median final return a factor may be
     :param seeds: the seeds every (row, task) must have
+    :param tasks: the tasks every judged row must have and is scored on (None: the shipped row's and the guard tasks)
     :return: ``{"scores": row -> score, "adopted": [rows], "complete": [rows], "novel": row -> env -> median final}``
     """
-    envs = set(records.get(shipped, {})) | set(novel_tolerance)
+    envs = set(tasks) if tasks is not None else set(records.get(shipped, {})) | set(novel_tolerance)
 
     def complete(row: str) -> bool:
         by_env = records.get(row, {})
@@ -63,7 +65,7 @@ def memory_default_choice(
 
     rows = [shipped, *factors]
     judged = [row for row in rows if complete(row)]
-    scores = {row: popgym_score({env: kept(runs) for env, runs in records[row].items()}) for row in judged}
+    scores = {row: popgym_score({env: kept(records[row][env]) for env in envs}) for row in judged}
     novel = {row: {env: median_over_seeds(kept(records[row][env]), final_return) for env in novel_tolerance} for row in judged}
     adopted = []
     if shipped in scores:
@@ -77,19 +79,20 @@ def memory_default_choice(
     return {"scores": scores, "adopted": adopted, "complete": judged, "novel": novel}
 
 
-def rule_check_lines(rule_check: Mapping[str, Any], records: Records) -> list[str]:
+def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Sequence[str]) -> list[str]:
     """
     The Markdown lines of a declared ``rule_check`` evaluated on the results so far.
 
     :param rule_check: ``{"function": name, **arguments}`` (a function of this module)
     :param records: row -> env -> finished runs
+    :param tasks: the study's declared tasks (every judged row must have them all)
     :return: the scores, the guard values and what the rule adopts (only complete rows are judged)
     """
     arguments = dict(rule_check)
     function = arguments.pop("function")
     if function != "memory_default_choice":
         raise ValueError(f"rule_check function {function!r} is not one of benchmarks/reporting/rules.py's")
-    outcome = memory_default_choice(records, **arguments)
+    outcome = memory_default_choice(records, **arguments, tasks=tasks)
     shipped, guard = arguments["shipped"], list(arguments["novel_tolerance"])
     lines = [
         f"Computed from the results (only rows with every task and seeds {list(arguments['seeds'])} are judged):",

@@ -17,6 +17,7 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
 import textwrap
 
 import numpy as np
+from scipy.stats import trim_mean
 
 from .aggregates import LAST, choose_configuration, final_return, iqm, late_return, mmer, probability_of_improvement
 from .records import Study, study_records
@@ -39,6 +40,7 @@ def study_section(study: Study) -> list[str]:
     :return: Markdown lines (empty until one of its own jobs has finished)
     """
     records, finished, declared = study_records(study)
+    every_task = records  # the rule check judges rows on every declared task, not only those with runs so far
     own = {cell.row.name for cell in study.cells() if cell.runs}
     envs = sorted({env for name in own for env in records.get(name, {})})
     if not envs:
@@ -59,7 +61,7 @@ def study_section(study: Study) -> list[str]:
     if finished < declared:
         lines += [f"Jobs finished so far: {finished} of {declared}.", ""]
     if study.rule_check:
-        lines += [*rule_check_lines(study.rule_check, records), ""]
+        lines += [*rule_check_lines(study.rule_check, every_task, [task.env for task in study.tasks]), ""]
     if "rounds" in study.report:
         lines += [*selection_lines(study, records, envs), ""]
     if "pair" in study.report:
@@ -175,8 +177,7 @@ def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0)
     """
     rng = np.random.default_rng(seed)
     resampled = np.concatenate([task[rng.integers(0, len(task), (reps, len(task)))] for task in scores], axis=1)
-    statistics = [iqm(row) for row in resampled]
-    low, high = np.percentile(statistics, [2.5, 97.5])
+    low, high = np.percentile(trim_mean(resampled, 0.25, axis=1), [2.5, 97.5])
     return iqm(np.concatenate(scores)), float(low), float(high)
 
 
@@ -191,6 +192,7 @@ def aggregate_lines(settings: dict, records: Records, envs: list[str]) -> list[s
             tasks.append(env)
     if not tasks:
         return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have the same seeds."]
+    # For tasks whose returns are positive at the reference (MuJoCo); near zero the ratio would mean nothing.
     scale = {env: abs(float(np.median([final_return(r) for r in records[reference][env]]))) or 1.0 for env in tasks}
 
     def scores(row: str) -> list[np.ndarray]:

@@ -1,5 +1,6 @@
 """PPO with an approximate-information-state (AIS) history compressor trained by its own loss and optimiser."""
 
+import warnings
 from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
@@ -10,6 +11,7 @@ from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, obs_as_tensor, update_learning_rate
 from stable_baselines3.common.vec_env import VecEnv, unwrap_vec_wrapper
@@ -428,6 +430,36 @@ class AISPPO(PPO):
         # (_train_stats and _last_loss are the current update's statistics.)
         return [*super()._excluded_save_params(), "_last_gru_state", "_train_stats", "_last_loss", "_epoch_losses"]
 
+    def set_parameters(
+        self,
+        load_path_or_dict: str | dict[str, Any],
+        exact_match: bool = True,
+        device: th.device | str = "auto",
+    ) -> None:
+        """
+        Load parameters (as SB3's ``set_parameters``). A PPO optimiser state saved before the PPO optimiser held the
+        GRU (``detach_ais=False`` models of sb3-ais before the undetached mode stepped PPO's gradient of the GRU with
+        PPO's optimiser) does not fit the current optimiser: it is left fresh, with a warning, and the rest is loaded.
+
+        :param load_path_or_dict: a saved model's path, or the dictionary of its parameters' state dicts
+        :param exact_match: whether every parameter object must be given
+        :param device: device to load to
+        """
+        params = load_path_or_dict
+        if not isinstance(params, dict):
+            _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
+        saved = params.get("policy.optimizer") if params else None
+        if saved is not None:
+            current = self.policy.optimizer.state_dict()["param_groups"]
+            if [len(group["params"]) for group in saved["param_groups"]] != [len(group["params"]) for group in current]:
+                warnings.warn(
+                    "the saved PPO optimiser state does not fit this model's PPO optimiser (a detach_ais=False model "
+                    "saved before the PPO optimiser held the GRU): it starts afresh; the networks are loaded",
+                    stacklevel=2,
+                )
+                params = {**params, "policy.optimizer": self.policy.optimizer.state_dict()}
+        super().set_parameters(params, exact_match=exact_match, device=device)
+
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
         names = ["policy", "policy.optimizer"]
@@ -753,9 +785,10 @@ class AISPPO(PPO):
         One epoch with the AIS detached from PPO: PPO's step minibatches read z_t from one no-grad pass over the
         rollout (which also refreshes the sequence-start states); the AIS trains on its own sequence minibatches.
 
-        :return: False if target_kl stopped PPO
+        :return: False if target_kl stopped PPO (now or in an earlier epoch)
         """
-        buffer, ppo_running = self.rollout_buffer, True
+        # Starts from train_ppo: once target_kl has stopped PPO it stays stopped for the rest of the update.
+        buffer, ppo_running = self.rollout_buffer, train_ppo
         if train_ppo or (train_ais and self.sequence_start_states != "stored"):
             rollout_ais, rollout_features = self.encode_rollout()
         if train_ppo:
