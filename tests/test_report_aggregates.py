@@ -113,3 +113,19 @@ def test_stratified_bootstrap_keeps_every_task_in_every_resample():
     # Task scores far apart: a resample without one of the tasks would move the IQM outside [10, 20].
     value, low, high = sections.stratified_iqm_ci([np.array([10.0, 10.0]), np.array([20.0, 20.0])], reps=200)
     assert value == 15.0 and low == 15.0 and high == 15.0
+
+
+def test_time_to_result_reads_each_evaluation_time_off_the_job_wall_time(tmp_path):
+    time_to_result = importlib.import_module("reporting.time_to_result")
+    # 4 evaluations at 25k-step intervals of a 100k-step job that took 400 s: at 100, 200, 300, 400 s.
+    fast = {"timesteps": [25_000, 50_000, 75_000, 100_000], "budget": 100_000, "wall_seconds": 400.0, "seed": 0,
+            "returns": [[0.1], [0.5], [0.4], [0.9]]}  # fmt: skip
+    slow = {**fast, "wall_seconds": 4000.0, "returns": [[0.2], [0.3], [0.95], [0.6]]}
+    assert list(time_to_result.elapsed_seconds(fast)) == [100.0, 200.0, 300.0, 400.0]
+    assert time_to_result.best_by(fast, 250.0) == 0.5 and np.isnan(time_to_result.best_by(slow, 999.0))
+    records = {"fast": {"T": [fast]}, "slow": {"T": [slow]}}
+    lines = time_to_result.time_lines(records, ["T"], ["fast", "slow"], ["fast", "slow"])
+    assert "| T | fast | 400 | 0.90 (400 s) | 0.90 (4000 s) | 0.90 |" in lines
+    assert "| T | slow | 4000 | no evaluation yet (400 s) | 0.95 (4000 s) | 0.95 |" in lines
+    time_to_result.time_figure(records, ["T"], ["fast", "slow"], tmp_path / "time.png")
+    assert (tmp_path / "time.png").stat().st_size > 0

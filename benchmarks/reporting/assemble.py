@@ -130,7 +130,7 @@ def main() -> None:
         elif study.report.get("section") == "rerun":
             sections += rerun_block(study)
         else:
-            sections += study_section(study)
+            sections += study_section(study, args.figures)
     folders = ", ".join(f"`{_shown(folder)}/`" for folder in args.results)
     text = [
         "# Benchmark results",

@@ -11,10 +11,13 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
 - ``aggregate`` (``ours``, ``against``, ``normalise_by``): over the tasks where every one of those rows has the same
   seeds, the IQM of scores normalised by the median final return of ``normalise_by`` on each task, with a stratified
   bootstrap interval, and the probability that ``ours`` improves on each row (Agarwal et al., NeurIPS 2021);
+- ``time`` (``tasks``, ``at``): each row's best return by the time the ``at`` rows' jobs ended, and a figure of return
+  against wall-clock seconds on ``tasks`` (``time_to_result``);
 - ``digits``: decimals of the returns (default: 2 for a study of POPGym tasks only, else 0).
 """
 
 import textwrap
+from pathlib import Path
 
 import numpy as np
 from scipy.stats import trim_mean
@@ -22,6 +25,7 @@ from scipy.stats import trim_mean
 from .aggregates import LAST, choose_configuration, final_return, iqm, late_return, mmer, probability_of_improvement
 from .records import Study, study_records
 from .rules import rule_check_lines
+from .time_to_result import time_figure, time_lines
 from .tables import configuration_table
 
 Records = dict[str, dict[str, list[dict]]]
@@ -32,11 +36,12 @@ def paragraph(text: str) -> list[str]:
     return textwrap.wrap(text, width=120, break_long_words=False, break_on_hyphens=False)
 
 
-def study_section(study: Study) -> list[str]:
+def study_section(study: Study, figures: Path | None = None) -> list[str]:
     """
     The study's section: heading, description, rules and outcomes, ``report:`` extras, its table and commands.
 
     :param study: a declared study
+    :param figures: where its figures go (``report: time``), relative to RESULTS.md as ``figures/`` (None: none)
     :return: Markdown lines (empty until one of its own jobs has finished)
     """
     records, finished, declared = study_records(study)
@@ -70,6 +75,13 @@ def study_section(study: Study) -> list[str]:
         lines += [*mmer_lines(study, records, envs), ""]
     if "aggregate" in study.report:
         lines += [*aggregate_lines(study.report["aggregate"], records, envs), ""]
+    if "time" in study.report:
+        rows = [row.name for row in study.rows if row.name in records]
+        tasks = [env for env in study.report["time"]["tasks"] if env in envs]
+        lines += [*time_lines(records, envs, rows, list(study.report["time"]["at"])), ""]
+        if figures is not None and tasks:
+            time_figure(records, tasks, rows, figures / f"time_{study.name}.png")
+            lines += [f"![return against wall-clock seconds](figures/time_{study.name}.png)", ""]
     labels = {row.name: row.label for row in study.rows}
     references = tuple(row.name for row in study.rows if row.name not in own)
     popgym = all(env.startswith("popgym-") for env in envs)

@@ -31,3 +31,10 @@ rows:
   ppo_lstm:
     config: ppo_lstm
     label: RecurrentPPO
+report:
+  mmer: true
+  # Time to result: every row's jobs of these two tasks run side by side on one day (a figure of return against
+  # wall-clock seconds), and what each row reaches by the time AISPPO's and RecurrentPPO's jobs end.
+  time:
+    tasks: [popgym-RepeatPreviousMedium-v0, popgym-CountRecallMedium-v0]
+    at: [ais_ppo, ppo_lstm]
