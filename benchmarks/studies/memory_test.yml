@@ -18,6 +18,8 @@ tasks:
   popgym-ConcentrationEasy-v0:
   popgym-RepeatPreviousMedium-v0:
   popgym-CountRecallMedium-v0:
+# GRU-PPO's and AISPPO's rows join once the selection (memory_selection) has chosen AISPPO's memory default (GRU-PPO:
+# the same entry without the AIS keys); until then the table holds the four rows whose settings are fixed.
 rows:
   ppo:
     config: ppo
