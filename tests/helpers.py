@@ -70,3 +70,21 @@ def evaluated_entry(entry: dict, overrides: list[str], drop_none: bool = True) -
     if isinstance(entry.get("policy_kwargs"), str):
         entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
     return {key: value for key, value in entry.items() if value is not None or not drop_none}
+
+
+def fake_result(folder, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0) -> None:
+    """
+    Write a benchmark job file (as benchmarks/learning.py writes them) with three evaluations: the first has mean
+    ``best`` (the MMER, for finals below it), the last mean ``final + 0.5``.
+    """
+    import json
+    from pathlib import Path
+
+    record = {
+        "algo": algo, "env": env, "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
+        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 2 * best], [final / 2, final / 2], [final, final + 1.0]],
+        "wall_seconds": 1.0 + seed, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
+    }  # fmt: skip
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))

@@ -14,22 +14,13 @@ import numpy as np
 import pytest
 import torch
 
-from tests.helpers import evaluated_entry
+from tests.helpers import evaluated_entry, fake_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _fake_result(folder: Path, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0) -> None:
-    record = {
-        "algo": algo, "env": env, "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
-        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 2 * best], [final / 2, final / 2], [final, final + 1.0]],
-        "wall_seconds": 1.0 + seed, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
-    }  # fmt: skip
-    (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))
-
-
 def test_learning_runner_skips_finished_jobs(tmp_path):
-    _fake_result(tmp_path, "ppo", 0, 1.0)
+    fake_result(tmp_path, "ppo", 0, 1.0)
     done = subprocess.run(
         [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--algos", "ppo", "--envs", "Fake-v0", "--seeds", "0",
          "--budget", "3000", "--eval-freq", "1000", "--results", str(tmp_path)], check=True, capture_output=True, text=True,

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.helpers import fake_result
+
 ROOT = Path(__file__).resolve().parents[1]
 REPORT = [sys.executable, str(ROOT / "benchmarks" / "report.py")]
 
@@ -18,16 +20,6 @@ def _reporting(module: str):
     if str(ROOT / "benchmarks") not in sys.path:
         sys.path.insert(0, str(ROOT / "benchmarks"))
     return importlib.import_module(f"reporting.{module}")
-
-
-def _fake_result(folder: Path, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0) -> None:
-    record = {
-        "algo": algo, "env": env, "seed": seed, "budget": 3000, "eval_freq": 1000, "eval_episodes": 2,
-        "timesteps": [1000, 2000, 3000], "returns": [[0.0, 2 * best], [final / 2, final / 2], [final, final + 1.0]],
-        "wall_seconds": 1.0 + seed, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
-    }  # fmt: skip
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))
 
 
 def _study(tmp_path: Path, text: str, name: str = "probe"):
@@ -44,8 +36,8 @@ def test_report_writes_table_and_figures(tmp_path):
     results = tmp_path / "results"
     results.mkdir()
     for seed in range(3):
-        _fake_result(results, "ppo", seed, 10.0 + seed)
-        _fake_result(results, "ais_ppo", seed, 20.0 + seed)
+        fake_result(results, "ppo", seed, 10.0 + seed)
+        fake_result(results, "ais_ppo", seed, 20.0 + seed)
     out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
     subprocess.run(
         [*REPORT, "--results", str(results), "--figures", str(figures), "--output", str(out)], check=True, capture_output=True,
@@ -61,13 +53,13 @@ def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
     results, memory = tmp_path / "results", tmp_path / "memory"
     results.mkdir(), memory.mkdir()
     for seed in range(3):
-        _fake_result(results, "ppo", seed, 10.0)
+        fake_result(results, "ppo", seed, 10.0)
         # MMER = max over evaluations of the mean over episodes: the first evaluation's mean is `best`.
-        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
-        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
-        _fake_result(memory, "ppo_frame_stack_4", seed, -0.9, env="popgym-A-v0", best=0.78)
-        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)
-        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-B-v0", best=0.6)
+        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+        fake_result(memory, "ppo_frame_stack_4", seed, -0.9, env="popgym-A-v0", best=0.78)
+        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)
+        fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-B-v0", best=0.6)
     out, figures = tmp_path / "RESULTS.md", tmp_path / "figures"
     subprocess.run(
         [*REPORT, "--results", str(results), "--figures", str(figures), "--output", str(out), "--memory", str(memory),
@@ -87,12 +79,12 @@ def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
 def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
     results, memory = tmp_path / "results", tmp_path / "memory"
     results.mkdir(), memory.mkdir()
-    _fake_result(results, "ppo", 0, 10.0)
+    fake_result(results, "ppo", 0, 10.0)
     for seed in range(3):
-        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
-        _fake_result(memory, "ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
+        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        fake_result(memory, "ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
     for seed in range(2):  # RecurrentPPO has two of the three seeds
-        _fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.9)
+        fake_result(memory, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.9)
     out = tmp_path / "RESULTS.md"
     subprocess.run(
         [*REPORT, "--results", str(results), "--figures", str(tmp_path), "--output", str(out), "--memory", str(memory),
@@ -142,13 +134,13 @@ def test_study_section_shows_the_studys_rows_beside_its_references(tmp_path):
     sections = _reporting("sections")
     memory, probes = tmp_path / "memory", tmp_path / "probes"
     for seed in range(3):  # the memory study's third seed is not this study's
-        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
-        _fake_result(memory, "gru_ppo", seed, -0.5, env="popgym-A-v0", best=0.5)
-        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)  # a task without probes: not shown
+        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
+        fake_result(memory, "gru_ppo", seed, -0.5, env="popgym-A-v0", best=0.5)
+        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.1)  # a task without probes: not shown
     study = _study(tmp_path, PROBE.format(probes=probes, memory=memory))
     assert sections.study_section(study) == []  # none of its own jobs has finished
-    _fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0", best=0.6)
-    _fake_result(probes, "popgym_undetached", 1, -0.4, env="popgym-A-v0", best=0.6)
+    fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0", best=0.6)
+    fake_result(probes, "popgym_undetached", 1, -0.4, env="popgym-A-v0", best=0.6)
     text = "\n".join(sections.study_section(study))
     assert text.startswith("## A probe\n\nOne change at a time beside the memory study's rows.\n\nRule (written before")
     assert "- `popgym_undetached` (popgym-A-v0): adopted if its median MMER is above AISPPO's. Outcome: not yet." in text
@@ -165,7 +157,7 @@ def test_study_section_shows_the_studys_rows_beside_its_references(tmp_path):
 def test_study_section_counts_its_own_jobs_and_skips_another_budget(tmp_path):
     sections = _reporting("sections")
     probes = tmp_path / "probes"
-    _fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0")
+    fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0")
     other = json.loads((probes / "popgym_undetached__popgym-A-v0__0.json").read_text()) | {"budget": 9000, "seed": 1}
     (probes / "popgym_undetached__popgym-A-v0__1.json").write_text(json.dumps(other))  # not the declared job
     study = _study(tmp_path, PROBE.format(probes=probes, memory=tmp_path / "none"))
@@ -200,13 +192,13 @@ def test_pair_reading_joins_the_other_studys_seeds_and_reads_only_the_full_set(t
 
     def write(folder, seeds, ais=(30.0, 0.0), gru=(20.0, 41.0)):  # (final, best) of each row's fake runs
         for seed in seeds:
-            _fake_result(folder, "ais_ppo_log_std_0", seed, ais[0], env="Walker2d-v5", best=ais[1])
-            _fake_result(folder, "gru_ppo", seed, gru[0], env="Walker2d-v5", best=gru[1])
+            fake_result(folder, "ais_ppo_log_std_0", seed, ais[0], env="Walker2d-v5", best=ais[1])
+            fake_result(folder, "gru_ppo", seed, gru[0], env="Walker2d-v5", best=gru[1])
 
     study = _study(tmp_path, PAIR.format(extra=extra, study=study_folder))
     write(study_folder, range(3))
-    _fake_result(study_folder, "ppo", 0, 99.0, env="Walker2d-v5")  # not one of the two rows
-    _fake_result(extra, "ais_ppo_log_std_0", 3, 30.0, env="Walker2d-v5")  # GRU-PPO's seed 3 has not run yet
+    fake_result(study_folder, "ppo", 0, 99.0, env="Walker2d-v5")  # not one of the two rows
+    fake_result(extra, "ais_ppo_log_std_0", 3, 30.0, env="Walker2d-v5")  # GRU-PPO's seed 3 has not run yet
     text = "\n".join(sections.study_section(study))
     assert "seeds [0, 1, 2] so far" in text and "[30, 30, 30, 30] |" in text and "--algo ppo " not in text
     assert "Jobs finished so far: 1 of 4." in text
@@ -257,9 +249,9 @@ def test_selection_scores_the_last_evaluations_and_chooses_by_its_rounds(tmp_pat
     sections, aggregates = _reporting("sections"), _reporting("aggregates")
     # Evaluation means of a fake run: best, final / 2, final + 0.5; with last=2 the score is the mean of the last two.
     for seed in range(2):
-        _fake_result(tmp_path, "ais_ppo", seed, 0.2, env="popgym-A-v0")
-        _fake_result(tmp_path, "popgym_lambda_07", seed, 0.6, env="popgym-A-v0")
-        _fake_result(tmp_path, "popgym_sequence_64", seed, 0.6, env="popgym-A-v0")
+        fake_result(tmp_path, "ais_ppo", seed, 0.2, env="popgym-A-v0")
+        fake_result(tmp_path, "popgym_lambda_07", seed, 0.6, env="popgym-A-v0")
+        fake_result(tmp_path, "popgym_sequence_64", seed, 0.6, env="popgym-A-v0")
     record = json.loads((tmp_path / "ais_ppo__popgym-A-v0__0.json").read_text())
     assert aggregates.late_return(record, last=2) == pytest.approx((0.1 + 0.7) / 2)
     study = _study(tmp_path, SELECTION.format(folder=tmp_path), name="select")
@@ -272,7 +264,7 @@ def test_selection_scores_the_last_evaluations_and_chooses_by_its_rounds(tmp_pat
     assert "Not on every task yet: `popgym_ais_and_features`, `popgym_undetached`." in text
     assert "Round 2" not in text  # its change has not run
     for seed in range(2):
-        _fake_result(tmp_path, "popgym_undetached", seed, 0.62, env="popgym-A-v0")  # score 0.82: within the margin
+        fake_result(tmp_path, "popgym_undetached", seed, 0.62, env="popgym-A-v0")  # score 0.82: within the margin
     text = "\n".join(sections.study_section(study))
     assert "Round 2, against `popgym_lambda_07` (1 tasks, seeds [0, 1]): **`popgym_lambda_07`**" in text
 
@@ -342,10 +334,10 @@ def test_readme_popgym_table_matches_committed_results():
 def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(tmp_path):
     memory = _reporting("memory")
     for seed in range(3):
-        _fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
-        _fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
-        _fake_result(tmp_path, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
-    _fake_result(tmp_path, "ppo_lstm", 0, -0.9, env="popgym-B-v0", best=0.9)  # one seed of three on B
+        fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
+        fake_result(tmp_path, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+    fake_result(tmp_path, "ppo_lstm", 0, -0.9, env="popgym-B-v0", best=0.9)  # one seed of three on B
     lines = memory.popgym_summary_table(tmp_path)
     header, overall = ([c.strip() for c in line.strip("|").split("|")] for line in (lines[0], lines[-1]))
     cell = dict(zip(header, overall))
@@ -360,21 +352,21 @@ def test_report_shows_an_aliased_row_as_aisppos_row(tmp_path):
     main_table = _reporting("main_table")
     aliases = [main_table.Alias("Fake-v0", "ais_ppo", "ais_ppo_tuned_ppo_settings", tmp_path)]
     for seed in range(2):
-        _fake_result(tmp_path, "ppo", seed, 10.0)
-        _fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0)
-        _fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0, env="Other-v0")
+        fake_result(tmp_path, "ppo", seed, 10.0)
+        fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0)
+        fake_result(tmp_path, "ais_ppo_tuned_ppo_settings", seed, 30.0, env="Other-v0")
     runs, _ = main_table.load([tmp_path], aliases)
     block = runs[("Fake-v0", 3000)]
     assert [r["seed"] for r in block["ais_ppo"]] == [0, 1] and len(block["ais_ppo_tuned_ppo_settings"]) == 2
     assert "ais_ppo" not in runs[("Other-v0", 3000)]  # aliased on its env only
     # From a folder not read (the factor study's): joins the blocks read, and no other.
     factors = tmp_path / "factors"
-    _fake_result(factors, "combo_norm_net", 0, 50.0, env="Other-v0")
-    _fake_result(factors, "combo_norm_net", 0, 50.0, env="Unread-v0")
+    fake_result(factors, "combo_norm_net", 0, 50.0, env="Other-v0")
+    fake_result(factors, "combo_norm_net", 0, 50.0, env="Unread-v0")
     more = [*aliases, *(main_table.Alias(env, "ais_ppo", "combo_norm_net", factors) for env in ("Other-v0", "Unread-v0"))]
     runs, _ = main_table.load([tmp_path], more)
     assert [r["algo"] for r in runs[("Other-v0", 3000)]["ais_ppo"]] == ["ais_ppo"] and ("Unread-v0", 3000) not in runs
-    _fake_result(tmp_path, "ais_ppo", 0, 30.0)  # the same seed twice in AISPPO's row: an error, not a double count
+    fake_result(tmp_path, "ais_ppo", 0, 30.0)  # the same seed twice in AISPPO's row: an error, not a double count
     with pytest.raises(ValueError, match="both ais_ppo and ais_ppo_tuned_ppo_settings job files"):
         main_table.load([tmp_path], aliases)
 
@@ -427,9 +419,9 @@ def test_mujoco_win_loss_counts_tasks_with_every_seed_and_names_the_rest():
 def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_ones(tmp_path):
     report = _reporting("main_table")
     for seed in range(3):
-        _fake_result(tmp_path, "ppo", seed, 10.0)
-        _fake_result(tmp_path, "ais_ppo", seed, 20.0)
-    _fake_result(tmp_path, "gru_ppo", 0, 15.0)
+        fake_result(tmp_path, "ppo", seed, 10.0)
+        fake_result(tmp_path, "ais_ppo", seed, 20.0)
+    fake_result(tmp_path, "gru_ppo", 0, 15.0)
     runs, notes = report.load([tmp_path])
     block = runs[("Fake-v0", 3000)]
     assert sorted(block) == ["ais_ppo", "ppo"] and len(block["ppo"]) == 3
@@ -437,8 +429,8 @@ def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_one
         "GRU-PPO: only seeds [0] finished (final returns 16), left out until the row has seeds [0, 1, 2]" in n for n in notes
     )
     # Seeds that are not the fullest row's are not complete either, however many there are.
-    _fake_result(tmp_path, "gru_ppo", 1, 15.0)
-    _fake_result(tmp_path, "gru_ppo", 3, 15.0)
+    fake_result(tmp_path, "gru_ppo", 1, 15.0)
+    fake_result(tmp_path, "gru_ppo", 3, 15.0)
     runs, notes = report.load([tmp_path])
     assert sorted(runs[("Fake-v0", 3000)]) == ["ais_ppo", "ppo"]
     assert any("only seeds [0, 1, 3] finished" in n for n in notes)
@@ -447,7 +439,7 @@ def test_report_leaves_out_an_incomplete_row_instead_of_cutting_the_complete_one
 def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_return(tmp_path):
     report = _reporting("tables")
     for seed in range(3):
-        _fake_result(tmp_path, "ais_ppo", seed, 20.0 + seed)
+        fake_result(tmp_path, "ais_ppo", seed, 20.0 + seed)
     records = [json.loads(path.read_text()) for path in sorted(tmp_path.glob("*.json"))]
     # Seed s: evaluation means 1, (20 + s) / 2, 20.5 + s; all three are within the last LAST (5).
     (row,) = report.final_table("Fake-v0", {"ais_ppo": records})
@@ -458,8 +450,8 @@ def test_learning_table_has_the_mean_of_the_last_evaluations_beside_the_final_re
 def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
     # An adopted probe's job files are also AISPPO's row (report.load): RESULTS.md lists each job's command once.
     report = _reporting("tables")
-    _fake_result(tmp_path, "ais_ppo_log_std_0", 0, 10.0)
-    _fake_result(tmp_path, "ais_ppo_log_std_0", 1, 12.0)
+    fake_result(tmp_path, "ais_ppo_log_std_0", 0, 10.0)
+    fake_result(tmp_path, "ais_ppo_log_std_0", 1, 12.0)
     records = [json.loads(path.read_text()) for path in sorted(tmp_path.glob("*.json"))]
     aliases = [{**record, "algo": "ais_ppo"} for record in records]
     lines = report.command_lines([*records, *aliases])
@@ -472,7 +464,7 @@ def test_memory_section_shows_the_reference_policies_in_its_table_and_figure(tmp
     memory = tmp_path / "memory"
     memory.mkdir()
     for seed in range(3):
-        _fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
     reference_file = tmp_path / "reference.json"
     reference_file.write_text(json.dumps({
         "command": "python benchmarks/reference_policies.py --episodes 4",
@@ -491,9 +483,9 @@ def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(t
     study.mkdir()
     rerun.mkdir()
     for algo, final in (("ppo_lstm", 0.5), ("ais_ppo", 0.7)):
-        _fake_result(study, algo, 0, final, env="popgym-A-v0")
-        _fake_result(rerun, algo, 0, final if algo == "ppo_lstm" else 0.6, env="popgym-A-v0")
-    _fake_result(rerun, "gru_ppo", 0, 0.1, env="popgym-A-v0")  # nothing to compare with: left out
+        fake_result(study, algo, 0, final, env="popgym-A-v0")
+        fake_result(rerun, algo, 0, final if algo == "ppo_lstm" else 0.6, env="popgym-A-v0")
+    fake_result(rerun, "gru_ppo", 0, 0.1, env="popgym-A-v0")  # nothing to compare with: left out
     for folder, walls in ((study, {"ppo_lstm": 40.0, "ais_ppo": 12.0}), (rerun, {"ppo_lstm": 20.0, "ais_ppo": 5.0})):
         for algo, wall in walls.items():
             path = folder / f"{algo}__popgym-A-v0__0.json"
