@@ -54,11 +54,12 @@ rows:
   # Added after the first two memory_undetached jobs (CountRecallEasy and BattleshipEasy seed 0: MMER -0.56 and
   # -0.73, against -0.45 and -0.63 for the same setting before 2dfb2a1, when the AIS optimiser stepped PPO's gradient
   # of the GRU at 1e-3): with each optimiser stepping its own gradient, the AIS's (1e-3) outweighs PPO's (3e-4) three
-  # to one in every step of the GRU (Adam scales each to its rate). The same with the AIS at PPO's rate.
+  # to one in every step of the GRU (Adam scales each to its rate). The same with the AIS at PPO's rate: 3e-4, the
+  # POPGym entry's learning_rate (on the NoVel tasks, whose PPO rate is 1e-3, it is below PPO's).
   memory_undetached_ais_lr:
     config: ais_ppo
     overrides: ["policy_kwargs.detach_ais:False", "ais_learning_rate:0.0003"]
-    label: AISPPO, PPO's gradients into the GRU, AIS at PPO's rate
+    label: AISPPO, PPO's gradients into the GRU, AIS rate 3e-4
 rule: >
   A row's score is POPGym's normalised mean over the six POPGym tasks: the mean of its
   per-task median MMER over seeds 0-1. A factor is adopted if its score is at least 0.03 above the shipped entry's and,
