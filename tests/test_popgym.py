@@ -186,13 +186,30 @@ def test_every_popgym_id_gets_the_shared_entry_and_an_encoding_sb3_accepts(popgy
     assert "Hopper-v5" not in with_memory_entry({"default": {}}, "Hopper-v5")
 
 
+# One process runs python -m sb3_ais.zoo train's entry point for every POPGym id in turn (the imports once, not 42 times).
+_EVERY_ID = """
+import sys, traceback
+import gymnasium as gym, popgym
+from sb3_ais.zoo.__main__ import main
+algo, folder = sys.argv[1], sys.argv[2]
+failed = []
+for env_id in [e for e in gym.registry if e.startswith("popgym-")]:
+    try:
+        main(["train", "--algo", algo, "--env", env_id, "-n", "128", "-f", folder, "--seed", "0", "--device", "cpu",
+              "--verbose", "0", "-params", "n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
+              "policy_kwargs:dict(gru_hidden_size=8)"])
+    except BaseException:
+        failed.append((env_id, traceback.format_exc()[-1500:]))
+print("trained", len([e for e in gym.registry if e.startswith("popgym-")]), "ids; failed:", failed)
+sys.exit(1 if failed else 0)
+"""
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo"])
 def test_zoo_trains_every_popgym_id(popgym, tmp_path, algo):
-    # One update per id through python -m sb3_ais.zoo train, with the shared entry's wrapper and VecNormalize.
-    for env_id in [env_id for env_id in gym.registry if env_id.startswith("popgym-")]:
-        command = [sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", algo, "--env", env_id, "-n", "128",
-                   "-f", str(tmp_path), "--seed", "0", "--device", "cpu", "-params", "n_envs:2", "n_steps:64",
-                   "batch_size:64", "n_epochs:1", "policy_kwargs:dict(gru_hidden_size=8)"]  # fmt: skip
-        completed = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600, check=False)
-        assert completed.returncode == 0, (env_id, completed.stderr[-2000:])
+    # One update per id through the zoo's train entry point, with the shared entry's wrapper and VecNormalize.
+    command = [sys.executable, "-c", _EVERY_ID, algo, str(tmp_path)]
+    completed = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=1800, check=False)
+    assert completed.returncode == 0, completed.stdout[-4000:] + completed.stderr[-2000:]
+    assert len(list(tmp_path.rglob("*.zip"))) >= 42
