@@ -29,12 +29,17 @@ rows:
   ais_ppo:
     config: ais_ppo
     label: AISPPO, shipped entry
-    # Its seed 0-1 jobs are the memory study's (POPGym; rerun on a later commit, they gave the same returns to the
-    # last digit) and the learning study's (NoVel): not run again.
+    # Its POPGym jobs (seeds 0-1) are the memory study's: rerun on a later commit they gave the same returns to the
+    # last digit. On the NoVel tasks it runs again here: the learning study's NoVel jobs ran code from before this
+    # release's fixes (docs/findings.md), and the factors' first NoVel jobs (CartPoleNoVel seed 0 ended at 11-270
+    # for four of them against that study's 500) asked whether today's code retraces them.
     results_from:
-      default: benchmarks/results/memory_500k
-      CartPoleNoVel-v1: benchmarks/results/learning
-      PendulumNoVel-v1: benchmarks/results/learning
+      popgym-RepeatPreviousEasy-v0: benchmarks/results/memory_500k
+      popgym-CountRecallEasy-v0: benchmarks/results/memory_500k
+      popgym-AutoencodeEasy-v0: benchmarks/results/memory_500k
+      popgym-PositionOnlyCartPoleEasy-v0: benchmarks/results/memory_500k
+      popgym-NoisyPositionOnlyPendulumEasy-v0: benchmarks/results/memory_500k
+      popgym-BattleshipEasy-v0: benchmarks/results/memory_500k
   memory_episode:
     config: ais_ppo
     overrides: ["sequence_length:'episode'"]
