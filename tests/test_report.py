@@ -154,6 +154,43 @@ def test_study_section_shows_the_studys_rows_beside_its_references(tmp_path):
     assert text.count("--algo popgym_undetached") == 2 and "--algo ais_ppo" not in text  # references: commands elsewhere
 
 
+MEMORY_TEST = """
+kind: study
+title: A memory test
+description: Two rows on tasks that chose nothing.
+results: {results}
+seeds: [10, 11, 12]
+budget: 3000
+eval_freq: 1000
+eval_episodes: 2
+tasks:
+  popgym-A-v0:
+  popgym-B-v0:
+rows:
+  ppo_lstm: {{config: ppo_lstm, label: The LSTM row}}
+  ais_ppo: {{config: ais_ppo, label: The memory default}}
+report:
+  popgym_table: true
+"""
+
+
+def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_path):
+    sections = _reporting("sections")
+    results = tmp_path / "results"
+    for seed in (10, 11, 12):
+        fake_result(results, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        fake_result(results, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
+        fake_result(results, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
+    fake_result(results, "ppo_lstm", 10, -0.9, env="popgym-B-v0", best=0.23)  # one seed of three: not compared yet
+    text = "\n".join(sections.study_section(_study(tmp_path, MEMORY_TEST.format(results=results))))
+    # The study's labels, not another study's; PPO and frame-stacked PPO are not rows of this study.
+    assert "| task | The LSTM row | The memory default |" in text
+    # A job's wall seconds are 1 + seed in the fake files: median 12 s, 11 s for the one seed.
+    assert "| A | 0.50 (12s) | 0.80 (12s) |" in text and "| B | 0.23 (11s, 1 seed) | 0.20 (12s) |" in text
+    assert "| **normalised mean** | — (seeds missing) | 0.50 (24s) |" in text
+    assert "- vs The LSTM row: wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 0" in text
+
+
 def test_study_section_counts_its_own_jobs_and_skips_another_budget(tmp_path):
     sections = _reporting("sections")
     probes = tmp_path / "probes"

@@ -25,24 +25,38 @@ POPGYM_TIE = 0.05
 
 def popgym_summary_table(folder: Path) -> list[str]:
     """
-    One row per POPGym task, one column per memory-study row: the median MMER over the seeds run and the median wall
-    seconds of a job, and a last row with POPGym's normalised mean (``normalised_means``; a column short of seeds on a
-    task has none yet) beside the sum of those wall seconds over the tasks. The README's memory table; a test checks
-    that the README shows these lines.
+    ``popgym_summary_lines`` of the job files in ``folder``, the rows under their display names. The README's memory
+    table; a test checks that the README shows these lines.
 
     :param folder: job files of the POPGym runs
     :return: Markdown lines (empty if no POPGym job has finished)
     """
     records = read_by_algo_and_env(folder)
+    return popgym_summary_lines(records, {algo: label(algo) for algo in memory_rows(set(records))})[0]
+
+
+def popgym_summary_lines(
+    records: dict[str, dict[str, list[dict]]], labels: dict[str, str]
+) -> tuple[list[str], dict[str, dict[str, float]]]:
+    """
+    One row per POPGym task, one column per memory row: the median MMER over the seeds run and the median wall seconds
+    of a job, and a last row with POPGym's normalised mean (``normalised_means``; a column short of seeds on a task has
+    none yet) beside the sum of those wall seconds over the tasks.
+
+    :param records: algo -> env -> job records
+    :param labels: algo -> the name its column shows
+    :return: Markdown lines (empty if no POPGym job has finished) and env -> algo -> median MMER of the rows compared
+        there (``complete_rows``), for ``memory_win_tie_loss``
+    """
+    medians: dict[str, dict[str, float]] = defaultdict(dict)
     if not records:
-        return []
-    rows = memory_rows(set(records))
+        return [], medians
+    rows = [algo for algo in memory_rows(set(records)) if algo in labels]
     envs = sorted({env for by_env in records.values() for env in by_env if env.startswith("popgym-")})
     lines = [
-        "| task | " + " | ".join(label(algo) for algo in rows) + " |",
+        "| task | " + " | ".join(labels[algo] for algo in rows) + " |",
         "|---|" + "---|" * len(rows),
     ]
-    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER, compared rows only
     walls: dict[str, float] = defaultdict(float)  # algo -> sum over tasks of the median wall seconds of a job
     for env in envs:
         by_algo = {algo: records[algo][env] for algo in rows if records.get(algo, {}).get(env)}
@@ -64,18 +78,22 @@ def popgym_summary_table(folder: Path) -> list[str]:
     overall = normalised_means(medians, envs, rows)
     cells = [f"{overall[algo]:.2f} ({walls[algo]:.0f}s)" if algo in overall else "— (seeds missing)" for algo in rows]
     lines.append("| **normalised mean** | " + " | ".join(cells) + " |")
-    return lines
+    return lines, medians
 
 
-def memory_win_tie_loss(medians: dict[str, dict[str, float]], envs: list[str], rows: list[str]) -> list[str]:
+def memory_win_tie_loss(
+    medians: dict[str, dict[str, float]], envs: list[str], rows: list[str], labels: dict[str, str] | None = None
+) -> list[str]:
     """
     AISPPO's wins, ties and losses against each other row, one line per row.
 
     :param medians: env -> algo -> median MMER (POPGym) or median final return (NoVel), compared rows only
     :param envs: the tasks in table order
     :param rows: the memory study's rows
+    :param labels: algo -> the name a line gives it (default: ``label``)
     :return: Markdown list lines (none for a row that shares no task with AISPPO)
     """
+    labels = labels or {}
     lines = []
     for baseline in ("ppo_lstm", *(a for a in rows if frame_stack_size(a) is not None), "gru_ppo", "ppo"):
         outcome: dict[str, list[str]] = {"wins": [], "ties": [], "losses": []}
@@ -88,7 +106,7 @@ def memory_win_tie_loss(medians: dict[str, dict[str, float]], envs: list[str], r
             outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
         if any(outcome.values()):
             lines.append(
-                f"- vs {label(baseline)}: "
+                f"- vs {labels.get(baseline, label(baseline))}: "
                 + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
             )
     return lines

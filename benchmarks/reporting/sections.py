@@ -7,6 +7,8 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
 - ``pair`` (``ours``, ``theirs``, ``seeds``): the reading of two rows by their median final return and median mean of
   the last evaluations, once both have every one of ``seeds``, and the probability of improvement;
 - ``mmer``: POPGym's MMER, median over seeds, per row and task;
+- ``popgym_table``: the memory rows' summary table (median MMER and seconds per task, POPGym's normalised mean) and
+  AISPPO's wins, ties and losses against each row;
 - a declaration's ``rule_check`` (a function of ``rules.py``): the rule evaluated on the results so far;
 - ``aggregate`` (``ours``, ``against``, ``normalise_by``): over the tasks where every one of those rows has the same
   seeds, the IQM of scores normalised by the median final return of ``normalise_by`` on each task, with a stratified
@@ -23,6 +25,7 @@ import numpy as np
 from scipy.stats import trim_mean
 
 from .aggregates import LAST, choose_configuration, final_return, iqm, late_return, mmer, probability_of_improvement
+from .memory import POPGYM_TIE, memory_win_tie_loss, popgym_summary_lines
 from .records import Study, study_records
 from .rules import rule_check_lines
 from .time_to_result import time_figure, time_lines
@@ -73,6 +76,8 @@ def study_section(study: Study, figures: Path | None = None) -> list[str]:
         lines += [*pair_lines(study, records, envs), ""]
     if study.report.get("mmer"):
         lines += [*mmer_lines(study, records, envs), ""]
+    if study.report.get("popgym_table"):
+        lines += [*popgym_table_lines(study, records), ""]
     if "aggregate" in study.report:
         lines += [*aggregate_lines(study.report["aggregate"], records, envs), ""]
     if "time" in study.report:
@@ -89,6 +94,26 @@ def study_section(study: Study, figures: Path | None = None) -> list[str]:
         *lines,
         *configuration_table(records, labels, references=references, digits=None if digits is None else int(digits)),
     ]
+
+
+def popgym_table_lines(study: Study, records: Records) -> list[str]:
+    """The memory rows' summary table (``memory.popgym_summary_lines``) and AISPPO's wins, ties and losses."""
+    labels = {row.name: row.label for row in study.rows}
+    table, medians = popgym_summary_lines(records, labels)
+    if not table:
+        return []
+    envs = sorted(medians)
+    lines = [
+        "Median MMER over the seeds run (3 unless said) and median seconds per job; last row: POPGym's normalised mean "
+        "(the mean over the tasks, for columns with every seed) and the seconds summed:",
+        "",
+        *table,
+    ]
+    outcomes = memory_win_tie_loss(medians, envs, [name for name in labels if name in records], labels)
+    if outcomes:
+        lines += ["", f"AISPPO against each row, on the tasks where both have every seed (a tie within {POPGYM_TIE}):", ""]
+        lines += outcomes
+    return lines
 
 
 def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:

@@ -31,7 +31,7 @@ rows:
     results_from: {default: benchmarks/results/memory_500k}
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, shipped entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)
+    label: AISPPO, former memory entry (the AIS loss trains the GRU, PPO's gradients stop at z_t; from the memory study)
     results_from: {default: benchmarks/results/memory_500k}
   # GRU-PPO beats AISPPO on CountRecallEasy (and is ahead on AutoencodeEasy, where AISPPO is last of the rows with
   # memory, MMER -0.49 against GRU-PPO's -0.43): with PPO's gradients reaching the GRU as well as the AIS loss

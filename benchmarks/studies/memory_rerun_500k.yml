@@ -24,7 +24,7 @@ rows:
     label: RecurrentPPO (LSTM)
   ais_ppo:
     config: ais_ppo
-    label: AISPPO (shipped defaults)
+    label: AISPPO, former memory entry (detached; until selection round 5)
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO

@@ -28,7 +28,7 @@ tasks:
 rows:
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, shipped entry
+    label: AISPPO, former memory entry (detached; until selection round 5)
     # Its POPGym jobs (seeds 0-1) are the memory study's: rerun on a later commit they gave the same returns to the
     # last digit. On the NoVel tasks it runs again here: the learning study's NoVel jobs ran code from before this
     # release's fixes (docs/findings.md), and the factors' first NoVel jobs (CartPoleNoVel seed 0 ended at 11-270

@@ -27,7 +27,7 @@ tasks:
 rows:
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, shipped entry
+    label: AISPPO, former memory entry (detached; until selection round 5)
     # Round one's jobs of the shipped entry: its POPGym rows are the memory study's, its NoVel rows were rerun there.
     results_from:
       default: benchmarks/results/memory_selection

@@ -29,7 +29,7 @@ tasks:
 rows:
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, shipped memory entry
+    label: AISPPO, former memory entry (detached; until selection round 5)
     results_from:
       popgym-RepeatPreviousEasy-v0: benchmarks/results/memory_500k
       popgym-CountRecallEasy-v0: benchmarks/results/memory_500k

@@ -26,7 +26,7 @@ tasks:
 rows:
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, shipped memory entry
+    label: AISPPO, former memory entry (detached; until selection round 5)
     # Its POPGym jobs are the memory study's; its NoVel jobs with the memory entry are round three's.
     results_from:
       default: benchmarks/results/memory_selection_3

@@ -24,7 +24,7 @@ tasks:
 rows:
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, shipped memory entry
+    label: AISPPO, former memory entry (detached; until selection round 5)
     results_from:
       default: benchmarks/results/memory_selection_3
       popgym-RepeatPreviousEasy-v0: benchmarks/results/memory_500k
