@@ -12,7 +12,8 @@ the next-state head on the MuJoCo state entries of the observation only (Humanoi
 ``--setting memory`` measures the memory benchmark's configuration instead: the shared POPGym entry of each config
 file (8 envs x 128 steps, minibatches of 256, 10 epochs; GRU 128 for the GRU methods, RecurrentPPO with its entry's
 LSTM of 128 and critic LSTM), on a POPGym task (``--envs popgym-...``, wrapped as the entry wraps it), with three more
-AISPPO rows: ``AISPPO-episode`` (whole-episode sequences), ``AISPPO-undetached`` and ``AISPPO-latent`` (the latent
+AISPPO rows: ``AISPPO-episode`` (whole-episode sequences), ``AISPPO-detached`` (the memory entry before selection
+round 5: PPO's gradients stop at z_t, the AIS at 1e-3, raw reward targets) and ``AISPPO-latent`` (the latent
 next-state target).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
 drifts of the machine hit all of them alike. Reports min/median/max steps/s, the ratio to PPO of each repeat,
@@ -42,10 +43,11 @@ from sb3_ais import AISPPO, GRUPPO
 
 ALGORITHMS = (
     "PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact", "AISPPO-undetached",
-    "AISPPO-state-target", "AISPPO-episode", "AISPPO-latent",
+    "AISPPO-state-target", "AISPPO-episode", "AISPPO-detached", "AISPPO-latent",
 )  # fmt: skip
 COMMON = dict(n_steps=2048, batch_size=512, n_epochs=12, gamma=0.99, ent_coef=0.0, clip_range=0.2)
-MEMORY_ALGORITHMS = ("PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-episode", "AISPPO-undetached", "AISPPO-latent")
+MEMORY_ALGORITHMS = ("PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-episode", "AISPPO-detached", "AISPPO-latent")
+MEMORY_ONLY = ("AISPPO-episode", "AISPPO-detached", "AISPPO-latent")
 # rl-zoo-only keys of a config entry (the rest are constructor arguments).
 _ZOO_KEYS = ("policy", "n_timesteps", "normalize", "n_envs", "env_wrapper", "frame_stack")
 
@@ -83,7 +85,11 @@ def make_memory_model(name: str, env: Any, seed: int):
     changes = {
         "AISPPO": {},
         "AISPPO-episode": {"sequence_length": "episode"},
-        "AISPPO-undetached": {"policy_kwargs": {**kwargs["policy_kwargs"], "detach_ais": False}},
+        "AISPPO-detached": {
+            "policy_kwargs": {**kwargs["policy_kwargs"], "detach_ais": True},
+            "ais_learning_rate": 1e-3,
+            "ais_standardize_rewards": False,
+        },
         "AISPPO-latent": {"ais_next_state_target": "latent"},
     }
     if name not in changes:
@@ -101,7 +107,7 @@ def make_memory_env(env_id: str, seed: int) -> Any:
 
 
 def make_model(name: str, env: Any, n_envs: int, seed: int):
-    if name in ("AISPPO-episode", "AISPPO-latent"):
+    if name in MEMORY_ONLY:
         raise ValueError(f"{name} is a --setting memory row")
     n_steps = max(COMMON["n_steps"] // n_envs, 64)
     kwargs = {**COMMON, "n_steps": n_steps, "seed": seed}

@@ -5,11 +5,12 @@ diagnostics of the paper's theorem (ε, δ) logged during training, acting with 
 ``popgym-RepeatPreviousEasy-v0``: each step shows a card's suit; the reward is for naming the suit shown 4 steps ago,
 so a memoryless policy is at chance. The values below are the shipped POPGym entry of
 ``sb3_ais/hyperparams/ais_ppo.yml`` (a test checks that they are; ``sb3_ais.make_shipped("ais_ppo", env_id)`` builds
-the same model and environment in one call); with them AISPPO reaches POPGym's MMER 0.99-1.00 here at 500k steps,
-seeds 0-2 (benchmarks/RESULTS.md).
+the same model and environment in one call): PPO's gradients reach the GRU too, the AIS at PPO's rate, the reward head
+on standardised targets (the memory default of the selection in benchmarks/RESULTS.md). With them AISPPO reaches
+POPGym's MMER 1.00 here at 500k steps on seeds 0-1 (the selection's seeds).
 
     python examples/memory_task.py                                   # 200k steps, a few minutes on one core
-    python examples/memory_task.py --env popgym-CountRecallEasy-v0 --undetached   # PPO's gradients into the GRU too
+    python examples/memory_task.py --env popgym-CountRecallEasy-v0 --detached   # the paper's Algorithm 1 instead
     tensorboard --logdir memory_task_output/tensorboard               # train/ais_* losses, ais/epsilon, ais/delta
 
 Needs the memory extra: ``pip install 'sb3-ais[memory]'``.
@@ -31,7 +32,8 @@ from sb3_ais.common.wrappers import popgym_observation
 from sb3_ais.theory import AISDiagnosticsCallback
 
 # The shipped POPGym entry (ais_ppo.yml): 8 envs x 128 steps, PPO on minibatches of 256 for 10 epochs, the AIS
-# optimiser at 1e-3 with λ 0.7 (the reward loss weighted more: the next card is random, the reward is what to remember).
+# optimiser at PPO's rate with λ 0.7 and standardised reward targets (POPGym's rewards are ±1/episode length: raw,
+# the reward term would be a fraction of a percent of the AIS loss, and the reward is what a recall task must keep).
 HYPERPARAMETERS = {
     "n_steps": 128,
     "batch_size": 256,
@@ -41,11 +43,12 @@ HYPERPARAMETERS = {
     "clip_range": 0.2,
     "ent_coef": 0.01,
     "learning_rate": 3e-4,
-    "ais_learning_rate": 1e-3,
+    "ais_learning_rate": 3e-4,
     "ais_lambda": 0.7,
+    "ais_standardize_rewards": True,
     "sequence_length": 32,
 }
-POLICY_KWARGS = {"gru_hidden_size": 128, "net_arch": {"pi": [64], "vf": [64]}}
+POLICY_KWARGS = {"gru_hidden_size": 128, "net_arch": {"pi": [64], "vf": [64]}, "detach_ais": False}
 N_ENVS = 8
 
 
@@ -76,7 +79,7 @@ def main() -> None:
     parser.add_argument("--env", default="popgym-RepeatPreviousEasy-v0")
     parser.add_argument("--timesteps", type=int, default=200_000)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--undetached", action="store_true", help="policy_kwargs detach_ais=False")
+    parser.add_argument("--detached", action="store_true", help="policy_kwargs detach_ais=True (PPO's gradients stop at z_t)")
     parser.add_argument("--diagnostics-every", type=int, default=20, help="estimate ε and δ every this many rollouts")
     parser.add_argument("--output", type=Path, default=Path("memory_task_output"))
     args = parser.parse_args()
@@ -94,7 +97,7 @@ def main() -> None:
     diagnostics_env.ret_rms = env.ret_rms
     diagnostics = AISDiagnosticsCallback(diagnostics_env, n_steps=500, eval_freq=args.diagnostics_every, verbose=1)
 
-    policy_kwargs = {**POLICY_KWARGS, "detach_ais": not args.undetached}
+    policy_kwargs = {**POLICY_KWARGS, "detach_ais": args.detached}
     model = AISPPO(
         "AISGRUPolicy",
         env,

@@ -61,14 +61,29 @@ def _load_script(name: str):
     return module
 
 
+def test_memory_throughput_rows_are_the_shared_entries_with_one_change_each():
+    throughput = _load_script("throughput")
+    env = throughput.make_memory_env("popgym-RepeatPreviousEasy-v0", seed=0)
+    models = {name: throughput.make_memory_model(name, env, seed=0) for name in throughput.MEMORY_ALGORITHMS}
+    for name, model in models.items():
+        assert (model.n_steps, model.batch_size, model.n_epochs) == (128, 256, 10), name
+    shipped, detached = models["AISPPO"], models["AISPPO-detached"]
+    # The memory default (selection round 5) against the entry before it.
+    assert not shipped.policy.detach_ais and detached.policy.detach_ais
+    assert (shipped.ais_lr_schedule(1.0), detached.ais_lr_schedule(1.0)) == (3e-4, 1e-3)
+    assert not detached.ais_standardize_rewards
+    assert models["AISPPO-episode"].sequence_length == "episode" and models["AISPPO-latent"].ais_next_state_target == "latent"
+    assert not models["AISPPO-episode"].policy.detach_ais
+
+
 def test_throughput_models_share_the_papers_configuration():
     import pytest
 
     throughput = _load_script("throughput")
     from stable_baselines3.common.env_util import make_vec_env
 
-    # The rows of the MuJoCo setting (AISPPO-episode and AISPPO-latent are --setting memory's only).
-    for name in (n for n in throughput.ALGORITHMS if n not in ("AISPPO-episode", "AISPPO-latent")):
+    # The rows of the MuJoCo setting (the others are --setting memory's only).
+    for name in (n for n in throughput.ALGORITHMS if n not in throughput.MEMORY_ONLY):
         model = throughput.make_model(name, make_vec_env("Hopper-v5", n_envs=1), 1, seed=0)
         assert (model.n_steps, model.batch_size, model.n_epochs) == (2048, 512, 12), name
         if name.startswith("AISPPO"):
@@ -215,9 +230,10 @@ def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
     import yaml
 
     learning = _load_script("learning")
-    for config in ("ais_ppo.yml", "gru_ppo.yml"):
+    # AISPPO's memory default adds PPO's gradients into the GRU (selection round 3) to the networks GRU-PPO shares.
+    for config, extra in (("ais_ppo.yml", ", detach_ais=False"), ("gru_ppo.yml", "")):
         entries = yaml.load((ROOT / "sb3_ais" / "hyperparams" / config).read_text(), Loader=yaml.UnsafeLoader)
-        assert entries["popgym"]["policy_kwargs"] == f"dict({learning._POPGYM_NET})", config
+        assert entries["popgym"]["policy_kwargs"] == f"dict({learning._POPGYM_NET}{extra})", config
     _, overrides = learning.overrides_for("popgym_ais_and_features", "popgym-RepeatPreviousEasy-v0")
     assert overrides == [f"policy_kwargs:dict({learning._POPGYM_NET}, actor_critic_input='ais_and_features')"]
 

@@ -150,7 +150,7 @@ def test_popgym_entries_differ_between_benchmark_rows_only_by_their_memory():
     # PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO and AISPPO get the same rollout, discount, optimiser and wrappers,
     # from one shared entry per file (and its continuous-action version), not one per POPGym id.
     entries = {name: yaml.safe_load(path.read_text()) for name, path in CONFIG_FILES.items()}
-    memory_keys = {"policy", "policy_kwargs", "sequence_length", "ais_learning_rate", "ais_lambda"}
+    memory_keys = {"policy", "policy_kwargs", "sequence_length", "ais_learning_rate", "ais_lambda", "ais_standardize_rewards"}
     for name, file_entries in entries.items():
         assert not [env for env in file_entries if env.startswith("popgym-")], name
     for entry in (MEMORY_ENTRY, MEMORY_ENTRY_BOX_ACTIONS):

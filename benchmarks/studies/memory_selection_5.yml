@@ -66,4 +66,10 @@ rule_check:
   seeds: [0, 1]
 report:
   mmer: true
-outcome:
+outcome: >
+  memory_undetached_standardized is adopted and is AISPPO's memory default (ais_ppo.yml's popgym and popgym_box_actions
+  entries since): POPGym score 0.254 against round 3's candidate's 0.209 (+0.045, margin 0.03). Per task, median MMER
+  over seeds 0-1 (round 3's in brackets): CountRecallEasy -0.30 (-0.49), AutoencodeEasy -0.42 (-0.44), BattleshipEasy
+  -0.68 (-0.73), NoisyPositionOnlyPendulumEasy 0.93 (0.91), PositionOnlyCartPoleEasy and RepeatPreviousEasy 1.00
+  (1.00). Guard, the memory entry on the NoVel tasks: median finals 500 (CartPoleNoVel-v1, shipped 405) and -430
+  (PendulumNoVel-v1, shipped -857). Selection seeds and tasks: the test table (memory_test) is what the claims use.

@@ -18,9 +18,9 @@ tasks:
   popgym-ConcentrationEasy-v0:
   popgym-RepeatPreviousMedium-v0:
   popgym-CountRecallMedium-v0:
-# AISPPO's row joins once the selection (memory_selection, rounds 2 and 3) has chosen its memory default. GRU-PPO's is
-# that default without the AIS keys: its shared entry whichever way round 3 goes (its one candidate changes an AIS key
-# and detach_ais, which GRU-PPO always has False), so it runs now.
+# AISPPO's row joined once the selection (memory_selection to memory_selection_5) had chosen its memory default and
+# ais_ppo.yml's popgym entries had taken it. GRU-PPO's is that default without the AIS keys (GRU-PPO always trains
+# the GRU with PPO's gradients), the same entry before and after the selection, so its jobs began earlier.
 rows:
   ppo:
     config: ppo
@@ -37,8 +37,14 @@ rows:
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO (memory default)
 report:
   mmer: true
+  # The README's memory table: per task and row the median MMER and seconds, the normalised mean, AISPPO's
+  # wins, ties and losses (the issue's done-when reads these).
+  popgym_table: true
   # Time to result: every row's jobs of these two tasks run side by side on one day (a figure of return against
   # wall-clock seconds), and what each row reaches by the time AISPPO's and RecurrentPPO's jobs end.
   time:
