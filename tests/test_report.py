@@ -188,6 +188,9 @@ def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_pat
     # A job's wall seconds are 1 + seed in the fake files: median 12 s, 11 s for the one seed.
     assert "| A | 0.50 (12s) | 0.80 (12s) |" in text and "| B | 0.23 (11s, 1 seed) | 0.20 (12s) |" in text
     assert "| **normalised mean** | — (seeds missing) | 0.50 (24s) |" in text
+    # The README's version: MMER only, a star where seeds are missing.
+    readme = sections.popgym_readme_table(_study(tmp_path, MEMORY_TEST.format(results=results)))
+    assert readme[2:] == ["| A | 0.50 | 0.80 |", "| B | 0.23* | 0.20 |", "| **normalised mean** | — | 0.50 |"]
     assert "- vs The LSTM row: wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 0" in text
 
 
@@ -360,11 +363,11 @@ def test_readme_table_matches_committed_results():
             assert shown == round(float(np.median(aggregates.final_returns(by_algo[algo])))), f"{env} {budget} {algo}"
 
 
-def test_readme_popgym_table_matches_committed_results():
-    """The README's POPGym table is the one report.py makes from the committed job files, line for line."""
-    memory, records = _reporting("memory"), _reporting("records")
-    expected = memory.popgym_summary_table(records.STUDIES["memory_500k"].results)
-    assert expected, "no POPGym job files committed"
+def test_readme_memory_table_is_the_test_studys_from_the_committed_results():
+    """The README's memory table is the memory test study's, as report.py makes it from the job files, line for line."""
+    sections, records = _reporting("sections"), _reporting("records")
+    expected = sections.popgym_readme_table(records.STUDIES["memory_test"])
+    assert len(expected) == 2 + 6 + 1, expected  # header, rule, the six test tasks, the normalised mean
     assert "\n".join(expected) in (ROOT / "README.md").read_text()
 
 

@@ -36,7 +36,11 @@ def popgym_summary_table(folder: Path) -> list[str]:
 
 
 def popgym_summary_lines(
-    records: dict[str, dict[str, list[dict]]], labels: dict[str, str]
+    records: dict[str, dict[str, list[dict]]],
+    labels: dict[str, str],
+    tasks: list[str] | None = None,
+    n_seeds: int | None = None,
+    seconds: bool = True,
 ) -> tuple[list[str], dict[str, dict[str, float]]]:
     """
     One row per POPGym task, one column per memory row: the median MMER over the seeds run and the median wall seconds
@@ -45,6 +49,10 @@ def popgym_summary_lines(
 
     :param records: algo -> env -> job records
     :param labels: algo -> the name its column shows
+    :param tasks: the POPGym tasks of the table (None: those with runs); a row's mean needs all of them
+    :param n_seeds: the seeds a row needs on a task to be compared there (None: as many as the task's fullest row)
+    :param seconds: show the seconds; False: the MMER alone, a ``*`` where a row has fewer seeds than ``n_seeds`` (or
+        3), ``—`` for a mean not yet computable (the README's narrow version)
     :return: Markdown lines (empty if no POPGym job has finished) and env -> algo -> median MMER of the rows compared
         there (``complete_rows``), for ``memory_win_tie_loss``
     """
@@ -52,7 +60,11 @@ def popgym_summary_lines(
     if not records:
         return [], medians
     rows = [algo for algo in memory_rows(set(records)) if algo in labels]
-    envs = sorted({env for by_env in records.values() for env in by_env if env.startswith("popgym-")})
+    envs = sorted(
+        {env for by_env in records.values() for env in by_env if env.startswith("popgym-")}
+        if tasks is None
+        else {env for env in tasks if env.startswith("popgym-")}
+    )
     lines = [
         "| task | " + " | ".join(labels[algo] for algo in rows) + " |",
         "|---|" + "---|" * len(rows),
@@ -60,7 +72,7 @@ def popgym_summary_lines(
     walls: dict[str, float] = defaultdict(float)  # algo -> sum over tasks of the median wall seconds of a job
     for env in envs:
         by_algo = {algo: records[algo][env] for algo in rows if records.get(algo, {}).get(env)}
-        compared = complete_rows(by_algo)
+        compared = [a for a in complete_rows(by_algo) if n_seeds is None or len(by_algo[a]) >= n_seeds]
         cells = []
         for algo in rows:
             runs = by_algo.get(algo, [])
@@ -70,13 +82,18 @@ def popgym_summary_lines(
             score = float(np.median([mmer(r) for r in runs]))
             if algo in compared:
                 medians[env][algo] = score
-            seeds = "" if len(runs) == 3 else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
+            full = len(runs) == (n_seeds or 3)
+            seeds = "" if full else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
             wall = float(np.median([r["wall_seconds"] for r in runs]))
             walls[algo] += wall
-            cells.append(f"{score:.2f} ({wall:.0f}s{seeds})")
+            cells.append(f"{score:.2f} ({wall:.0f}s{seeds})" if seconds else f"{score:.2f}{'' if full else '*'}")
         lines.append(f"| {env.removeprefix('popgym-').removesuffix('-v0')} | " + " | ".join(cells) + " |")
     overall = normalised_means(medians, envs, rows)
-    cells = [f"{overall[algo]:.2f} ({walls[algo]:.0f}s)" if algo in overall else "— (seeds missing)" for algo in rows]
+    missing = "— (seeds missing)" if seconds else "—"
+    cells = [
+        (f"{overall[algo]:.2f} ({walls[algo]:.0f}s)" if seconds else f"{overall[algo]:.2f}") if algo in overall else missing
+        for algo in rows
+    ]
     lines.append("| **normalised mean** | " + " | ".join(cells) + " |")
     return lines, medians
 

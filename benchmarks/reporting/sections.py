@@ -99,7 +99,8 @@ def study_section(study: Study, figures: Path | None = None) -> list[str]:
 def popgym_table_lines(study: Study, records: Records) -> list[str]:
     """The memory rows' summary table (``memory.popgym_summary_lines``) and AISPPO's wins, ties and losses."""
     labels = {row.name: row.label for row in study.rows}
-    table, medians = popgym_summary_lines(records, labels)
+    # The declared tasks and seeds: a row is compared on a task once it has every seed, and has a mean once on all.
+    table, medians = popgym_summary_lines(records, labels, [task.env for task in study.tasks], len(study.seeds))
     if not table:
         return []
     envs = sorted(medians)
@@ -114,6 +115,14 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
         lines += ["", f"AISPPO against each row, on the tasks where both have every seed (a tie within {POPGYM_TIE}):", ""]
         lines += outcomes
     return lines
+
+
+def popgym_readme_table(study: Study) -> list[str]:
+    """The README's version of a study's ``popgym_table``: median MMER only (the seconds are in RESULTS.md's)."""
+    records, _, _ = study_records(study)
+    labels = {row.name: row.label for row in study.rows}
+    tasks = [task.env for task in study.tasks]
+    return popgym_summary_lines(records, labels, tasks, len(study.seeds), seconds=False)[0]
 
 
 def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
