@@ -477,3 +477,9 @@ def test_ais_loss_terms_reports_both_terms_with_and_without_standardised_rewards
     assert plain["ais_reward_loss"] < 0.05 * plain["ais_transition_loss"]
     assert standardised["ais_reward_loss"] > 2 * plain["ais_reward_loss"]
     assert plain["reward_std"] > 0
+
+
+def test_gru_backward_probes_stacked_recurrence_is_autograds_gradient_per_cotangent():
+    # The probe's timing means something only if its hand-written BPTT gives each cotangent autograd's gradients.
+    probe = _load_script("gru_backward_probe")
+    assert probe.check_stacked() < 1e-12
