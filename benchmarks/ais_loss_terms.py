@@ -4,9 +4,11 @@ The two terms of the AIS loss after a short training run of the shared POPGym en
 
     python benchmarks/ais_loss_terms.py --env popgym-CountRecallEasy-v0 --steps 20480 [--standardize-rewards]
 
-Runs AISPPO with ``ais_ppo.yml``'s ``popgym`` entry (the one of discrete-action tasks) on 8 envs with reward
+Runs AISPPO with ``ais_ppo.yml``'s ``popgym`` entry (the one of discrete-action tasks) as it was when this probe
+chose what to change (``FORMER_ENTRY``: PPO's gradients stop at z_t, the AIS at 1e-3), on 8 envs with reward
 normalisation (VecNormalize, as the zoo does), one thread, seed 0, and prints the last update's loss terms and the
-rollout's (normalised) reward spread.
+rollout's (normalised) reward spread. ``--memory-default``: the entry as it is now instead (reward targets as
+``--standardize-rewards`` says).
 """
 
 import argparse
@@ -23,17 +25,28 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from throughput import make_memory_env, memory_entry
 
 
-def loss_terms(env_id: str, steps: int, standardize_rewards: bool, seed: int = 0) -> dict[str, float]:
+# What the memory entry was before selection round 5 changed it (commit 766e508): the measurements in docs/findings.md.
+FORMER_ENTRY = {"detach_ais": True, "ais_learning_rate": 1e-3}
+
+
+def loss_terms(
+    env_id: str, steps: int, standardize_rewards: bool, seed: int = 0, memory_default: bool = False
+) -> dict[str, float]:
     """
     :param env_id: a POPGym id
     :param steps: environment steps to train for
     :param standardize_rewards: AISPPO's ``ais_standardize_rewards``
     :param seed: the seed
+    :param memory_default: the memory entry as it is now, not ``FORMER_ENTRY``'s
     :return: the last update's ``ais_reward_loss``, ``ais_transition_loss``, ``ais_loss`` and the last rollout's
         reward mean and standard deviation
     """
     env = VecNormalize(make_memory_env(env_id, seed), norm_obs=False, norm_reward=True)
-    model = AISPPO("AISGRUPolicy", env, seed=seed, ais_standardize_rewards=standardize_rewards, **memory_entry("ais_ppo"))
+    kwargs = {**memory_entry("ais_ppo"), "ais_standardize_rewards": standardize_rewards}
+    if not memory_default:
+        kwargs["ais_learning_rate"] = FORMER_ENTRY["ais_learning_rate"]
+        kwargs["policy_kwargs"] = {**kwargs["policy_kwargs"], "detach_ais": FORMER_ENTRY["detach_ais"]}
+    model = AISPPO("AISGRUPolicy", env, seed=seed, **kwargs)
     model.learn(steps)
     logged = model.logger.name_to_value
     rewards = model.rollout_buffer.ais_rewards
@@ -52,11 +65,12 @@ def main() -> None:
     parser.add_argument("--env", default="popgym-CountRecallEasy-v0")
     parser.add_argument("--steps", type=int, default=20480)
     parser.add_argument("--standardize-rewards", action="store_true")
+    parser.add_argument("--memory-default", action="store_true", help="the memory entry as it is now")
     args = parser.parse_args()
     if args.steps < 1:
         parser.error(f"--steps must be at least 1, got {args.steps}")
     th.set_num_threads(1)
-    for key, value in loss_terms(args.env, args.steps, args.standardize_rewards).items():
+    for key, value in loss_terms(args.env, args.steps, args.standardize_rewards, memory_default=args.memory_default).items():
         print(f"{key}: {value:.4g}")
 
 

@@ -129,7 +129,7 @@ _SWIMMER_PPO_SETTINGS = [
     "clip_range:0.2", "ent_coef:0.0", "learning_rate:0.0006", "ais_batch_size:512", "ais_n_epochs:12",
     "policy_kwargs:dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))",
 ]  # fmt: skip
-# The policy_kwargs of the shared POPGym entry (gru_ppo.yml; ais_ppo.yml adds detach_ais=False); a test checks them.
+# The networks of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml; both add detach_ais=False); a test checks them.
 _POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
 # The rows' configurations. What each row asks, and for a probe its rule and outcome, are in the study declarations
 # under benchmarks/studies/ (named after each entry; `grep -l NAME benchmarks/studies/*.yml`).

@@ -230,10 +230,10 @@ def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
     import yaml
 
     learning = _load_script("learning")
-    # AISPPO's memory default adds PPO's gradients into the GRU (selection round 3) to the networks GRU-PPO shares.
-    for config, extra in (("ais_ppo.yml", ", detach_ais=False"), ("gru_ppo.yml", "")):
+    # Since selection round 5 AISPPO's memory default has PPO's gradients in the GRU, as GRU-PPO always does.
+    for config in ("ais_ppo.yml", "gru_ppo.yml"):
         entries = yaml.load((ROOT / "sb3_ais" / "hyperparams" / config).read_text(), Loader=yaml.UnsafeLoader)
-        assert entries["popgym"]["policy_kwargs"] == f"dict({learning._POPGYM_NET}{extra})", config
+        assert entries["popgym"]["policy_kwargs"] == f"dict({learning._POPGYM_NET}, detach_ais=False)", config
     _, overrides = learning.overrides_for("popgym_ais_and_features", "popgym-RepeatPreviousEasy-v0")
     assert overrides == [f"policy_kwargs:dict({learning._POPGYM_NET}, actor_critic_input='ais_and_features')"]
 

@@ -122,7 +122,7 @@ MountainCarContinuousNoVel-v0:
 # against λ 0.7, (z_t, s_t) input and sequences of 64, one change at a time on RepeatPrevious, PositionOnlyCartPole
 # and NoisyPositionOnlyPendulum (200k steps, 2 seeds), λ 0.7 was the one change that beat the first entry (λ 0.3)
 # clearly, on RepeatPrevious; the others did not. GRU-PPO takes AISPPO's values (it has no λ), so that the two
-# differ by the AIS loss only.
+# differ by the AIS loss only; detach_ais=False is GRU-PPO's own default, written out as in AISPPO's memory default.
 # Every POPGym id without an entry of its own gets this one (sb3_ais.zoo; popgym_box_actions for continuous actions,
 # without the entropy bonus). Discrete observations are given to every row as one-hot vectors
 # (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
@@ -142,7 +142,7 @@ popgym: &popgym
   ent_coef: 0.01
   learning_rate: !!float 3e-4
   sequence_length: 32
-  policy_kwargs: "dict(gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64]))"
+  policy_kwargs: "dict(gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"
   env_wrapper:
     - sb3_ais.common.wrappers.popgym_observation
 popgym_box_actions:
