@@ -96,6 +96,7 @@ benchmark-memory-default: $(STAMP)
 	$(PY) benchmarks/learning.py --study memory_selection_3 $(STUDY_ARGS)
 	$(PY) benchmarks/learning.py --study memory_selection_4 $(STUDY_ARGS)
 	$(PY) benchmarks/learning.py --study memory_selection_5 $(STUDY_ARGS)
+	$(PY) benchmarks/learning.py --study memory_selection_6 $(STUDY_ARGS)
 # The memory test table: every row on tasks and seeds that chose nothing.
 benchmark-memory-test: $(STAMP)
 	$(PY) benchmarks/learning.py --study memory_test $(STUDY_ARGS)
@@ -107,7 +108,7 @@ benchmark-mujoco-recurrent: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_recurrent_300k $(STUDY_ARGS)
 
 report: $(STAMP)
-	$(PY) benchmarks/report.py
+	$(PY) benchmarks/report.py --readme README.md
 
 four-state: $(STAMP)
 	$(PY) -m sb3_ais.experiments.four_state

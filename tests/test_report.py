@@ -191,6 +191,12 @@ def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_pat
     # The README's version: MMER only, a star where seeds are missing.
     readme = sections.popgym_readme_table(_study(tmp_path, MEMORY_TEST.format(results=results)))
     assert readme[2:] == ["| A | 0.50 | 0.80 |", "| B | 0.23* | 0.20 |", "| **normalised mean** | — | 0.50 |"]
+    # make report puts that table, and the study's job count, into the README's memory section; the rest stays.
+    old = "# Title\n\n## Results: memory tasks\n\nDone: 1 of its 2 jobs so far.\n\n| task | old |\n|---|---|\n\nAfter.\n"
+    new = sections.with_readme_memory_table(old, _study(tmp_path, MEMORY_TEST.format(results=results)))
+    assert new == old.replace("1 of its 2", "10 of its 12").replace("| task | old |\n|---|---|", "\n".join(readme))
+    with pytest.raises(ValueError, match="no table under"):
+        sections.with_readme_memory_table("# Title\n", _study(tmp_path, MEMORY_TEST.format(results=results)))
     assert "- vs The LSTM row: wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 0" in text
 
 

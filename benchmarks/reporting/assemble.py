@@ -13,7 +13,7 @@ from .aggregates import LAST, late_return
 from .figures import block_name, panels, plot_env, save, save_single
 from .main_table import MAIN_ALGOS, MUJOCO_BUDGET, declared_aliases, load, mujoco_win_loss
 from .records import HERE, MAIN_FOLDERS, STUDIES, Study, has_jobs
-from .sections import paragraph, study_section
+from .sections import paragraph, study_section, with_readme_memory_table
 from .tables import command_lines, final_table, final_table_header
 
 # The order of the studies' sections in RESULTS.md (after the main table); a study not named here follows these.
@@ -88,6 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--memory", type=Path, default=memory_study.results if memory_study else None, help="job files of the POPGym runs"
     )
     parser.add_argument("--novel", type=Path, default=_novel_folder(), help="job files of the memory study's NoVel tasks")
+    parser.add_argument("--readme", type=Path, default=None, help="also update this README's memory table (make report)")
     return parser
 
 
@@ -175,5 +176,7 @@ def main() -> None:
         "",
     ]
     args.output.write_text("\n".join(text))
+    if args.readme is not None:
+        args.readme.write_text(with_readme_memory_table(args.readme.read_text(), STUDIES["memory_test"]))
     print("\n".join(table))
     print(f"wrote {args.output} and {args.figures}/")

@@ -18,6 +18,7 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
 - ``digits``: decimals of the returns (default: 2 for a study of POPGym tasks only, else 0).
 """
 
+import re
 import textwrap
 from pathlib import Path
 
@@ -123,6 +124,27 @@ def popgym_readme_table(study: Study) -> list[str]:
     labels = {row.name: row.label for row in study.rows}
     tasks = [task.env for task in study.tasks]
     return popgym_summary_lines(records, labels, tasks, len(study.seeds), seconds=False)[0]
+
+
+def with_readme_memory_table(readme: str, study: Study) -> str:
+    """
+    ``readme`` with its memory section's table (the first table after the ``## Results: memory tasks`` heading) and
+    its "N of its M jobs" count replaced by ``study``'s (``popgym_readme_table``), the rest unchanged.
+
+    :param readme: the README's text
+    :param study: the memory test study
+    :return: the new text
+    :raises ValueError: if the README has no such section or table
+    """
+    heading = readme.find("## Results: memory tasks")
+    start = readme.find("\n| task |", heading)
+    if heading < 0 or start < 0:
+        raise ValueError("the README has no table under a '## Results: memory tasks' heading")
+    end = readme.find("\n\n", start + 1)
+    _, finished, declared = study_records(study)
+    section = readme[heading:start]
+    section = re.sub(r"\d+ of its \d+ jobs", f"{finished} of its {declared} jobs", section)
+    return readme[:heading] + section + "\n" + "\n".join(popgym_readme_table(study)) + readme[end:]
 
 
 def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
