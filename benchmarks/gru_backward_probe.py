@@ -7,9 +7,10 @@ forward pass and the backward pass(es) for two cotangents:
 - ``autograd``: nn.GRU, then ``torch.autograd.grad`` once per cotangent (what AISPPO does);
 - ``stacked``: a hand-written BPTT running the two cotangents stacked along the batch, each copy of the weights getting
   its own gradient (checked against autograd in float64 first);
-- ``block-diagonal``: one nn.GRU of twice the width and input, the two copies side by side (block-diagonal weights).
+- ``double-width``: one nn.GRU of twice the width and input, what the two copies side by side in block-diagonal
+  weights would cost (dense weights here: the values do not change the time of its products).
 
-    python benchmarks/gru_backward_probe.py --repeats 15
+    python benchmarks/gru_backward_probe.py --repeats 20
 
 The outcome is in docs/performance.md ("The memory entries").
 """
@@ -74,7 +75,7 @@ def gru_backward_stacked(
 
 
 def check_stacked() -> float:
-    """Largest difference from autograd's gradients (float64, small shapes)."""
+    """:return: the largest difference of ``gru_backward_stacked``'s gradients from autograd's (float64, small shapes)"""
     th.manual_seed(0)
     gru = th.nn.GRU(5, 7, batch_first=True).double()
     inputs, initial = th.randn(3, 6, 5, dtype=th.float64), th.randn(3, 7, dtype=th.float64)
@@ -87,6 +88,7 @@ def check_stacked() -> float:
 
 
 def main() -> None:
+    """Check the stacked recurrence, then time the three ways side by side."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args()
@@ -109,11 +111,11 @@ def main() -> None:
     def stacked() -> None:
         gru_backward_stacked(inputs, initial, [w.detach() for w in weights], cotangents)
 
-    def block_diagonal() -> None:
+    def double_width() -> None:
         outputs, _ = wide(wide_inputs, th.zeros(1, batch, 2 * size))
         th.autograd.grad(outputs, wide_weights, wide_cotangent)
 
-    ways = {"autograd": autograd, "stacked": stacked, "block-diagonal": block_diagonal}
+    ways = {"autograd": autograd, "stacked": stacked, "double-width": double_width}
     times: dict[str, list[float]] = {name: [] for name in ways}
     for _ in range(args.repeats):
         for name, way in ways.items():

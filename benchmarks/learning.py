@@ -131,6 +131,8 @@ _SWIMMER_PPO_SETTINGS = [
 ]  # fmt: skip
 # The networks of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml; both add detach_ais=False); a test checks them.
 _POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
+# The AIS values of ais_ppo.yml's memory entry before selection round 5 (with policy_kwargs dict(_POPGYM_NET): detached).
+_FORMER_MEMORY_AIS = ["ais_learning_rate:0.001", "ais_standardize_rewards:False"]
 # The rows' configurations. What each row asks, and for a probe its rule and outcome, are in the study declarations
 # under benchmarks/studies/ (named after each entry; `grep -l NAME benchmarks/studies/*.yml`).
 VARIANTS = {
@@ -188,23 +190,24 @@ VARIANTS = {
         "ais_ppo",
         {"Walker2d-v5": [f"policy_kwargs:dict({_PPO_NET.replace('log_std_init=-2', 'log_std_init=0.0')})"]},
     ),
-    # popgym_selection_200k (the shared POPGym entry of ais_ppo.yml with one value changed; the entry was then detached,
-    # its AIS at 1e-3: run today, these rows start from the memory default of selection round 5) and memory_probes_500k.
+    # popgym_selection_200k and memory_probes_500k: one value of the memory entry of their commits changed (its AIS
+    # detached, at 1e-3, raw reward targets, until selection round 5); the former entry is restored first, so that run
+    # today they change what they changed then (popgym_selection_200k's rows also ran at λ 0.3, their entry's then).
     "popgym_ais_and_features": (
         "ais_ppo",
-        [f"policy_kwargs:dict({_POPGYM_NET}, actor_critic_input='ais_and_features')"],
+        [*_FORMER_MEMORY_AIS, f"policy_kwargs:dict({_POPGYM_NET}, actor_critic_input='ais_and_features')"],
     ),
-    "popgym_lambda_07": ("ais_ppo", ["ais_lambda:0.7"]),
-    "popgym_sequence_64": ("ais_ppo", ["sequence_length:64"]),
-    "popgym_undetached": ("ais_ppo", [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
+    "popgym_lambda_07": ("ais_ppo", [*_FORMER_MEMORY_AIS, f"policy_kwargs:dict({_POPGYM_NET})", "ais_lambda:0.7"]),
+    "popgym_sequence_64": ("ais_ppo", [*_FORMER_MEMORY_AIS, f"policy_kwargs:dict({_POPGYM_NET})", "sequence_length:64"]),
+    "popgym_undetached": ("ais_ppo", [*_FORMER_MEMORY_AIS, f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)"]),
     "popgym_undetached_clipped": (
         "ais_ppo",
-        [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
+        [*_FORMER_MEMORY_AIS, f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "ais_max_grad_norm:0.5"],
     ),
     "gru_ppo_sequence_64": ("gru_ppo", ["sequence_length:64"]),
     "popgym_undetached_sequence_64": (
         "ais_ppo",
-        [f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "sequence_length:64"],
+        [*_FORMER_MEMORY_AIS, f"policy_kwargs:dict({_POPGYM_NET}, detach_ais=False)", "sequence_length:64"],
     ),
     **{name: ("ais_ppo_paper", overrides) for name, overrides in FACTORS.items()},
     **{name: (name, []) for name in CONFIG},

@@ -61,7 +61,7 @@ def _load_script(name: str):
     return module
 
 
-def test_memory_throughput_rows_are_the_shared_entries_with_one_change_each():
+def test_memory_throughput_rows_are_the_memory_default_the_former_entry_and_one_change_each():
     throughput = _load_script("throughput")
     env = throughput.make_memory_env("popgym-RepeatPreviousEasy-v0", seed=0)
     models = {name: throughput.make_memory_model(name, env, seed=0) for name in throughput.MEMORY_ALGORITHMS}
@@ -71,7 +71,7 @@ def test_memory_throughput_rows_are_the_shared_entries_with_one_change_each():
     # The memory default (selection round 5) against the entry before it.
     assert not shipped.policy.detach_ais and detached.policy.detach_ais
     assert (shipped.ais_lr_schedule(1.0), detached.ais_lr_schedule(1.0)) == (3e-4, 1e-3)
-    assert not detached.ais_standardize_rewards
+    assert shipped.ais_standardize_rewards and not detached.ais_standardize_rewards
     assert models["AISPPO-episode"].sequence_length == "episode" and models["AISPPO-latent"].ais_next_state_target == "latent"
     assert not models["AISPPO-episode"].policy.detach_ais
 
@@ -234,8 +234,14 @@ def test_popgym_selection_variants_change_one_value_of_the_shipped_entry():
     for config in ("ais_ppo.yml", "gru_ppo.yml"):
         entries = yaml.load((ROOT / "sb3_ais" / "hyperparams" / config).read_text(), Loader=yaml.UnsafeLoader)
         assert entries["popgym"]["policy_kwargs"] == f"dict({learning._POPGYM_NET}, detach_ais=False)", config
+    # The probes' rows restore the former memory entry (detached, AIS at 1e-3, raw rewards), then change one value.
+    shipped = yaml.load((ROOT / "sb3_ais" / "hyperparams" / "ais_ppo.yml").read_text(), Loader=yaml.UnsafeLoader)["popgym"]
+    former = evaluated_entry(shipped, [*learning._FORMER_MEMORY_AIS, f"policy_kwargs:dict({learning._POPGYM_NET})"])
+    assert former["ais_learning_rate"] == 1e-3 and former["ais_standardize_rewards"] is False
+    assert "detach_ais" not in former["policy_kwargs"]  # AISPPO's default: detached
     _, overrides = learning.overrides_for("popgym_ais_and_features", "popgym-RepeatPreviousEasy-v0")
-    assert overrides == [f"policy_kwargs:dict({learning._POPGYM_NET}, actor_critic_input='ais_and_features')"]
+    changed = evaluated_entry(shipped, overrides)
+    assert changed["policy_kwargs"].pop("actor_critic_input") == "ais_and_features" and changed == former
 
 
 @pytest.mark.parametrize("env", ["HalfCheetah-v5", "Hopper-v5", "Walker2d-v5"])

@@ -67,11 +67,12 @@ def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
     )  # fmt: skip
     text = out.read_text()
     # Final return: mean of the last evaluation (-0.9, 0.1) = -0.4; wall 1, 2, 3 s -> 3000 / 2 steps/s median.
-    assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 | -0.40 (-0.40 – -0.40) | 0.80 | 1500 | 2 |" in text
+    # The memory study's own label of its AISPPO row (the memory entry of its commits), not the MuJoCo studies'.
+    assert "| popgym-A-v0 | AISPPO (former entry, detached) | 3 | -0.40 (-0.40 – -0.40) | 0.80 | 1500 | 2 |" in text
     assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 3 | -0.40 (-0.40 – -0.40) | 0.50 |" in text
     assert "- vs RecurrentPPO (LSTM): wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 1 (B-v0 0.10 vs 0.60)" in text
     assert "- vs PPO, 4 frames: wins 0, ties 1 (A-v0 0.80 vs 0.78), losses 0" in text
-    assert "- AISPPO (shipped defaults): 0.450" in text and "- RecurrentPPO (LSTM): 0.550" in text
+    assert "- AISPPO (former entry, detached): 0.450" in text and "- RecurrentPPO (LSTM): 0.550" in text
     assert "not on every POPGym task yet: PPO (MLP); PPO, 4 frames; PPO, 16 frames; GRU-PPO" in text
     assert (figures / "memory_overview.png").exists()
 
@@ -92,7 +93,8 @@ def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
     )  # fmt: skip
     text = out.read_text()
     # Every row keeps its own seeds (the complete rows are not cut down to RecurrentPPO's two).
-    assert "| popgym-A-v0 | AISPPO (shipped defaults) | 3 |" in text and "| popgym-A-v0 | RecurrentPPO (LSTM) | 2 |" in text
+    assert "| popgym-A-v0 | AISPPO (former entry, detached) | 3 |" in text
+    assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 2 |" in text
     assert "left out of the comparisons below until they have them: A-v0 / RecurrentPPO (LSTM) (seeds [0, 1])" in text
     assert "- vs RecurrentPPO" not in text
     assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in text

@@ -39,6 +39,7 @@ def memory_block(study: Study, folder: Path, novel_folder: Path, figures: Path) 
     """The memory study's section: the README's POPGym summary table, then ``memory.memory_section``."""
     if not has_jobs(folder):
         return []
+    labels = {row.name: row.label for row in study.rows}
     return [
         f"## {study.title}",
         "",
@@ -47,9 +48,9 @@ def memory_block(study: Study, folder: Path, novel_folder: Path, figures: Path) 
         "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job; last row: POPGym's"
         " normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
         "",
-        *memory.popgym_summary_table(folder),
+        *memory.popgym_summary_table(folder, labels),
         "",
-        *memory.memory_section(folder, novel_folder, figures / "memory_overview.png"),
+        *memory.memory_section(folder, novel_folder, figures / "memory_overview.png", labels=labels),
     ]
 
 

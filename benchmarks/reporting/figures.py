@@ -19,7 +19,13 @@ def block_name(block: Block) -> str:
     return f"{block[0]}_{block[1] // 1000}k"
 
 
-def plot_env(ax: plt.Axes, block: Block, by_algo: dict[str, list[dict]], baselines: dict[str, float] | None = None) -> None:
+def plot_env(
+    ax: plt.Axes,
+    block: Block,
+    by_algo: dict[str, list[dict]],
+    baselines: dict[str, float] | None = None,
+    labels: dict[str, str] | None = None,
+) -> None:
     """
     One panel of learning curves: the median over seeds of each row's evaluation return, with its IQR band.
 
@@ -27,6 +33,7 @@ def plot_env(ax: plt.Axes, block: Block, by_algo: dict[str, list[dict]], baselin
     :param block: (env, budget), for the title
     :param by_algo: algo -> finished runs
     :param baselines: name -> return of a policy that learns nothing, drawn as a horizontal grey line
+    :param labels: the study's own row labels (``label``)
     """
     order = [*LABELS, *sorted(a for a in by_algo if a not in LABELS)]
     for algo in order:
@@ -37,7 +44,7 @@ def plot_env(ax: plt.Axes, block: Block, by_algo: dict[str, list[dict]], baselin
         steps = np.array(records[0]["timesteps"][:length])
         curves = np.array([np.mean(r["returns"][:length], axis=1) for r in records])  # (seeds, evals)
         color = COLORS.get(algo)  # None: matplotlib's next colour
-        (line,) = ax.plot(steps, np.median(curves, axis=0), color=color, label=f"{label(algo)} ({len(records)} seeds)")
+        (line,) = ax.plot(steps, np.median(curves, axis=0), color=color, label=f"{label(algo, labels)} ({len(records)} seeds)")
         ax.fill_between(steps, *np.percentile(curves, [25, 75], axis=0), color=line.get_color(), alpha=0.2)
     # Returns of policies that learn nothing, as grey lines of one style each.
     for (name, value), style in zip((baselines or {}).items(), itertools.cycle(["--", ":", "-."])):

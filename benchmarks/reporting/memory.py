@@ -23,16 +23,17 @@ NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
 POPGYM_TIE = 0.05
 
 
-def popgym_summary_table(folder: Path) -> list[str]:
+def popgym_summary_table(folder: Path, labels: dict[str, str] | None = None) -> list[str]:
     """
-    ``popgym_summary_lines`` of the job files in ``folder``, the rows under their display names. The README's memory
-    table; a test checks that the README shows these lines.
+    ``popgym_summary_lines`` of the job files in ``folder``, the rows under their display names (the memory
+    study's summary in RESULTS.md).
 
     :param folder: job files of the POPGym runs
+    :param labels: the study's own row labels (``label``)
     :return: Markdown lines (empty if no POPGym job has finished)
     """
     records = read_by_algo_and_env(folder)
-    return popgym_summary_lines(records, {algo: label(algo) for algo in memory_rows(set(records))})[0]
+    return popgym_summary_lines(records, {algo: label(algo, labels) for algo in memory_rows(set(records))})[0]
 
 
 def popgym_summary_lines(
@@ -59,7 +60,9 @@ def popgym_summary_lines(
     medians: dict[str, dict[str, float]] = defaultdict(dict)
     if not records:
         return [], medians
+    # The memory rows in their usual order, then a study's other rows in its order.
     rows = [algo for algo in memory_rows(set(records)) if algo in labels]
+    rows += [algo for algo in labels if algo not in rows]
     envs = sorted(
         {env for by_env in records.values() for env in by_env if env.startswith("popgym-")}
         if tasks is None
@@ -123,7 +126,7 @@ def memory_win_tie_loss(
             outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
         if any(outcome.values()):
             lines.append(
-                f"- vs {labels.get(baseline, label(baseline))}: "
+                f"- vs {label(baseline, labels)}: "
                 + ", ".join(f"{k} {len(v)}" + (f" ({', '.join(v)})" if v else "") for k, v in outcome.items())
             )
     return lines
@@ -154,7 +157,13 @@ def reference_policy_lines(path: Path) -> tuple[list[str], dict[str, dict[str, f
     return lines, means
 
 
-def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_file: Path = REFERENCE_POLICIES) -> list[str]:
+def memory_section(
+    folder: Path,
+    novel_folder: Path,
+    figure: Path,
+    reference_file: Path = REFERENCE_POLICIES,
+    labels: dict[str, str] | None = None,
+) -> list[str]:
     """
     The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
     AISPPO's wins, ties and losses against RecurrentPPO and frame-stacked PPO; POPGym's normalised mean per row. Each row
@@ -166,6 +175,7 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_fil
     :param figure: where to write the learning curves (one panel per task)
     :param reference_file: returns of policies that learn nothing (``benchmarks/reference_policies.py``), shown as a
         table and as grey lines in the figure where it exists
+    :param labels: the study's own row labels (``label``)
     :return: Markdown lines (empty if no POPGym job has finished)
     """
     records = read_by_algo_and_env(folder)
@@ -193,7 +203,7 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_fil
     for index, env in enumerate(envs):
         by_algo = {algo: sorted(by_env[env][algo], key=lambda r: r["seed"]) for algo in rows if algo in by_env[env]}
         compared = complete_rows(by_algo)
-        plot_env(axes.flat[index], (env, next(iter(by_algo.values()))[0]["budget"]), by_algo, reference_means.get(env))
+        plot_env(axes.flat[index], (env, next(iter(by_algo.values()))[0]["budget"]), by_algo, reference_means.get(env), labels)
         for algo, runs in by_algo.items():
             finals = final_returns(runs)
             q1, q3 = np.percentile(finals, [25, 75])
@@ -202,11 +212,11 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_fil
             if algo in compared:
                 medians[env][algo] = score if popgym else float(np.median(finals))
             else:
-                partial.append(f"{env.removeprefix('popgym-')} / {label(algo)} (seeds {[r['seed'] for r in runs]})")
+                partial.append(f"{env.removeprefix('popgym-')} / {label(algo, labels)} (seeds {[r['seed'] for r in runs]})")
             walls = [r["wall_seconds"] for r in runs]
             speed = np.median([r["budget"] / r["wall_seconds"] for r in runs])
             lines.append(
-                f"| {env} | {label(algo)} | {len(runs)} | {np.median(finals):.2f} ({q1:.2f} – {q3:.2f}) | "
+                f"| {env} | {label(algo, labels)} | {len(runs)} | {np.median(finals):.2f} ({q1:.2f} – {q3:.2f}) | "
                 f"{f'{score:.2f}' if popgym else '—'} | {speed:.0f} | {np.median(walls):.0f} |"
             )
     save(fig, figure)
@@ -219,13 +229,13 @@ def memory_section(folder: Path, novel_folder: Path, figure: Path, reference_fil
     if reference_lines:
         lines += ["", *reference_lines]
     lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
-    lines += [f"- {label(algo)}: {mean:.3f}" for algo, mean in overall.items()]
-    missing = [label(algo) for algo in rows if algo not in overall]
+    lines += [f"- {label(algo, labels)}: {mean:.3f}" for algo, mean in overall.items()]
+    missing = [label(algo, labels) for algo in rows if algo not in overall]
     if missing:
         lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
     lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
               "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
-    lines += memory_win_tie_loss(medians, envs, rows)
+    lines += memory_win_tie_loss(medians, envs, rows, labels)
     commands = command_lines(
         r for env in popgym_envs for algo in rows for r in sorted(by_env[env].get(algo, []), key=lambda r: r["seed"])
     )

@@ -6,6 +6,7 @@ rows, labels and colours (``benchmarks/studies/*.yml``).
 import json
 import sys
 from collections import defaultdict
+from collections.abc import Mapping
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parents[1]
@@ -42,8 +43,17 @@ LABELS = _first("label")
 COLORS = _first("colour")
 
 
-def label(algo: str) -> str:
-    """The display name of a benchmark algorithm (``ppo_frame_stack_<k>`` for any k)."""
+def label(algo: str, labels: Mapping[str, str] | None = None) -> str:
+    """
+    The display name of a benchmark algorithm (``ppo_frame_stack_<k>`` for any k).
+
+    :param algo: the row name
+    :param labels: a study's own row labels, used first (a row name means another configuration in another study:
+        ``ais_ppo`` is the former memory entry in the memory studies, the shipped MuJoCo entries elsewhere)
+    :return: the name to show
+    """
+    if labels and algo in labels:
+        return labels[algo]
     if algo in LABELS:
         return LABELS[algo]
     size = frame_stack_size(algo)

@@ -84,9 +84,10 @@ def study_section(study: Study, figures: Path | None = None) -> list[str]:
     if "time" in study.report:
         rows = [row.name for row in study.rows if row.name in records]
         tasks = [env for env in study.report["time"]["tasks"] if env in envs]
-        lines += [*time_lines(records, envs, rows, list(study.report["time"]["at"])), ""]
+        labels = {row.name: row.label for row in study.rows}
+        lines += [*time_lines(records, envs, rows, list(study.report["time"]["at"]), labels), ""]
         if figures is not None and tasks:
-            time_figure(records, tasks, rows, figures / f"time_{study.name}.png")
+            time_figure(records, tasks, rows, figures / f"time_{study.name}.png", labels)
             lines += [f"![return against wall-clock seconds](figures/time_{study.name}.png)", ""]
     labels = {row.name: row.label for row in study.rows}
     references = tuple(row.name for row in study.rows if row.name not in own)
@@ -98,7 +99,13 @@ def study_section(study: Study, figures: Path | None = None) -> list[str]:
 
 
 def popgym_table_lines(study: Study, records: Records) -> list[str]:
-    """The memory rows' summary table (``memory.popgym_summary_lines``) and AISPPO's wins, ties and losses."""
+    """
+    The memory rows' summary table (``memory.popgym_summary_lines``) and AISPPO's wins, ties and losses.
+
+    :param study: a study with ``report: {popgym_table: true}``
+    :param records: its rows' finished runs (row -> env -> runs)
+    :return: Markdown lines (empty until a POPGym job has finished)
+    """
     labels = {row.name: row.label for row in study.rows}
     # The declared tasks and seeds: a row is compared on a task once it has every seed, and has a mean once on all.
     table, medians = popgym_summary_lines(records, labels, [task.env for task in study.tasks], len(study.seeds))
@@ -106,7 +113,8 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
         return []
     envs = sorted(medians)
     lines = [
-        "Median MMER over the seeds run (3 unless said) and median seconds per job; last row: POPGym's normalised mean "
+        f"Median MMER over the seeds run ({len(study.seeds)} unless said) and median seconds per job; last row: POPGym's "
+        "normalised mean "
         "(the mean over the tasks, for columns with every seed) and the seconds summed:",
         "",
         *table,
@@ -119,7 +127,12 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
 
 
 def popgym_readme_table(study: Study) -> list[str]:
-    """The README's version of a study's ``popgym_table``: median MMER only (the seconds are in RESULTS.md's)."""
+    """
+    The README's version of a study's ``popgym_table``: median MMER only (the seconds are in RESULTS.md's).
+
+    :param study: the memory test study
+    :return: Markdown lines (empty until a POPGym job has finished)
+    """
     records, _, _ = study_records(study)
     labels = {row.name: row.label for row in study.rows}
     tasks = [task.env for task in study.tasks]
@@ -137,14 +150,20 @@ def with_readme_memory_table(readme: str, study: Study) -> str:
     :raises ValueError: if the README has no such section or table
     """
     heading = readme.find("## Results: memory tasks")
-    start = readme.find("\n| task |", heading)
-    if heading < 0 or start < 0:
+    next_heading = readme.find("\n## ", heading + 1) if heading >= 0 else -1
+    section_end = len(readme) if next_heading < 0 else next_heading
+    start = readme.find("\n| task |", heading, section_end) if heading >= 0 else -1
+    if start < 0:
         raise ValueError("the README has no table under a '## Results: memory tasks' heading")
-    end = readme.find("\n\n", start + 1)
+    end = readme.find("\n\n", start + 1, section_end)
+    end = section_end if end < 0 else end
+    table = popgym_readme_table(study)
+    if not table:
+        raise ValueError(f"study {study.name} has no finished POPGym job: the README's table is left as it is")
     _, finished, declared = study_records(study)
     section = readme[heading:start]
     section = re.sub(r"\d+ of its \d+ jobs", f"{finished} of its {declared} jobs", section)
-    return readme[:heading] + section + "\n" + "\n".join(popgym_readme_table(study)) + readme[end:]
+    return readme[:heading] + section + "\n" + "\n".join(table) + readme[end:]
 
 
 def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:

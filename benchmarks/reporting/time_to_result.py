@@ -26,7 +26,9 @@ def best_by(record: dict, seconds: float) -> float:
     return float(max(reached)) if reached else float("nan")
 
 
-def time_lines(records: Records, envs: list[str], rows: list[str], at: list[str]) -> list[str]:
+def time_lines(
+    records: Records, envs: list[str], rows: list[str], at: list[str], labels: dict[str, str] | None = None
+) -> list[str]:
     """
     Per task, each row's best mean evaluation return (median over seeds) by the median wall time of each ``at``
     row's jobs, beside its best over its whole budget and its median wall time.
@@ -35,6 +37,7 @@ def time_lines(records: Records, envs: list[str], rows: list[str], at: list[str]
     :param envs: the tasks
     :param rows: the rows, in table order
     :param at: the rows whose jobs' end times are the moments read
+    :param labels: the study's own row labels (``label``)
     """
     lines = [
         "Best mean evaluation return (median over seeds) by the time the jobs of "
@@ -57,7 +60,7 @@ def time_lines(records: Records, envs: list[str], rows: list[str], at: list[str]
             by = [_reached([best_by(r, ends[name]) for r in runs], ends[name]) if name in ends else "—" for name in at]
             whole = np.median([best_by(r, float("inf")) for r in runs])
             wall = np.median([r["wall_seconds"] for r in runs])
-            lines.append(f"| {env} | {label(row)} | {wall:.0f} | " + " | ".join(by) + f" | {whole:.2f} |")
+            lines.append(f"| {env} | {label(row, labels)} | {wall:.0f} | " + " | ".join(by) + f" | {whole:.2f} |")
     return lines
 
 
@@ -67,7 +70,7 @@ def _reached(values: list[float], seconds: float) -> str:
     return f"{np.median(done):.2f} ({seconds:.0f} s)" if done else f"no evaluation yet ({seconds:.0f} s)"
 
 
-def time_figure(records: Records, envs: list[str], rows: list[str], path: Path) -> None:
+def time_figure(records: Records, envs: list[str], rows: list[str], path: Path, labels: dict[str, str] | None = None) -> None:
     """
     One panel per task: each row's median evaluation return over seeds against the median wall seconds of its
     evaluations (the rows' jobs ran side by side).
@@ -76,6 +79,7 @@ def time_figure(records: Records, envs: list[str], rows: list[str], path: Path) 
     :param envs: the tasks, one panel each
     :param rows: the rows, in legend order
     :param path: the PNG to write
+    :param labels: the study's own row labels (``label``)
     """
     figure, axes = panels(len(envs), min(len(envs), 2))
     for ax, env in zip(axes.flat, envs):
@@ -86,7 +90,7 @@ def time_figure(records: Records, envs: list[str], rows: list[str], path: Path) 
             length = min(len(r["timesteps"]) for r in runs)
             seconds = np.median([elapsed_seconds(r)[:length] for r in runs], axis=0)
             curves = np.median([np.mean(r["returns"][:length], axis=1) for r in runs], axis=0)
-            ax.plot(seconds, curves, color=COLORS.get(row), label=f"{label(row)} ({len(runs)} seeds)")
+            ax.plot(seconds, curves, color=COLORS.get(row), label=f"{label(row, labels)} ({len(runs)} seeds)")
         ax.set_xscale("log")
         ax.set_title(env)
         ax.set_xlabel("wall-clock seconds (log scale)")

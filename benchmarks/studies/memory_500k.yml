@@ -57,7 +57,7 @@ rows:
     colour: tab:orange
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, former memory entry (detached; until selection round 5)
+    label: AISPPO (former entry, detached)
     colour: tab:red
 outcome: >
   Finished: every row on the six POPGym tasks and the two NoVel tasks, seeds 0-2.

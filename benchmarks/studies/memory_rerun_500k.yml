@@ -24,7 +24,7 @@ rows:
     label: RecurrentPPO (LSTM)
   ais_ppo:
     config: ais_ppo
-    label: AISPPO, former memory entry (detached; until selection round 5)
+    label: AISPPO (former entry, detached)
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO

@@ -11,7 +11,9 @@ description: >
   memory-entry guard. This round adds a long-memory selection task that is no test task, RepeatFirstEasy (the cue is
   the first card of a 51-step episode), and tries `sequence_length="episode"` (sequences cut only at episode starts
   and rollout ends) on the memory default. If adopted, gru_ppo.yml's memory entry takes it too (the two rows differ by
-  the AIS loss only), and the test table's AISPPO and GRU-PPO jobs run again on it.
+  the AIS loss only), and the test table's AISPPO and GRU-PPO jobs run again on it. Declared after one test job had
+  been seen (the memory default on RepeatPreviousMedium, seed 10: MMER -0.44): if this round adopts, that task will
+  have been seen before the choice, and the test table says so.
 results: benchmarks/results/memory_selection_6
 seeds: [0, 1]
 budget: 500000

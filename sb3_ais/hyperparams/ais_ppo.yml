@@ -146,11 +146,11 @@ MountainCarContinuousNoVel-v0:
 # against λ 0.7, (z_t, s_t) input and sequences of 64, one change at a time on RepeatPrevious, PositionOnlyCartPole
 # and NoisyPositionOnlyPendulum (200k steps, 2 seeds), λ 0.7 was the one change that beat the first entry (λ 0.3)
 # clearly, on RepeatPrevious; the others did not. The memory default since (memory_selection to memory_selection_5,
-# six POPGym tasks and the NoVel tasks, seeds 0-1, one change at a time, each rule written before its jobs): PPO's
-# gradients into the GRU as well, the AIS at PPO's rate (round 3: POPGym score 0.209 against 0.144), and the reward
-# head's targets standardised (round 4: 0.203 alone; POPGym's rewards are ±1/episode length, so the reward term was
-# 0.3% of the AIS loss); together (round 5) 0.254, CountRecallEasy −0.30 against
-# −0.83. GRU-PPO's entry is this one without the AIS keys.
+# six POPGym tasks and the NoVel tasks, seeds 0-1, one change at a time and then the two adopted ones together, each
+# rule written before its jobs): PPO's gradients into the GRU as well, the AIS at PPO's rate (round 3: POPGym score
+# 0.209 against 0.144), and the reward head's targets standardised (round 4: 0.203 alone; POPGym's rewards are
+# ±1/episode length, so the reward term was 0.3% of the AIS loss); together (round 5) 0.254, CountRecallEasy −0.30
+# against −0.83. GRU-PPO's entry is this one without the AIS keys.
 # Every POPGym id without an entry of its own gets this one (sb3_ais.zoo; popgym_box_actions for continuous actions,
 # without the entropy bonus). Discrete observations are given to every row as one-hot vectors
 # (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
