@@ -81,15 +81,14 @@ def study_section(study: Study, figures: Path | None = None) -> list[str]:
         lines += [*popgym_table_lines(study, records), ""]
     if "aggregate" in study.report:
         lines += [*aggregate_lines(study.report["aggregate"], records, envs), ""]
+    labels = {row.name: row.label for row in study.rows}
     if "time" in study.report:
         rows = [row.name for row in study.rows if row.name in records]
         tasks = [env for env in study.report["time"]["tasks"] if env in envs]
-        labels = {row.name: row.label for row in study.rows}
         lines += [*time_lines(records, envs, rows, list(study.report["time"]["at"]), labels), ""]
         if figures is not None and tasks:
             time_figure(records, tasks, rows, figures / f"time_{study.name}.png", labels)
             lines += [f"![return against wall-clock seconds](figures/time_{study.name}.png)", ""]
-    labels = {row.name: row.label for row in study.rows}
     references = tuple(row.name for row in study.rows if row.name not in own)
     digits = study.report.get("digits")
     return [
@@ -107,15 +106,13 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
     :return: Markdown lines (empty until a POPGym job has finished)
     """
     labels = {row.name: row.label for row in study.rows}
-    # The declared tasks and seeds: a row is compared on a task once it has every seed, and has a mean once on all.
-    table, medians = popgym_summary_lines(records, labels, [task.env for task in study.tasks], len(study.seeds))
+    table, medians = _study_popgym_summary(study, records, seconds=True)
     if not table:
         return []
     envs = sorted(medians)
     lines = [
         f"Median MMER over the seeds run ({len(study.seeds)} unless said) and median seconds per job; last row: POPGym's "
-        "normalised mean "
-        "(the mean over the tasks, for columns with every seed) and the seconds summed:",
+        "normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
         "",
         *table,
     ]
@@ -126,17 +123,22 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
     return lines
 
 
-def popgym_readme_table(study: Study) -> list[str]:
+def _study_popgym_summary(study: Study, records: Records, seconds: bool) -> tuple[list[str], dict[str, dict[str, float]]]:
+    # The declared tasks and seeds: a row is compared on a task once it has every seed, and has a mean once on all.
+    labels = {row.name: row.label for row in study.rows}
+    return popgym_summary_lines(records, labels, [task.env for task in study.tasks], len(study.seeds), seconds=seconds)
+
+
+def popgym_readme_table(study: Study, records: Records | None = None) -> list[str]:
     """
     The README's version of a study's ``popgym_table``: median MMER only (the seconds are in RESULTS.md's).
 
     :param study: the memory test study
+    :param records: its rows' finished runs, if already read (None: ``study_records``)
     :return: Markdown lines (empty until a POPGym job has finished)
     """
-    records, _, _ = study_records(study)
-    labels = {row.name: row.label for row in study.rows}
-    tasks = [task.env for task in study.tasks]
-    return popgym_summary_lines(records, labels, tasks, len(study.seeds), seconds=False)[0]
+    records = study_records(study)[0] if records is None else records
+    return _study_popgym_summary(study, records, seconds=False)[0]
 
 
 def with_readme_memory_table(readme: str, study: Study) -> str:
@@ -157,10 +159,10 @@ def with_readme_memory_table(readme: str, study: Study) -> str:
         raise ValueError("the README has no table under a '## Results: memory tasks' heading")
     end = readme.find("\n\n", start + 1, section_end)
     end = section_end if end < 0 else end
-    table = popgym_readme_table(study)
+    records, finished, declared = study_records(study)
+    table = popgym_readme_table(study, records)
     if not table:
         raise ValueError(f"study {study.name} has no finished POPGym job: the README's table is left as it is")
-    _, finished, declared = study_records(study)
     section = readme[heading:start]
     section = re.sub(r"\d+ of its \d+ jobs", f"{finished} of its {declared} jobs", section)
     return readme[:heading] + section + "\n" + "\n".join(table) + readme[end:]
