@@ -348,7 +348,7 @@ def test_readme_table_matches_committed_results():
     main_table, records, aggregates = _reporting("main_table"), _reporting("records"), _reporting("aggregates")
     runs, _ = main_table.load(records.MAIN_FOLDERS, main_table.declared_aliases())
     readme = (ROOT / "README.md").read_text()
-    table = readme.split("Median over the 3 seeds of the final evaluation return:")[1].split("\n\n")[1]
+    table = readme[readme.index("| env | budget |") :].split("\n\n")[0]  # the MuJoCo table
     header, _, *rows = table.splitlines()
     algos = {
         "PPO (MLP)": "ppo",

@@ -73,6 +73,18 @@ def test_paper_config_file():
     assert settings.kwargs["policy_kwargs"]["net_arch"] == {"pi": [32], "vf": [32]}
 
 
+@pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo"])
+def test_paper_config_files_memory_entries_are_the_shipped_ones(algo):
+    # The paper has no memory tasks: its config files carry the shipped memory entries, so that a popgym-* id does not
+    # fall back to the paper's MuJoCo `default` (VecNormalize, which refuses POPGym's discrete observations).
+    import yaml
+
+    shipped = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
+    paper = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}_paper.yml").read_text())
+    for entry in ("popgym", "popgym_box_actions", "CartPoleNoVel-v1", "PendulumNoVel-v1"):
+        assert paper[entry] == shipped[entry], entry
+
+
 @needs_popgym
 def test_popgym_id_without_an_entry_gets_the_shared_entry_and_trains():
     settings = shipped_hyperparameters("ais_ppo", "popgym-MultiarmedBanditEasy-v0")

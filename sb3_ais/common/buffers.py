@@ -213,6 +213,7 @@ class _AISStorage:
 
         :param layout: ``self.layout`` or ``self.episode_segments``
         :param sequence_ids: which sequences
+        :return: the GRU's inputs, valid steps in sequence-major order
         """
         return self._sequence_inputs(layout, sequence_ids)[0]
 
@@ -239,6 +240,7 @@ class _AISStorage:
         :param batch_size: target number of steps per minibatch
         :param sequence_length: longest sequence (truncated backpropagation length)
         :param rng: random generator
+        :return: a generator of the minibatches' samples
         """
         self.prepare_sequences(sequence_length)
         assert self.layout is not None
@@ -251,6 +253,7 @@ class _AISStorage:
 
         :param batch_size: steps per minibatch (the last one may be smaller)
         :param rng: random generator
+        :return: a generator of arrays of flat step indices
         """
         order = rng.permutation(self.buffer_size * self.n_envs)
         for begin in range(0, len(order), batch_size):
@@ -286,6 +289,7 @@ class AISRolloutBuffer(_AISStorage, RolloutBuffer):
     """
 
     def reset(self) -> None:
+        """Reset SB3's fields and also the AIS ones (hidden states, previous actions, raw rewards, next observations)."""
         super().reset()
         self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 
@@ -301,6 +305,7 @@ class AISDictRolloutBuffer(_AISStorage, DictRolloutBuffer):
     """
 
     def reset(self) -> None:
+        """Reset SB3's fields and also the AIS ones (hidden states, previous actions, raw rewards, next observations)."""
         super().reset()
         self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 

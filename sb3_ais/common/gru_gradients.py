@@ -45,7 +45,13 @@ class TapedGRUPass(NamedTuple):
 
 
 def gru_supports_taped_gradients(gru: nn.GRU) -> bool:
-    """:return: whether ``taped_gru_forward`` computes this GRU's equations (one layer, one direction, biases)"""
+    """
+    Whether the taped pass and its backward recurrence apply to a GRU.
+
+    :param gru: the GRU to check
+    :return: whether ``taped_gru_forward`` computes this GRU's equations (one layer, one direction, biases,
+        ``batch_first``, no projection)
+    """
     return gru.num_layers == 1 and not gru.bidirectional and gru.bias and gru.batch_first and gru.proj_size == 0
 
 

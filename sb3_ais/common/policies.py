@@ -377,7 +377,13 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         """
         ``gru_step`` that also returns the features of s_t (what ``actor_critic_input="ais_and_features"`` reads).
 
-        :return: ``(ais, features)``
+        :param obs: observations s_t
+        :param hidden: h_{t-1}, shape ``(n_envs, gru_hidden_size)``
+        :param previous_action: encoded a_{t-1}, shape ``(n_envs, action_dim)``
+        :param episode_starts: 1 where s_t starts an episode: state and previous action are reset to zero there
+            (None: no env starts an episode)
+        :return: ``(ais, features)``: z_t = h_t, shape ``(n_envs, gru_hidden_size)``, and the extracted features of
+            s_t, shape ``(n_envs, features_dim)``
         """
         if episode_starts is not None:
             keep = (1.0 - episode_starts.float()).unsqueeze(-1)
@@ -457,6 +463,9 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         not apply: a GRU other than one plain layer, or inputs that carry a gradient (a features extractor with
         weights), which autograd must then take back through the extractor.
 
+        :param features: extracted observation features, shape ``(n_sequences, length, features_dim)``
+        :param previous_actions: encoded a_{t-1} (zero at episode starts), shape ``(n_sequences, length, action_dim)``
+        :param initial_hidden: h before each sequence's first step, shape ``(n_sequences, gru_hidden_size)``
         :return: the pass (``outputs``, ``tape``) or None; outputs (as ``encode_sequences``'s) are a leaf that requires
             grad, so a loss's gradient with respect to them is the cotangent the recurrence takes
         """
@@ -480,6 +489,8 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
     def action_distribution(self, ais: th.Tensor, features: th.Tensor | None = None) -> Distribution:
         """
+        The actor's distribution on already computed AIS.
+
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
         :param features: features of s_t, shape ``(batch, features_dim)`` (needed when
             ``actor_critic_input="ais_and_features"``)
@@ -490,6 +501,8 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
     def value(self, ais: th.Tensor, features: th.Tensor | None = None) -> th.Tensor:
         """
+        The critic on already computed AIS.
+
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
         :param features: features of s_t (needed when ``actor_critic_input="ais_and_features"``)
         :return: V(z_t), shape ``(batch, 1)``
@@ -643,6 +656,8 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
     def predict_reward(self, ais: th.Tensor, encoded_actions: th.Tensor) -> th.Tensor:
         """
+        The reward head's output (in standardised units when AISPPO's ``ais_standardize_rewards`` is on).
+
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
         :param encoded_actions: encoded a_t, shape ``(batch, action_dim)``
         :return: r̂(z_t, a_t), shape ``(batch,)``
@@ -770,6 +785,12 @@ class AISActorCriticCnnPolicy(AISActorCriticPolicy):
     """
     AIS policy for image observations: NatureCNN features go into the GRU, and the next-state head predicts a frozen
     copy of the NatureCNN (taken at construction) applied to the next image. Parameters as ``AISActorCriticPolicy``.
+
+    :param args: positional arguments of ``AISActorCriticPolicy`` (``observation_space``, ``action_space``,
+        ``lr_schedule``, ...)
+    :param features_extractor_class: Features extractor applied to each observation before the GRU (default:
+        ``NatureCNN``)
+    :param kwargs: other keyword arguments of ``AISActorCriticPolicy``
     """
 
     def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN, **kwargs: Any):
@@ -781,6 +802,12 @@ class AISMultiInputActorCriticPolicy(AISActorCriticPolicy):
     AIS policy for Dict observations: CombinedExtractor features go into the GRU, and the next-state head predicts
     the combined features of the next observation (from a frozen copy of the extractor if it has parameters).
     Parameters as ``AISActorCriticPolicy``.
+
+    :param args: positional arguments of ``AISActorCriticPolicy`` (``observation_space``, ``action_space``,
+        ``lr_schedule``, ...)
+    :param features_extractor_class: Features extractor applied to each observation before the GRU (default:
+        ``CombinedExtractor``)
+    :param kwargs: other keyword arguments of ``AISActorCriticPolicy``
     """
 
     def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any):

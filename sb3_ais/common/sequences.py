@@ -28,6 +28,7 @@ class SequenceLayout:
 
     @property
     def n_sequences(self) -> int:
+        """Number of sequences in the layout."""
         return len(self.starts)
 
 

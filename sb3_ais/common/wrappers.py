@@ -83,10 +83,12 @@ class MultiDiscreteObservation(gym.Wrapper):
         return np.asarray(values, dtype=np.int64)
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the wrapped env and encode its first observation (previous action, if appended: "no action yet")."""
         observation, info = self.env.reset(**kwargs)
         return self._observation(observation, None), info
 
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Step the wrapped env and encode its observation (with ``action`` appended if asked); the rest is unchanged."""
         observation, reward, terminated, truncated, info = self.env.step(action)
         return self._observation(observation, action), reward, terminated, truncated, info
 
@@ -164,6 +166,8 @@ class VecMultiDiscreteObservation(VecEnvWrapper):
 
     def encode(self, observation: Any) -> np.ndarray:
         """
+        One observation of the ``Tuple`` space as a ``MultiDiscrete`` vector.
+
         :param observation: one observation of the ``Tuple`` space
         :return: its components as one integer vector
         """
@@ -173,9 +177,11 @@ class VecMultiDiscreteObservation(VecEnvWrapper):
         return tuple_observations_to_multidiscrete(self.tuple_space, observations)
 
     def reset(self) -> np.ndarray:
+        """Reset the wrapped VecEnv and return its ``Tuple`` observations as a batch of ``MultiDiscrete`` vectors."""
         return self._encode_batch(self.venv.reset())
 
     def step_wait(self) -> VecEnvStepReturn:
+        """Wait for the wrapped VecEnv's step; its observations and the infos' terminal observations as ``MultiDiscrete``."""
         observations, rewards, dones, infos = self.venv.step_wait()
         for info in infos:
             if "terminal_observation" in info:

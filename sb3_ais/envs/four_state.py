@@ -115,11 +115,16 @@ class FourStateEnv(gym.Env):
         return z if self.observation_mode == "feature" else self.state
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[int, dict]:
+        """Start in state 0: the observation is Z_0 = 0 (or the state 0), the info ``{"state": 0}``; ``options`` unused."""
         super().reset(seed=seed)
         self.state, self.steps = START_STATE, 0
         return self._observation(0), {"state": self.state}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict]:
+        """
+        Move with ``action``: reward r of the state left, observation the 1-bit feature of the move (or the new state),
+        never terminated, truncated after ``max_episode_steps``, the new state in the info.
+        """
         action = int(action)
         if not 0 <= action < N_ACTIONS:
             raise ValueError(f"action must be in 0..{N_ACTIONS - 1}, got {action}")
@@ -131,6 +136,7 @@ class FourStateEnv(gym.Env):
         return self._observation(z), reward, False, self.steps >= self.max_episode_steps, {"state": self.state}
 
     def render(self) -> str | np.ndarray | None:
+        """``"ansi"``: the states in a line, the current one bracketed; ``"rgb_array"``: its cell lit (red for state 3)."""
         if self.render_mode == "ansi":
             return " ".join(f"[{s}]" if s == self.state else f" {s} " for s in range(N_STATES))
         if self.render_mode == "rgb_array":

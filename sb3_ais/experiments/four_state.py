@@ -40,6 +40,12 @@ def monte_carlo_value(model: AISPPO, k: float, gamma: float, episodes: int, hori
     """
     Discounted return from the start state of the deterministic policy, averaged over episodes.
 
+    :param model: the trained model (acts with ``predict(..., deterministic=True)``, carrying its recurrent state)
+    :param k: penalty K of state 3 of the evaluation env
+    :param gamma: discount factor of the return
+    :param episodes: number of episodes (>= 2, for the confidence interval)
+    :param horizon: steps per episode (the return is truncated there)
+    :param seed: reset seed of the first episode (episode i is reset with ``seed + i``)
     :return: ``(mean, half-width of the 95% confidence interval)``
     """
     env = FourStateEnv(k=k, observation_mode="feature", max_episode_steps=horizon)
@@ -57,6 +63,12 @@ def monte_carlo_value(model: AISPPO, k: float, gamma: float, episodes: int, hori
 
 
 def main(argv: list[str] | None = None) -> dict:
+    """
+    Run the example (see the module docstring), print the table and write the results as JSON to ``--output``.
+
+    :param argv: command-line arguments (None: ``sys.argv[1:]``)
+    :return: the results written to ``--output``
+    """
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--gamma", type=float, default=0.5)
     parser.add_argument("--k", type=float, default=10.0)

@@ -99,3 +99,28 @@ MountainCarContinuousNoVel-v0:
   sde_sample_freq: 8
   sequence_length: 32
   policy_kwargs: "dict(log_std_init=0.0, gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]))"
+# POPGym (the paper has no memory tasks): the shipped ais_ppo.yml's shared memory entries, unchanged, so that every
+# popgym-* id gets them with this file too (tests/test_shipped_settings.py checks they stay equal).
+popgym: &popgym
+  policy: 'AISGRUPolicy'
+  n_timesteps: !!float 5e5
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_envs: 8
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  ais_learning_rate: !!float 3e-4
+  ais_lambda: 0.7
+  ais_standardize_rewards: true
+  sequence_length: 32
+  policy_kwargs: "dict(gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"
+  env_wrapper:
+    - sb3_ais.common.wrappers.popgym_observation
+popgym_box_actions:
+  <<: *popgym
+  ent_coef: 0.0

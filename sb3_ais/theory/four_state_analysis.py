@@ -50,6 +50,9 @@ class FourStateAnalysis:
     delta_tv_on_policy: float
 
     def as_dict(self) -> dict:
+        """
+        :return: the fields as a dictionary (``dataclasses.asdict``; the intervals stay tuples)
+        """
         return asdict(self)
 
 
