@@ -10,8 +10,11 @@ on standardised targets (the memory default of the selection in benchmarks/RESUL
 POPGym's MMER 1.00 here at 500k steps on seeds 0-1 (the selection's seeds).
 
     python examples/memory_task.py                                   # 200k steps, a few minutes on one core
-    python examples/memory_task.py --env popgym-CountRecallEasy-v0 --detached   # the paper's Algorithm 1 instead
+    python examples/memory_task.py --env popgym-CountRecallEasy-v0 --detached   # PPO's gradients stop at z_t
     tensorboard --logdir memory_task_output/tensorboard               # train/ais_* losses, ais/epsilon, ais/delta
+
+``--detached`` changes ``detach_ais`` alone: the GRU is trained by the AIS loss only, as in the paper's Algorithm 1,
+but the AIS optimiser stays at PPO's rate (3e-4), not on the paper's faster AIS time scale (1.5e-3 against 3.5e-4).
 
 Needs the memory extra: ``pip install 'sb3-ais[memory]'``.
 """
@@ -56,7 +59,8 @@ def make_env(env_id: str, n_envs: int, seed: int) -> VecEnv:
     """
     The task vectorised with the shipped entry's wrapper: discrete observations (POPGym's Discrete, MultiDiscrete and
     Tuple spaces) as one-hot vectors, with the previous action where the task says its observation needs it
-    (Battleship, MultiarmedBandit); Box observations as they are.
+    (POPGym's ``obs_requires_prev_action``: MultiarmedBandit, Battleship, Concentration, MineSweeper and the Labyrinth
+    tasks); Box observations as they are.
     """
     return make_vec_env(env_id, n_envs=n_envs, seed=seed, wrapper_class=popgym_observation)
 

@@ -38,7 +38,7 @@ rows:
     label: actor and critic read (z_t, s_t)
   popgym_lambda_07:
     config: popgym_lambda_07
-    label: λ 0.7 (reward loss weighted more; round 1's choice, the shipped entry since)
+    label: λ 0.7 (reward loss weighted more; round 1's choice, shipped from then until memory_selection_5's default)
   popgym_sequence_64:
     config: popgym_sequence_64
     label: sequences of 64
@@ -51,5 +51,6 @@ rule: >
   5 evaluations) beats that of the entry as it was by more than 0.05; of several such changes the best one. Changes are
   not combined. Round 2 puts one more change against round 1's choice under the same rule, fixed before its jobs ran.
 outcome: >
-  Round 1: λ 0.7 (`popgym_lambda_07`, score 0.879 against 0.639), the shipped POPGym entry since. Round 2: kept
-  (`popgym_undetached` is 0.028 above it, within the margin).
+  Round 1: λ 0.7 (`popgym_lambda_07`, score 0.879 against 0.639), the shipped POPGym entry since (until selection
+  round 5's memory default, memory_selection_5, replaced it, keeping λ 0.7). Round 2: kept (`popgym_undetached` is
+  0.028 above it, within the margin).

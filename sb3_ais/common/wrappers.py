@@ -134,7 +134,8 @@ def popgym_observation(env: gym.Env) -> gym.Env:
     The observation a POPGym task needs, whatever its id: discrete observations (``Discrete``, ``MultiDiscrete``,
     ``Tuple`` of them) one-hot, followed by the previous action (one-hot) where the task says the observation means
     nothing without it (POPGym's ``obs_requires_prev_action``: MultiarmedBandit, Battleship, Concentration,
-    MineSweeper); ``Box`` observations as they are. The wrapper of the shared ``popgym`` entries of the config files.
+    MineSweeper, the Labyrinth tasks); ``Box`` observations as they are. The wrapper of the shared ``popgym`` entries
+    of the config files.
 
     :param env: a POPGym environment (as ``gym.make("popgym-...")`` returns it)
     :return: the wrapped environment (``env`` itself for a ``Box`` observation)

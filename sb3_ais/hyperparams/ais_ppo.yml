@@ -155,7 +155,7 @@ MountainCarContinuousNoVel-v0:
 # without the entropy bonus). Discrete observations are given to every row as one-hot vectors
 # (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
 # need a Box), with the previous action where POPGym says the observation means nothing without it
-# (obs_requires_prev_action: MultiarmedBandit, Battleship, Concentration, MineSweeper).
+# (obs_requires_prev_action: MultiarmedBandit, Battleship, Concentration, MineSweeper and the Labyrinth tasks).
 popgym: &popgym
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 5e5

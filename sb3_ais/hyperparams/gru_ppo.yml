@@ -1,12 +1,13 @@
 # GRU-PPO baseline hyperparameters for rl-zoo (python -m sb3_ais.zoo train --algo gru_ppo --env ENV).
-# MuJoCo entries: the best configuration of the factor study (benchmarks/RESULTS.md, "Factor study"): the paper's GRU
-# and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
+# Every entry is ais_ppo.yml's entry of the same name without its AIS keys (the ais_* keys, and Humanoid-v5's
+# next_state_indices, which only the AIS's next-state head reads), so that the baseline differs from AISPPO only by
+# the AIS loss: PPO's gradients alone train the GRU (detach_ais=False, GRU-PPO's own default). The values were chosen
+# for AISPPO, not tuned for GRU-PPO. MuJoCo entries: the best configuration of AISPPO's factor study
+# (benchmarks/RESULTS.md, "Factor study"): the paper's GRU of 256 with VecNormalize (observations and rewards) and
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
-# tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
-# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0; on
-# Swimmer-v5 tuned PPO's values. The paper's exact configuration is gru_ppo_paper.yml
-# (--conf-file sb3_ais/hyperparams/gru_ppo_paper.yml).
-# Identical to ais_ppo.yml without the ais_* keys, so that the baseline differs only by the AIS loss.
+# tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry) and the actor and critic
+# reading (z_t, s_t); on Walker2d-v5 initial log-std 0; on Swimmer-v5 tuned PPO's values. The paper's exact
+# configuration is gru_ppo_paper.yml (--conf-file sb3_ais/hyperparams/gru_ppo_paper.yml).
 default: &mujoco
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e6
@@ -127,7 +128,7 @@ MountainCarContinuousNoVel-v0:
 # without the entropy bonus). Discrete observations are given to every row as one-hot vectors
 # (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
 # need a Box), with the previous action where POPGym says the observation means nothing without it
-# (obs_requires_prev_action: MultiarmedBandit, Battleship, Concentration, MineSweeper).
+# (obs_requires_prev_action: MultiarmedBandit, Battleship, Concentration, MineSweeper and the Labyrinth tasks).
 popgym: &popgym
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 5e5
