@@ -96,8 +96,10 @@ def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
     assert "| popgym-A-v0 | AISPPO (former entry, detached) | 3 |" in text
     assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 2 |" in text
     assert "left out of the comparisons below until they have them: A-v0 / RecurrentPPO (LSTM) (seeds [0, 1])" in text
-    assert "- vs RecurrentPPO" not in text
-    assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in text
+    # (The memory section alone: the declared studies' sections that follow read the committed results.)
+    memory_section = text.split("## Memory tasks")[1].split("\n## ")[0]
+    assert "- vs RecurrentPPO" not in memory_section
+    assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in memory_section
 
 
 PROBE = """
@@ -617,3 +619,26 @@ def test_a_rerun_study_shows_each_job_beside_its_twin_with_its_own_labels():
     # RecurrentPPO's code path did not change between the two commits: the committed twin has the same returns.
     assert any(line.startswith("| popgym-RepeatPreviousMedium-v0 | RecurrentPPO | 10 | yes |") for line in lines)
     assert any(line.startswith("| popgym-CountRecallMedium-v0 | AISPPO (memory default) | 10 |") for line in lines)
+
+
+def test_done_when_reads_the_mean_and_the_ahead_or_tied_count():
+    memory = _reporting("memory")
+    tasks = ["popgym-A-v0", "popgym-B-v0", "popgym-C-v0"]
+    # Ours against two rows: ahead of one on the mean and level or ahead on 2 of 3 (B within the 0.05 tie), behind the
+    # other's mean; a third row short of seeds on C has no median there.
+    medians = {
+        "popgym-A-v0": {"ours": 0.5, "level": 0.2, "strong": 0.9, "short": 0.1},
+        "popgym-B-v0": {"ours": 0.1, "level": 0.14, "strong": 0.5, "short": 0.1},
+        "popgym-C-v0": {"ours": -0.5, "level": -0.2, "strong": -0.4},
+    }
+    lines = memory.done_when_lines(medians, tasks, "ours", ["level"], at_least=2, labels={"level": "L"})
+    assert lines[0] == (
+        "- vs L: normalised mean 0.033 vs 0.047; ahead or tied on 2 of the 3 tasks compared so far (needs 2 of 3): "
+        "**not met**"
+    )
+    assert lines[-1] == "- the table's part of the done-when: **not met**"
+    medians["popgym-C-v0"]["ours"] = -0.1  # now ahead on C as well, and on the mean
+    assert memory.done_when_lines(medians, tasks, "ours", ["level"], 3)[-1].endswith("**met**")
+    assert "**not met**" in memory.done_when_lines(medians, tasks, "ours", ["level"], 4)[0]  # 3 of 3 < 4
+    lines = memory.done_when_lines(medians, tasks, "ours", ["level", "short"], 2)
+    assert "normalised mean not yet computable" in lines[1] and "**open**" in lines[1] and "open:" in lines[-1]

@@ -141,6 +141,51 @@ def memory_win_tie_loss(
     return lines
 
 
+def done_when_lines(
+    medians: dict[str, dict[str, float]],
+    tasks: list[str],
+    ours: str,
+    against: list[str],
+    at_least: int,
+    labels: dict[str, str] | None = None,
+) -> list[str]:
+    """
+    A declared done-when read from the table: ``ours``'s POPGym normalised mean at or above each row of ``against``,
+    and ahead or tied (medians within ``POPGYM_TIE``) on at least ``at_least`` of ``tasks``. Open until both rows have
+    every seed on every task (a row short of seeds on a task has no median there, ``complete_rows``).
+
+    :param medians: env -> algo -> median MMER of the rows compared there
+    :param tasks: the study's POPGym tasks
+    :param ours: the row the condition is about
+    :param against: the rows it must reach
+    :param at_least: how many tasks it must be ahead or tied on
+    :param labels: algo -> the name a line gives it (default: ``label``)
+    :return: Markdown list lines, one per row of ``against``, then the verdict
+    """
+    labels = labels or {}
+    means = normalised_means(medians, tasks, [ours, *against])
+    lines, verdicts = [], []
+    for row in against:
+        compared = [env for env in tasks if ours in medians.get(env, {}) and row in medians.get(env, {})]
+        level = [env for env in compared if medians[env][ours] >= medians[env][row] - POPGYM_TIE]
+        if ours in means and row in means:
+            met = means[ours] >= means[row] and len(level) >= at_least
+            verdicts.append(met)
+            state = "met" if met else "not met"
+            mean = f"normalised mean {means[ours]:.3f} vs {means[row]:.3f}"
+        else:
+            state, mean = "open", "normalised mean not yet computable"
+        lines.append(
+            f"- vs {label(row, labels)}: {mean}; ahead or tied on {len(level)} of the {len(compared)} tasks compared so "
+            f"far (needs {at_least} of {len(tasks)}): **{state}**"
+        )
+    if len(verdicts) < len(against):
+        verdict = "open: not every row has every seed on every task yet"
+    else:
+        verdict = "met" if all(verdicts) else "not met"
+    return [*lines, f"- the table's part of the done-when: **{verdict}**"]
+
+
 def unlearnt_task_line(medians: dict[str, dict[str, float]], random_mmers: dict[str, float]) -> str | None:
     """
     The POPGym tasks on which no compared row's median MMER is above the uniform-random policy's own MMER under the

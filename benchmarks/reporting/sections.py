@@ -10,7 +10,8 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
 - ``training_returns``: per row and task, the training episodes' returns (the sampling policy) beside the
   deterministic evaluation's, medians over seeds (``training_return_lines``);
 - ``popgym_table``: the memory rows' summary table (median MMER and seconds per task, POPGym's normalised mean) and
-  AISPPO's wins, ties and losses against each row;
+  AISPPO's wins, ties and losses against each row; with ``done_when`` (``ours``, ``against``, ``at_least``, ``why``)
+  also a declared condition read from that table (``memory.done_when_lines``);
 - a declaration's ``rule_check`` (a function of ``rules.py``): the rule evaluated on the results so far;
 - ``aggregate`` (``ours``, ``against``, ``normalise_by``): over the tasks where every one of those rows has the same
   seeds, the IQM of scores normalised by the median final return of ``normalise_by`` on each task, with a stratified
@@ -36,7 +37,8 @@ from scipy.stats import trim_mean
 from .aggregates import LAST, choose_configuration, final_return, iqm, late_return, mmer, probability_of_improvement
 from .aggregates import stands_still
 from .figures import study_curves_figure
-from .memory import REFERENCE_POLICIES, POPGYM_TIE, memory_win_tie_loss, popgym_summary_lines, reference_policy_lines
+from .memory import REFERENCE_POLICIES, POPGYM_TIE, done_when_lines, memory_win_tie_loss, popgym_summary_lines
+from .memory import reference_policy_lines
 from .memory import reference_mmers, rerun_section, unlearnt_task_line
 from .records import STUDIES, Study, study_records
 from .rules import rule_check_lines
@@ -190,6 +192,13 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
     if outcomes:
         lines += ["", f"AISPPO against each row, on the tasks where both have every seed (a tie within {POPGYM_TIE}):", ""]
         lines += outcomes
+    done_when = study.report.get("done_when")
+    if done_when:
+        lines += ["", *paragraph(done_when["why"]), ""]
+        lines += done_when_lines(
+            medians, [task.env for task in study.tasks], done_when["ours"], list(done_when["against"]),
+            int(done_when["at_least"]), labels,
+        )  # fmt: skip
     unlearnt = unlearnt_task_line(medians, reference_mmers(REFERENCE_POLICIES))
     if unlearnt:
         lines += ["", *paragraph(unlearnt)]

@@ -58,5 +58,16 @@ report:
   popgym_table: true
   # The README's memory figure: every row's learning curves on the six test tasks.
   curves: true
+  # The memory issue's done-when, the part this table decides (the speed part is benchmarks/throughput.py's), read
+  # mechanically; declared on 2026-12-21, with RecurrentPPO's row at 1 seed of 3 and PPO's and 4 frames' incomplete.
+  done_when:
+    ours: ais_ppo
+    against: [ppo_lstm, ppo_frame_stack_16]
+    at_least: 4
+    why: >
+      The memory issue's done-when, read from this table (declared before RecurrentPPO's row was complete): AISPPO's
+      normalised mean at or above RecurrentPPO's and 16-frame PPO's, and ahead or tied (medians within 0.05) on at
+      least 4 of the 6 tasks against each; the speed condition (3x RecurrentPPO's) is measured side by side by
+      benchmarks/throughput.py (docs/performance.md), not here.
   # Time to result: memory_time_500k runs every row of two of these tasks again side by side on one day (this table's
   # jobs ran over several days); its figure and table replace the ones this study showed.
