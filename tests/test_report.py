@@ -633,8 +633,7 @@ def test_done_when_reads_the_mean_and_the_ahead_or_tied_count():
     }
     lines = memory.done_when_lines(medians, tasks, "ours", ["level"], at_least=2, labels={"level": "L"})
     assert lines[0] == (
-        "- vs L: normalised mean 0.033 vs 0.047; ahead or tied on 2 of the 3 tasks compared so far (needs 2 of 3): "
-        "**not met**"
+        "- vs L: normalised mean 0.033 vs 0.047; ahead or tied on 2 of the 3 tasks compared so far (needs 2 of 3): **not met**"
     )
     assert lines[-1] == "- the table's part of the done-when: **not met**"
     medians["popgym-C-v0"]["ours"] = -0.1  # now ahead on C as well, and on the mean
