@@ -155,7 +155,9 @@ class AISPPO(PPO):
 
     A GRU compresses the history (s_t, a_{t-1}) into the AIS z_t. Reward and next-state predictors on (z_t, a_t)
     train the GRU with the AIS loss ``λ (r̂ - r)² + (1 - λ) d(P̂, s_{t+1})²`` and its own (faster) Adam; actor and
-    critic on z_t are trained by PPO. Defaults are the paper's table "Hyperparameters".
+    critic on z_t are trained by PPO. Defaults are the paper's table "Hyperparameters" where it has a value and SB3's
+    PPO's otherwise (``gae_lambda``, ``vf_coef``, ``max_grad_norm``); its "Episode Length 2048", which its text calls
+    the longest episode, is read as the rollout length ``n_steps`` (the paper names no other).
 
     The paper's GRU-PPO baseline (same GRU, no AIS loss, PPO gradients through the GRU) is
     ``AISPPO(..., use_ais_loss=False)`` or ``sb3_ais.GRUPPO``.
