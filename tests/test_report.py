@@ -6,7 +6,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from tests.helpers import fake_result
@@ -345,34 +344,54 @@ def test_labels_and_colours_come_from_the_declarations_in_their_order():
     assert records.MAIN_FOLDERS == [ROOT / "benchmarks/results/learning", ROOT / "benchmarks/results/learning_300k"]
 
 
-def test_readme_table_matches_committed_results():
-    """Every number in the README's median table is the median that the committed job files give."""
-    main_table, records, aggregates = _reporting("main_table"), _reporting("records"), _reporting("aggregates")
-    runs, _ = main_table.load(records.MAIN_FOLDERS, main_table.declared_aliases())
-    readme = (ROOT / "README.md").read_text()
-    table = readme[readme.index("| env | budget |") :].split("\n\n")[0]  # the MuJoCo table
-    header, _, *rows = table.splitlines()
-    algos = {
-        "PPO (MLP)": "ppo",
-        "RecurrentPPO": "ppo_lstm",
-        "GRU-PPO": "gru_ppo",
-        "AISPPO": "ais_ppo",
-        "GRU-PPO, paper's config": "gru_ppo_paper",
-        "AISPPO, paper's config": "ais_ppo_paper",
-    }
-    columns = [algos[name.strip()] for name in header.strip("|").split("|")[2:]]
-    assert len(rows) >= 6
-    for row in rows:
-        env, budget, *cells = (cell.strip() for cell in row.strip("|").split("|"))
-        by_algo = runs[(env.split(" ")[0], int(budget.rstrip("k")) * 1000)]
-        for algo, cell in zip(columns, cells):
-            # "—": no such configuration (the paper's on a memory task); "running": not every seed has finished
-            if cell in ("not run", "—") or cell.startswith("running"):
-                assert algo not in by_algo, f"{env} {budget} {algo}: README says {cell}"
-                continue
-            # A cell starts with the rounded median ("**1360**", "−14", "500 (165 with VecNormalize)").
-            shown = float(cell.replace("**", "").replace("\u2212", "-").split(" ")[0])
-            assert shown == round(float(np.median(aggregates.final_returns(by_algo[algo])))), f"{env} {budget} {algo}"
+def test_readme_mujoco_table_is_the_fresh_studys_from_the_committed_results():
+    """The README's MuJoCo table is the fresh-seed study's, as report.py makes it from the job files, line for line."""
+    sections, records = _reporting("sections"), _reporting("records")
+    expected = sections.readme_return_table(records.STUDIES["mujoco_fresh"])
+    assert len(expected) == 2 + 6, expected  # header, rule, the six tasks
+    assert "\n".join(expected) in (ROOT / "README.md").read_text()
+
+
+MUJOCO_FRESH = """
+kind: study
+title: Fresh seeds
+description: Two rows, one of them on one task only.
+results: {results}
+seeds: [3, 4, 5]
+budget: 3000
+eval_freq: 1000
+eval_episodes: 2
+tasks:
+  A-v0:
+  B-v0:
+rows:
+  ppo: {{config: ppo, label: PPO with a long label}}
+  ais_ppo: {{config: ais_ppo, label: AISPPO, tasks: [A-v0]}}
+report:
+  readme_table: {{labels: {{ppo: PPO}}}}
+"""
+
+
+def test_readme_mujoco_table_marks_missing_seeds_jobs_and_tasks(tmp_path):
+    sections = _reporting("sections")
+    results = tmp_path / "results"
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0 * seed, env="A-v0")  # final returns 300.5, 400.5, 500.5
+    fake_result(results, "ais_ppo", 3, 1000.0, env="A-v0")
+    study = _study(tmp_path, MUJOCO_FRESH.format(results=results))
+    # The declared short name where there is one, else the row's label; "*": seeds missing; "—": not the row's task.
+    assert sections.readme_return_table(study) == [
+        "| task | PPO | AISPPO |",
+        "|---|---|---|",
+        "| A-v0 | 400 | 1000* |",
+        "| B-v0 | not run | — |",
+    ]
+    old = "# T\n\n## Results: MuJoCo (300k)\n\nDone: 0 of its 9 jobs.\n\n| task | old |\n|---|---|\n\n- After.\n"
+    new = sections.with_readme_mujoco_table(old, study)
+    table = "\n".join(sections.readme_return_table(study))
+    assert new == old.replace("0 of its 9", "4 of its 9").replace("| task | old |\n|---|---|", table)
+    with pytest.raises(ValueError, match="no table under"):
+        sections.with_readme_mujoco_table("# T\n\n## Results: memory tasks\n\n| task |\n", study)
 
 
 def test_readme_memory_table_is_the_test_studys_from_the_committed_results():

@@ -13,7 +13,7 @@ from .aggregates import LAST, late_return
 from .figures import block_name, panels, plot_env, save, save_single
 from .main_table import MAIN_ALGOS, MUJOCO_BUDGET, declared_aliases, load, mujoco_win_loss
 from .records import HERE, MAIN_FOLDERS, STUDIES, Study, has_jobs
-from .sections import paragraph, study_section, with_readme_memory_table
+from .sections import paragraph, study_section, with_readme_memory_table, with_readme_mujoco_table
 from .tables import command_lines, final_table, final_table_header
 
 # The order of the studies' sections in RESULTS.md (after the main table); a study not named here follows these.
@@ -91,7 +91,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--memory", type=Path, default=memory_study.results if memory_study else None, help="job files of the POPGym runs"
     )
     parser.add_argument("--novel", type=Path, default=_novel_folder(), help="job files of the memory study's NoVel tasks")
-    parser.add_argument("--readme", type=Path, default=None, help="also update this README's memory table (make report)")
+    parser.add_argument(
+        "--readme", type=Path, default=None, help="also update this README's memory and MuJoCo tables (make report)"
+    )
     return parser
 
 
@@ -180,6 +182,7 @@ def main() -> None:
     ]
     args.output.write_text("\n".join(text))
     if args.readme is not None:
-        args.readme.write_text(with_readme_memory_table(args.readme.read_text(), STUDIES["memory_test"]))
+        readme = with_readme_memory_table(args.readme.read_text(), STUDIES["memory_test"])
+        args.readme.write_text(with_readme_mujoco_table(readme, STUDIES["mujoco_fresh"]))
     print("\n".join(table))
     print(f"wrote {args.output} and {args.figures}/")

@@ -34,7 +34,16 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import trim_mean
 
-from .aggregates import LAST, choose_configuration, final_return, iqm, late_return, mmer, probability_of_improvement
+from .aggregates import (
+    LAST,
+    choose_configuration,
+    final_return,
+    final_returns,
+    iqm,
+    late_return,
+    mmer,
+    probability_of_improvement,
+)
 from .aggregates import stands_still
 from .figures import study_curves_figure
 from .memory import REFERENCE_POLICIES, POPGYM_TIE, done_when_lines, memory_win_tie_loss, popgym_summary_lines
@@ -226,6 +235,66 @@ def popgym_readme_table(study: Study, records: Records | None = None) -> list[st
     return _study_popgym_summary(study, records, seconds=False)[0]
 
 
+def readme_return_table(study: Study, records: Records | None = None) -> list[str]:
+    """
+    The README's table of a study whose tasks have returns on scales of their own (MuJoCo): per task, each row's
+    median final return over the seeds run so far; ``*``: fewer than the row's declared seeds, ``not run``: none yet,
+    ``—``: the row does not run on the task. Columns are named by ``report: {readme_table: {labels: {row: name}}}``
+    where given (the README's lines are short), else by the rows' labels.
+
+    :param study: the study
+    :param records: its rows' finished runs, if already read (None: ``study_records``)
+    :return: Markdown lines of the table
+    """
+    records = study_records(study)[0] if records is None else records
+    names = study.report.get("readme_table", {}).get("labels", {})
+    lines = [
+        "| task | " + " | ".join(names.get(row.name, row.label) for row in study.rows) + " |",
+        "|---|" + "---|" * len(study.rows),
+    ]
+    for task in study.tasks:
+        cells = []
+        for row in study.rows:
+            runs = records.get(row.name, {}).get(task.env, [])
+            if not row.shows(task.env):
+                cells.append("—")
+            elif not runs:
+                cells.append("not run")
+            else:
+                short = "*" if len(runs) < len(row.seeds_on(task.env, study.seeds)) else ""
+                cells.append(f"{np.median(final_returns(runs)):.0f}{short}")
+        lines.append(f"| {task.env} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def with_readme_table(readme: str, heading: str, study: Study, table: list[str], finished: int, declared: int) -> str:
+    """
+    ``readme`` with the first table after ``heading`` replaced by ``table`` and, in that section, its "N of its M
+    jobs" count by ``finished`` and ``declared``; the rest unchanged.
+
+    :param readme: the README's text
+    :param heading: the section's heading line, e.g. ``"## Results: memory tasks"`` (matched as a prefix)
+    :param study: the study the table is of (named in errors)
+    :param table: the new table's lines
+    :param finished: the study's finished jobs
+    :param declared: its declared jobs
+    :return: the new text
+    :raises ValueError: if the README has no such section or table, or the table is empty
+    """
+    start_of_section = readme.find(heading)
+    next_heading = readme.find("\n## ", start_of_section + 1) if start_of_section >= 0 else -1
+    section_end = len(readme) if next_heading < 0 else next_heading
+    start = readme.find("\n| task |", start_of_section, section_end) if start_of_section >= 0 else -1
+    if start < 0:
+        raise ValueError(f"the README has no table under a {heading!r} heading")
+    if not table:
+        raise ValueError(f"study {study.name} has no finished job: the README's table is left as it is")
+    end = readme.find("\n\n", start + 1, section_end)
+    end = section_end if end < 0 else end
+    section = re.sub(r"\d+ of its \d+ jobs", f"{finished} of its {declared} jobs", readme[start_of_section:start])
+    return readme[:start_of_section] + section + "\n" + "\n".join(table) + readme[end:]
+
+
 def with_readme_memory_table(readme: str, study: Study) -> str:
     """
     ``readme`` with its memory section's table (the first table after the ``## Results: memory tasks`` heading) and
@@ -236,21 +305,24 @@ def with_readme_memory_table(readme: str, study: Study) -> str:
     :return: the new text
     :raises ValueError: if the README has no such section or table
     """
-    heading = readme.find("## Results: memory tasks")
-    next_heading = readme.find("\n## ", heading + 1) if heading >= 0 else -1
-    section_end = len(readme) if next_heading < 0 else next_heading
-    start = readme.find("\n| task |", heading, section_end) if heading >= 0 else -1
-    if start < 0:
-        raise ValueError("the README has no table under a '## Results: memory tasks' heading")
-    end = readme.find("\n\n", start + 1, section_end)
-    end = section_end if end < 0 else end
     records, finished, declared = study_records(study)
     table = popgym_readme_table(study, records)
-    if not table:
-        raise ValueError(f"study {study.name} has no finished POPGym job: the README's table is left as it is")
-    section = readme[heading:start]
-    section = re.sub(r"\d+ of its \d+ jobs", f"{finished} of its {declared} jobs", section)
-    return readme[:heading] + section + "\n" + "\n".join(table) + readme[end:]
+    return with_readme_table(readme, "## Results: memory tasks", study, table, finished, declared)
+
+
+def with_readme_mujoco_table(readme: str, study: Study) -> str:
+    """
+    ``readme`` with its MuJoCo section's table (the first after the ``## Results: MuJoCo`` heading) and its "N of
+    its M jobs" count replaced by ``study``'s (``readme_return_table``), the rest unchanged.
+
+    :param readme: the README's text
+    :param study: the fresh-seed MuJoCo study
+    :return: the new text
+    :raises ValueError: if the README has no such section or table
+    """
+    records, finished, declared = study_records(study)
+    table = readme_return_table(study, records) if finished else []
+    return with_readme_table(readme, "## Results: MuJoCo", study, table, finished, declared)
 
 
 def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
