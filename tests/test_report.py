@@ -570,12 +570,17 @@ def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(t
             path = folder / f"{algo}__popgym-A-v0__0.json"
             record = json.loads(path.read_text()) | {"wall_seconds": wall, "commit": folder.name}
             if folder is rerun:
-                record["machine"] = {"date": "2026-12-17"}
+                record["machine"] = {"date": "2026-12-17", "cpu": "CPU A"}
+            elif algo == "ais_ppo":
+                record["machine"] = {"cpu": "CPU B"}  # the other job ran on another CPU kind: the table says so
             path.write_text(json.dumps(record))
     lines = report.rerun_section(rerun, study)
     assert len(lines) == 4, lines  # header, separator, the two rows with a first run, slowest rerun first
     assert lines[2] == "| popgym-A-v0 | RecurrentPPO (LSTM) | 0 | yes | 40 (study) | 20 (rerun, 2026-12-17) | 2.00 | 1.00 |"
-    assert lines[3].startswith("| popgym-A-v0 | AISPPO (shipped defaults) | 0 | **no** | 12 (study) | 5 (rerun, 2026-12-17)")
+    assert lines[3].startswith(
+        "| popgym-A-v0 | AISPPO (shipped defaults) | 0 | **no** (CPUs differ: CPU B / CPU A) | 12 (study) | 5 (rerun, "
+        "2026-12-17)"
+    )
     assert lines[3].endswith("| 2.40 | 0.25 |")
     assert report.rerun_section(tmp_path / "nothing", study) == []
 
@@ -635,8 +640,10 @@ def test_stand_still_reading_says_when_a_task_cannot_separate_its_rows():
 def test_a_rerun_study_shows_each_job_beside_its_twin_with_its_own_labels():
     sections, records = _reporting("sections"), _reporting("records")
     lines = sections.study_section(records.STUDIES["memory_time_500k"])
-    # RecurrentPPO's code path did not change between the two commits: the committed twin has the same returns.
+    # RecurrentPPO's code path did not change between the two commits: on the same CPU kind the committed twin has the
+    # same returns; its CountRecallMedium twin ran on another CPU kind, and the table says so.
     assert any(line.startswith("| popgym-RepeatPreviousMedium-v0 | RecurrentPPO | 10 | yes |") for line in lines)
+    assert any(line.startswith("| popgym-CountRecallMedium-v0 | RecurrentPPO | 10 | **no** (CPUs differ:") for line in lines)
     assert any(line.startswith("| popgym-CountRecallMedium-v0 | AISPPO (memory default) | 10 |") for line in lines)
 
 

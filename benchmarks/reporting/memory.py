@@ -355,8 +355,9 @@ def memory_section(
 
 def rerun_section(folder: Path, study_folder: Path, labels: dict[str, str] | None = None) -> list[str]:
     """
-    Jobs of a study run again on a later day: whether each gives the same evaluation returns as the committed job and
-    how its wall time changed, then every rerun's time against the slowest rerun's (one day's jobs side by side).
+    Jobs of a study run again on a later day: whether each gives the same evaluation returns as the committed job (and,
+    where the two ran on different CPUs, which), how its wall time changed, then every rerun's time against the
+    slowest rerun's (one day's jobs side by side).
 
     :param folder: job files of the reruns
     :param study_folder: the study's job files (the same algo, env and seed)
@@ -379,6 +380,9 @@ def rerun_section(folder: Path, study_folder: Path, labels: dict[str, str] | Non
     ]
     for first, again in pairs:
         same = "yes" if first["returns"] == again["returns"] else "**no**"
+        cpus = [job.get("machine", {}).get("cpu") for job in (first, again)]
+        if None not in cpus and cpus[0] != cpus[1]:
+            same += f" (CPUs differ: {cpus[0]} / {cpus[1]})"  # float kernels, hence rounding, follow the CPU
         date = again.get("machine", {}).get("date", "?")
         lines.append(
             f"| {again['env']} | {label(again['algo'], labels)} | {again['seed']} | {same} | {first['wall_seconds']:.0f} "

@@ -54,4 +54,6 @@ outcome: >
   PPO, the frame stacks and RecurrentPPO repeat their test-table returns exactly; AISPPO's and GRU-PPO's differ (AISPPO
   on CountRecallMedium -0.53 here, -0.71 in the test table), so one configuration spreads under rounding alone as much
   as rows differ. Seconds of the same code changed with the day: 16 frames on RepeatPreviousMedium 294 s (2026-12-17)
-  against 156 s here.
+  against 156 s here. Added 2026-12-21: RecurrentPPO's CountRecallMedium test job, run that day on another CPU kind
+  (family 25 model 17; every twin above ran on model 1), differs from its twin here from the second evaluation (MMER
+  -0.56 against -0.51); rerun on the new CPU it repeats itself exactly (docs/findings.md, "Time").
