@@ -47,8 +47,7 @@ from .aggregates import (
 from .aggregates import stands_still
 from .figures import study_curves_figure
 from .memory import REFERENCE_POLICIES, POPGYM_TIE, done_when_lines, memory_win_tie_loss, popgym_summary_lines
-from .memory import reference_policy_lines
-from .memory import reference_mmers, rerun_section, unlearnt_task_line
+from .memory import reference_mmers, reference_policy_lines, rerun_section, unlearnt_task_line
 from .records import STUDIES, Study, study_records
 from .rules import rule_check_lines
 from .time_to_result import job_days_line, time_figure, time_lines
