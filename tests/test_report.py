@@ -390,6 +390,8 @@ def test_readme_mujoco_table_marks_missing_seeds_jobs_and_tasks(tmp_path):
     new = sections.with_readme_mujoco_table(old, study)
     table = "\n".join(sections.readme_return_table(study))
     assert new == old.replace("0 of its 9", "4 of its 9").replace("| task | old |\n|---|---|", table)
+    wrapped = old.replace("0 of its 9", "0 of its\n9")  # the README wraps its lines at 120 characters
+    assert sections.with_readme_mujoco_table(wrapped, study) == new.replace("4 of its 9", "4 of its\n9")
     with pytest.raises(ValueError, match="no table under"):
         sections.with_readme_mujoco_table("# T\n\n## Results: memory tasks\n\n| task |\n", study)
 

@@ -290,7 +290,10 @@ def with_readme_table(readme: str, heading: str, study: Study, table: list[str],
         raise ValueError(f"study {study.name} has no finished job: the README's table is left as it is")
     end = readme.find("\n\n", start + 1, section_end)
     end = section_end if end < 0 else end
-    section = re.sub(r"\d+ of its \d+ jobs", f"{finished} of its {declared} jobs", readme[start_of_section:start])
+    # The count may be wrapped over two lines (the README's 120-character limit): keep the whitespace as it is.
+    section = re.sub(
+        r"\d+( of its\s+)\d+ jobs", lambda match: f"{finished}{match.group(1)}{declared} jobs", readme[start_of_section:start]
+    )
     return readme[:start_of_section] + section + "\n" + "\n".join(table) + readme[end:]
 
 
