@@ -649,6 +649,22 @@ def test_a_rerun_study_shows_each_job_beside_its_twin_with_its_own_labels():
     assert any(line.startswith("| popgym-CountRecallMedium-v0 | AISPPO (memory default) | 10 |") for line in lines)
 
 
+def test_medians_compare_with_popgyms_tie_and_a_relative_one_elsewhere():
+    memory = _reporting("memory")
+    # POPGym: a tie within 0.05 either way; NoVel returns: within 5% of the other row's median.
+    assert [memory.compare_medians("popgym-A-v0", ours, 0.5) for ours in (0.56, 0.54, 0.46, 0.44)] == [
+        "wins",
+        "ties",
+        "ties",
+        "losses",
+    ]
+    assert [memory.compare_medians("CartPoleNoVel-v1", ours, -400.0) for ours in (-370.0, -390.0, -430.0)] == [
+        "wins",
+        "ties",
+        "losses",
+    ]
+
+
 def test_done_when_reads_the_mean_and_the_ahead_or_tied_count():
     memory = _reporting("memory")
     tasks = ["popgym-A-v0", "popgym-B-v0", "popgym-C-v0"]

@@ -110,6 +110,20 @@ def popgym_summary_lines(
     return lines, medians
 
 
+def compare_medians(env: str, ours: float, theirs: float) -> str:
+    """
+    ``"wins"``, ``"ties"`` or ``"losses"`` for one median against another's on ``env``: a tie within ``POPGYM_TIE`` on
+    a POPGym task (its returns lie in about [-1, 1]), within 5% of the other row's median elsewhere (NoVel returns).
+
+    :param env: the task
+    :param ours: our row's median
+    :param theirs: the other row's median
+    :return: the outcome, named as the report's lines name it
+    """
+    tie = POPGYM_TIE if env.startswith("popgym-") else 0.05 * abs(theirs)
+    return "ties" if abs(ours - theirs) <= tie else "wins" if ours > theirs else "losses"
+
+
 def memory_win_tie_loss(
     medians: dict[str, dict[str, float]], envs: list[str], rows: list[str], labels: dict[str, str] | None = None
 ) -> list[str]:
@@ -130,9 +144,7 @@ def memory_win_tie_loss(
             if "ais_ppo" not in medians[env] or baseline not in medians[env]:
                 continue
             ours, theirs = medians[env]["ais_ppo"], medians[env][baseline]
-            tie = POPGYM_TIE if env.startswith("popgym-") else 0.05 * abs(theirs)
-            key = "ties" if abs(ours - theirs) <= tie else "wins" if ours > theirs else "losses"
-            outcome[key].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
+            outcome[compare_medians(env, ours, theirs)].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
         if any(outcome.values()):
             lines.append(
                 f"- vs {label(baseline, labels)}: "
@@ -151,7 +163,7 @@ def done_when_lines(
 ) -> list[str]:
     """
     A declared done-when read from the table: ``ours``'s POPGym normalised mean at or above each row of ``against``,
-    and ahead or tied (medians within ``POPGYM_TIE``) on at least ``at_least`` of ``tasks``. Open until both rows have
+    and ahead or tied (``compare_medians``) on at least ``at_least`` of ``tasks``. Open until both rows have
     every seed on every task (a row short of seeds on a task has no median there, ``complete_rows``).
 
     :param medians: env -> algo -> median MMER of the rows compared there
@@ -167,7 +179,7 @@ def done_when_lines(
     lines, verdicts = [], []
     for row in against:
         compared = [env for env in tasks if ours in medians.get(env, {}) and row in medians.get(env, {})]
-        level = [env for env in compared if medians[env][ours] >= medians[env][row] - POPGYM_TIE]
+        level = [env for env in compared if compare_medians(env, medians[env][ours], medians[env][row]) != "losses"]
         if ours in means and row in means:
             met = means[ours] >= means[row] and len(level) >= at_least
             verdicts.append(met)
