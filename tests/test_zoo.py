@@ -27,6 +27,9 @@ def test_default_config_is_added_only_for_our_algorithms():
     assert with_default_config(["--algo=gru_ppo"])[-1] == str(HYPERPARAMS_DIR / "gru_ppo.yml")
     assert with_default_config(["--algo", "ais_ppo", "-conf", "mine.yml"]) == ["--algo", "ais_ppo", "-conf", "mine.yml"]
     assert with_default_config(["--algo", "ppo"]) == ["--algo", "ppo"]
+    # Every form rl_zoo3's parser takes for the user's own file keeps it (the last --conf-file given would win).
+    for given in (["-conf=mine.yml"], ["--conf", "mine.yml"], ["--conf-file=mine.yml"], ["--conf-f", "mine.yml"]):
+        assert with_default_config(["--algo", "ais_ppo", *given]) == ["--algo", "ais_ppo", *given]
 
 
 @pytest.mark.parametrize("algo", ["ais_ppo", "gru_ppo", "ais_ppo_paper", "gru_ppo_paper"])

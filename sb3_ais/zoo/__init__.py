@@ -5,6 +5,7 @@ POPGym id without an entry of its own the config file's shared memory entry (``p
 for the tasks with continuous actions).
 """
 
+import argparse
 import contextlib
 import importlib.util
 from collections.abc import Iterator
@@ -211,15 +212,22 @@ def register_with_zoo() -> None:
     manager._preprocess_schedules = staticmethod(preprocess_with_ais)  # type: ignore[method-assign]
 
 
-def _flag_value(argv: list[str], flag: str) -> str | None:
-    """The value given to ``flag`` (``--flag VALUE`` or ``--flag=VALUE``; the last one wins, as in argparse)."""
-    value = None
-    for i, arg in enumerate(argv):
-        if arg == flag and i + 1 < len(argv):
-            value = argv[i + 1]
-        elif arg.startswith(f"{flag}="):
-            value = arg.split("=", 1)[1]
-    return value
+def zoo_flags(argv: list[str]) -> argparse.Namespace:
+    """
+    The rl_zoo3 flags sb3-ais reads (``algo``, ``env``, ``conf_file``, ``gym_packages``), parsed as rl_zoo3's own
+    parser parses them: ``--flag VALUE``, ``--flag=VALUE``, ``-conf=VALUE``, an unambiguous prefix such as ``--conf``,
+    the last one winning. Every other argument is left to rl_zoo3.
+
+    :param argv: rl_zoo3 train or enjoy arguments
+    :return: the four values, None where not given
+    """
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo")
+    parser.add_argument("--env")
+    parser.add_argument("-conf", "--conf-file", dest="conf_file")
+    parser.add_argument("--gym-packages", nargs="+")
+    flags, _ = parser.parse_known_args(argv)
+    return flags
 
 
 def with_default_config(argv: list[str]) -> list[str]:
@@ -230,10 +238,9 @@ def with_default_config(argv: list[str]) -> list[str]:
     :param argv: rl_zoo3 train arguments
     :return: the arguments, possibly with the config file added
     """
-    algo = _flag_value(argv, "--algo")
-    has_config = any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
-    if algo in ZOO_ALGOS and not has_config:
-        return [*argv, "--conf-file", str(HYPERPARAMS_DIR / f"{algo}.yml")]
+    flags = zoo_flags(argv)
+    if flags.algo in ZOO_ALGOS and flags.conf_file is None:
+        return [*argv, "--conf-file", str(HYPERPARAMS_DIR / f"{flags.algo}.yml")]
     return list(argv)
 
 
@@ -245,11 +252,12 @@ def with_gym_packages(argv: list[str]) -> list[str]:
     :param argv: rl_zoo3 train or enjoy arguments
     :return: the arguments, possibly with the package added
     """
-    env = _flag_value(argv, "--env")
+    flags = zoo_flags(argv)
+    env = flags.env
     if env is None or not env.startswith("popgym-"):
         return list(argv)
     if importlib.util.find_spec("popgym") is None:
         raise SystemExit(f"--env {env} is a POPGym task, and POPGym is not installed: pip install 'sb3-ais[memory]'")
-    if any(arg == "--gym-packages" or arg.startswith("--gym-packages=") for arg in argv):
+    if flags.gym_packages is not None:
         return list(argv)
     return [*argv, "--gym-packages", "popgym"]

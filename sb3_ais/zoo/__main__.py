@@ -26,8 +26,7 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(2)
     command, rest = args[0], args[1:]
 
-    from sb3_ais.zoo import _flag_value, register_with_zoo, use_memory_entry_for_any_env
-    from sb3_ais.zoo import with_default_config, with_gym_packages
+    from sb3_ais.zoo import register_with_zoo, use_memory_entry_for_any_env, with_default_config, with_gym_packages, zoo_flags
 
     register_with_zoo()
     if MEMORY_ENTRY_FLAG in rest and command != "train":
@@ -37,7 +36,7 @@ def main(argv: list[str] | None = None) -> None:
 
         memory_entry = MEMORY_ENTRY_FLAG in rest
         rest = with_default_config(with_gym_packages([arg for arg in rest if arg != MEMORY_ENTRY_FLAG]))
-        config = _flag_value(rest, "--conf-file") or _flag_value(rest, "-conf")
+        config = zoo_flags(rest).conf_file
         if memory_entry and not (config or "").endswith((".yml", ".yaml")):
             raise SystemExit(f"{MEMORY_ENTRY_FLAG} reads the shared entry of a yaml config file (--conf-file), got {config!r}")
         use_memory_entry_for_any_env(memory_entry)
