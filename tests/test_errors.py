@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from sb3_ais import AISPPO, NonFiniteLossError
+from sb3_ais import AISPPO, GRUPPO, NonFiniteLossError
 from tests.conftest import FAST
 from tests.helpers import NaNRewardEnv, SpaceEnv
 
@@ -17,13 +17,24 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(ais_learning_rate=lambda _: 0.0), "ais_learning_rate"),
         (dict(ais_learning_rate="lin_0.001"), "ais_learning_rate must be a float or a schedule"),
         (dict(ais_ipm="wasserstein"), "ais_ipm"),
-        (dict(ais_kernel_bandwidth=0.0), "ais_kernel_bandwidth"),
-        (dict(ais_mmd_samples=1), "ais_mmd_samples"),
-        (dict(ais_mixture_components=0), "ais_mixture_components"),
+        (dict(ais_ipm="mmd_gaussian", ais_kernel_bandwidth=0.0), "ais_kernel_bandwidth must be"),
+        (dict(ais_ipm="mmd_laplace", ais_kernel_bandwidth=float("inf")), "ais_kernel_bandwidth must be"),
+        (dict(ais_ipm="mmd_laplace", ais_kernel_bandwidth=True), "ais_kernel_bandwidth must be"),
+        (dict(ais_ipm="mmd_gaussian", ais_mmd_samples=1), "ais_mmd_samples must be"),
+        (dict(ais_ipm="mmd_gaussian", ais_mmd_samples=2.5), "ais_mmd_samples must be an int"),
+        (dict(ais_ipm="kl_mixture", ais_mixture_components=0), "ais_mixture_components must be"),
+        (dict(ais_mixture_components=3), "ais_mixture_components is read only by ais_ipm kl_mixture, not by 'mmd_energy'"),
+        (dict(ais_mmd_samples=4), "ais_mmd_samples is read only by ais_ipm mmd_gaussian or mmd_laplace"),
+        (dict(ais_lambda="0.3"), "ais_lambda must be a float"),
+        (dict(ais_target_tau=None), "ais_target_tau must be a float"),
+        (dict(ais_batch_size=0), "ais_batch_size must be an int >= 1 or None, got 0"),
+        (dict(n_epochs=0), "n_epochs must be an int >= 1, got 0"),
+        (dict(batch_size=16.0), "batch_size must be an int"),
+        (dict(use_ais_loss=False, ais_lambda=0.5, ais_n_epochs=3), r"\['ais_n_epochs', 'ais_lambda'\] have no effect"),
         (dict(sequence_length=0), "sequence_length"),
         (dict(batch_size=4, sequence_length=8), "batch_size"),
         (dict(ais_batch_size=4, sequence_length=8), "ais_batch_size"),
-        (dict(ais_kernel_bandwidth="mean"), "ais_kernel_bandwidth"),
+        (dict(ais_ipm="mmd_gaussian", ais_kernel_bandwidth="mean"), "ais_kernel_bandwidth must be"),
         (dict(ais_max_grad_norm=0.0), "ais_max_grad_norm"),
         (dict(ais_n_epochs=0), "ais_n_epochs"),
         (dict(sequence_start_states="fresh"), "sequence_start_states"),
@@ -41,6 +52,27 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
 def test_bad_parameters_raise_value_error(kwargs, message):
     with pytest.raises(ValueError, match=message):
         AISPPO("AISGRUPolicy", "Pendulum-v1", **{**FAST, **kwargs})
+
+
+def test_numpy_numbers_are_numbers():
+    # A value read from a numpy array (e.g. a sweep's grid) is as good as a Python float or int.
+    model = AISPPO(
+        "AISGRUPolicy",
+        "Pendulum-v1",
+        **{**FAST, "n_epochs": np.int64(2)},
+        learning_rate=np.float32(3e-4),
+        ais_lambda=np.float64(0.5),
+        ais_ipm="mmd_gaussian",
+        ais_kernel_bandwidth=np.float32(2.0),
+    )
+    assert model.ais_lambda == 0.5 and model.n_epochs == 2
+
+
+def test_gru_ppo_refuses_the_ais_loss_and_its_parameters():
+    with pytest.raises(ValueError, match="for the AIS loss use AISPPO"):
+        GRUPPO("AISGRUPolicy", "Pendulum-v1", use_ais_loss=True, **FAST)
+    with pytest.raises(ValueError, match=r"\['ais_learning_rate'\] have no effect without the AIS loss"):
+        GRUPPO("AISGRUPolicy", "Pendulum-v1", ais_learning_rate=1e-3, **FAST)
 
 
 def test_unsupported_spaces_raise_value_error():

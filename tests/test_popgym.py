@@ -18,6 +18,7 @@ from sb3_ais.common.wrappers import (
     OneHotObservation,
     VecMultiDiscreteObservation,
     popgym_observation,
+    tuple_observations_to_multidiscrete,
 )
 from sb3_ais.zoo import MEMORY_ENTRY, MEMORY_ENTRY_BOX_ACTIONS, HYPERPARAMS_DIR, with_gym_packages, with_memory_entry
 from tests.conftest import FAST
@@ -111,6 +112,27 @@ def test_a_tuple_with_a_box_inside_is_refused_with_the_wrapper_to_use():
     env = SpaceEnv(spaces.Tuple((spaces.Box(-1, 1, (2,)), spaces.Discrete(3))), spaces.Discrete(2))
     with pytest.raises(ValueError, match=r"Tuple\(Box.*gymnasium.wrappers.FlattenObservation"):
         AISPPO("AISGRUPolicy", env, **FAST)
+
+
+def test_tuple_observations_outside_their_space_are_refused_naming_the_component():
+    space = spaces.Tuple((spaces.Discrete(2), spaces.Discrete(4)))
+    assert tuple_observations_to_multidiscrete(space, (1, 3)).tolist() == [1, 3]
+    assert tuple_observations_to_multidiscrete(space, (np.array([0, 1]), np.array([3, 2]))).tolist() == [[0, 3], [1, 2]]
+    with pytest.raises(ValueError, match=r"component 1 is 7, must be in \[0, 4\)"):
+        tuple_observations_to_multidiscrete(space, (1, 7))
+    with pytest.raises(ValueError, match=r"component 0 is -1, must be in \[0, 2\)"):
+        tuple_observations_to_multidiscrete(space, (np.array([0, -1]), np.array([3, 2])))
+
+
+def test_discrete_spaces_whose_values_do_not_start_at_zero_are_refused():
+    # SB3's one-hot encoding reads the values 0..n-1: a space from 1 would put its last value out of range.
+    shifted = spaces.Tuple((spaces.Discrete(2), spaces.MultiDiscrete([3], start=[2])))
+    with pytest.raises(ValueError, match=r"MultiDiscrete spaces must start at 0, got start=\[2\]"):
+        MultiDiscreteObservation(SpaceEnv(shifted, spaces.Discrete(2)))
+    with pytest.raises(ValueError, match="MultiDiscrete spaces must start at 0"):
+        AISPPO("AISGRUPolicy", SpaceEnv(shifted, spaces.Discrete(2)), **FAST)
+    with pytest.raises(ValueError, match="observation_space: Discrete spaces must start at 0, got start=1"):
+        AISPPO("AISGRUPolicy", SpaceEnv(spaces.Discrete(3, start=1), spaces.Discrete(2)), **FAST)
 
 
 def test_vec_multidiscrete_observation_encodes_terminal_observations_too():

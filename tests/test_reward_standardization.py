@@ -70,5 +70,5 @@ def test_a_non_boolean_or_a_model_without_the_ais_loss_is_refused():
     with pytest.raises(ValueError, match="ais_standardize_rewards must be True or False, got 'yes'"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_standardize_rewards="yes", **FAST)
     fast = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, detach_ais=False)}
-    with pytest.raises(ValueError, match="ais_standardize_rewards=True needs the AIS loss"):
+    with pytest.raises(ValueError, match=r"\['ais_standardize_rewards'\] have no effect without the AIS loss"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_standardize_rewards=True, use_ais_loss=False, **fast)

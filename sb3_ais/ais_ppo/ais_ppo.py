@@ -1,5 +1,7 @@
 """PPO with an approximate-information-state (AIS) history compressor trained by its own loss and optimiser."""
 
+import inspect
+import numbers
 import warnings
 from typing import Any, ClassVar, NamedTuple, TypeVar
 
@@ -31,7 +33,12 @@ from sb3_ais.common.gru_gradients import TapedGRUPass, gru_weight_gradients
 from sb3_ais.common.ipm import IPM_NAMES, KERNELS, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
 from sb3_ais.common.policies import NEXT_STATE_TARGETS, AISActorCriticPolicy
 from sb3_ais.common.sequences import scatter_to_sequences
-from sb3_ais.common.wrappers import VecMultiDiscreteObservation, is_discrete_space, tuple_observations_to_multidiscrete
+from sb3_ais.common.wrappers import (
+    VecMultiDiscreteObservation,
+    discrete_sizes,
+    is_discrete_space,
+    tuple_observations_to_multidiscrete,
+)
 
 SelfAISPPO = TypeVar("SelfAISPPO", bound="AISPPO")
 
@@ -77,12 +84,35 @@ class NonFiniteLossError(RuntimeError):
     """Raised when the PPO or the AIS loss becomes NaN or infinite during training."""
 
 
+# The AIS parameters that only some IPMs read, and which: a value given for another IPM would have no effect.
+IPM_SPECIFIC_PARAMETERS = {
+    "ais_kernel_bandwidth": ("mmd_gaussian", "mmd_laplace"),
+    "ais_mmd_samples": ("mmd_gaussian", "mmd_laplace"),
+    "ais_mixture_components": ("kl_mixture",),
+}
+# The parameters that only the AIS loss reads (without it, use_ais_loss=False, they have no effect).
+AIS_LOSS_PARAMETERS = (
+    *("ais_learning_rate", "ais_max_grad_norm", "ais_batch_size", "ais_n_epochs", "ais_lambda", "ais_ipm"),
+    *IPM_SPECIFIC_PARAMETERS,
+    *("ais_next_state_target", "ais_target_tau", "ais_standardize_rewards"),
+)
+
+
+def _is_real(value: Any) -> bool:
+    # numbers.Real takes numpy's floats and ints too; a bool is an int to Python, never a rate or a size here.
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
 def _check_positive_rate(name: str, value: float | Schedule) -> None:
-    if not callable(value) and not isinstance(value, (int, float)):
+    if not callable(value) and not _is_real(value):
         raise ValueError(f"{name} must be a float or a schedule (callable of the remaining progress), got {value!r}")
     initial = value(1.0) if callable(value) else value
-    if not np.isfinite(initial) or initial <= 0:
-        raise ValueError(f"{name} must be positive, got {initial} (initial value)")
+    if not _is_real(initial) or not np.isfinite(initial) or initial <= 0:
+        raise ValueError(f"{name} must be positive, got {initial!r} (initial value)")
 
 
 def _check_ais_parameters(
@@ -97,20 +127,42 @@ def _check_ais_parameters(
 ) -> None:
     if ais_next_state_target not in NEXT_STATE_TARGETS:
         raise ValueError(f"ais_next_state_target must be one of {NEXT_STATE_TARGETS}, got {ais_next_state_target!r}")
-    if not 0.0 < ais_target_tau <= 1.0:
-        raise ValueError(f"ais_target_tau must be in (0, 1], got {ais_target_tau}")
-    if not 0.0 <= ais_lambda <= 1.0:
-        raise ValueError(f"ais_lambda must be in [0, 1], got {ais_lambda}")
+    if not (_is_real(ais_target_tau) and 0.0 < ais_target_tau <= 1.0):
+        raise ValueError(f"ais_target_tau must be a float in (0, 1], got {ais_target_tau!r}")
+    if not (_is_real(ais_lambda) and 0.0 <= ais_lambda <= 1.0):
+        raise ValueError(f"ais_lambda must be a float in [0, 1], got {ais_lambda!r}")
     if ais_ipm not in IPM_NAMES:
         raise ValueError(f"ais_ipm must be one of {IPM_NAMES}, got {ais_ipm!r}")
-    if ais_kernel_bandwidth != "median" and not (isinstance(ais_kernel_bandwidth, (int, float)) and ais_kernel_bandwidth > 0):
-        raise ValueError(f"ais_kernel_bandwidth must be a positive float or 'median', got {ais_kernel_bandwidth!r}")
-    if ais_max_grad_norm is not None and not ais_max_grad_norm > 0:
-        raise ValueError(f"ais_max_grad_norm must be positive or None, got {ais_max_grad_norm}")
-    if ais_mmd_samples < 2:
-        raise ValueError(f"ais_mmd_samples must be >= 2 (unbiased MMD estimate), got {ais_mmd_samples}")
-    if ais_mixture_components < 1:
-        raise ValueError(f"ais_mixture_components must be >= 1, got {ais_mixture_components}")
+    bandwidth_ok = _is_real(ais_kernel_bandwidth) and np.isfinite(ais_kernel_bandwidth) and ais_kernel_bandwidth > 0
+    if ais_kernel_bandwidth != "median" and not bandwidth_ok:
+        raise ValueError(f"ais_kernel_bandwidth must be a positive finite float or 'median', got {ais_kernel_bandwidth!r}")
+    if ais_max_grad_norm is not None and not (_is_real(ais_max_grad_norm) and ais_max_grad_norm > 0):
+        raise ValueError(f"ais_max_grad_norm must be a positive float or None, got {ais_max_grad_norm!r}")
+    if not (_is_int(ais_mmd_samples) and ais_mmd_samples >= 2):
+        raise ValueError(f"ais_mmd_samples must be an int >= 2 (unbiased MMD estimate), got {ais_mmd_samples!r}")
+    if not (_is_int(ais_mixture_components) and ais_mixture_components >= 1):
+        raise ValueError(f"ais_mixture_components must be an int >= 1, got {ais_mixture_components!r}")
+
+
+def _check_counts(batch_size: int, n_epochs: int, ais_batch_size: int | None, ais_n_epochs: int | None) -> None:
+    for name, value, optional in (
+        ("batch_size", batch_size, False),
+        ("n_epochs", n_epochs, False),
+        ("ais_batch_size", ais_batch_size, True),
+        ("ais_n_epochs", ais_n_epochs, True),
+    ):
+        if (value is not None or not optional) and not (_is_int(value) and value >= 1):
+            raise ValueError(f"{name} must be an int >= 1{' or None' if optional else ''}, got {value!r}")
+
+
+def _check_parameters_are_read(given: dict[str, Any], use_ais_loss: bool, ais_ipm: str) -> None:
+    # A parameter set to something other than its default that nothing reads is a mistake to report, not to ignore.
+    unread = [name for name in AIS_LOSS_PARAMETERS if name in given] if not use_ais_loss else []
+    if unread:
+        raise ValueError(f"{unread} have no effect without the AIS loss (use_ais_loss=False, GRU-PPO): leave them out")
+    for name, ipms in IPM_SPECIFIC_PARAMETERS.items():
+        if name in given and ais_ipm not in ipms:
+            raise ValueError(f"{name} is read only by ais_ipm {' or '.join(ipms)}, not by {ais_ipm!r}: leave it out")
 
 
 def _check_minibatch_parameters(
@@ -127,20 +179,19 @@ def _check_minibatch_parameters(
         raise ValueError(f"sequence_length must be >= 1, got {sequence_length}")
     if sequence_start_states not in SEQUENCE_START_STATES:
         raise ValueError(f"sequence_start_states must be one of {SEQUENCE_START_STATES}, got {sequence_start_states!r}")
-    if ais_n_epochs is not None and ais_n_epochs < 1:
-        raise ValueError(f"ais_n_epochs must be >= 1, got {ais_n_epochs}")
+    ais_batch_size = batch_size if ais_batch_size is None else ais_batch_size
     # PPO's minibatches are sequences (for backpropagation into the GRU) unless the AIS is detached from PPO.
     if not detach_ais and batch_size < sequence_length:
         raise ValueError(
             f"batch_size ({batch_size}) must be >= sequence_length ({sequence_length}): with PPO gradients "
             "into the GRU, PPO's minibatches hold whole sequences"
         )
-    if use_ais_loss and (ais_batch_size or batch_size) < sequence_length:
+    if use_ais_loss and ais_batch_size < sequence_length:
         raise ValueError(
-            f"the AIS minibatch size ({ais_batch_size or batch_size}: ais_batch_size, by default batch_size) must be "
+            f"the AIS minibatch size ({ais_batch_size}: ais_batch_size, by default batch_size) must be "
             f">= sequence_length ({sequence_length}): AIS minibatches hold whole sequences"
         )
-    separate = ais_batch_size not in (None, batch_size) or ais_n_epochs not in (None, n_epochs)
+    separate = ais_batch_size != batch_size or ais_n_epochs not in (None, n_epochs)
     if not detach_ais and use_ais_loss and separate:
         raise ValueError(
             "with detach_ais=False both losses share one GRU pass per minibatch: ais_batch_size and ais_n_epochs "
@@ -288,20 +339,27 @@ class AISPPO(PPO):
         _init_setup_model: bool = True,
     ):
         # Checks that need no environment come first, so a wrong value fails before any env is built.
+        arguments = locals()
+        given = {name: arguments[name] for name in AIS_LOSS_PARAMETERS if arguments[name] != _AIS_DEFAULTS[name]}
+        _check_parameters_are_read(given, use_ais_loss, ais_ipm)
+        _check_counts(batch_size, n_epochs, ais_batch_size, ais_n_epochs)
         _check_positive_rate("learning_rate", learning_rate)
         _check_positive_rate("ais_learning_rate", ais_learning_rate)
+        # SB3's schedules take Python floats only: a numpy number (a sweep's grid value) becomes one.
+        learning_rate, ais_learning_rate, clip_range, clip_range_vf = (
+            float(value) if _is_real(value) else value
+            for value in (learning_rate, ais_learning_rate, clip_range, clip_range_vf)
+        )
         _check_ais_parameters(
             ais_lambda, ais_ipm, ais_kernel_bandwidth, ais_max_grad_norm, ais_mmd_samples, ais_mixture_components,
             ais_next_state_target, ais_target_tau,
         )  # fmt: skip
         if not isinstance(ais_standardize_rewards, bool):
             raise ValueError(f"ais_standardize_rewards must be True or False, got {ais_standardize_rewards!r}")
-        if ais_standardize_rewards and not use_ais_loss:
-            raise ValueError("ais_standardize_rewards=True needs the AIS loss (use_ais_loss=False has no reward head)")
         policy_kwargs = dict(policy_kwargs or {})
         if sequence_length is None:
             detached = policy_kwargs.get("detach_ais", use_ais_loss)
-            sequence_length = min(32, (ais_batch_size or batch_size) if detached else batch_size)
+            sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detached else batch_size)
         # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
         # is longer): there is no length for the minibatch sizes to hold.
         checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, n_steps)
@@ -416,6 +474,8 @@ class AISPPO(PPO):
             raise ValueError("Dict observation spaces need policy 'MultiInputAISGRUPolicy'")
         if wants_dict and not is_dict:
             raise ValueError(f"'MultiInputAISGRUPolicy' needs a Dict observation space, got {self.observation_space}")
+        if isinstance(self.observation_space, (spaces.Discrete, spaces.MultiDiscrete)):
+            discrete_sizes(self.observation_space, "observation_space")  # SB3's one-hot needs values from 0, one axis
         supported = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
         if not isinstance(self.observation_space, supported):
             raise ValueError(
@@ -1060,6 +1120,10 @@ class AISPPO(PPO):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+
+# The defaults of the AIS loss's parameters: a value other than these was given (_check_parameters_are_read).
+_AIS_DEFAULTS = {name: inspect.signature(AISPPO.__init__).parameters[name].default for name in AIS_LOSS_PARAMETERS}
 
 
 def _select(obs: np.ndarray | dict[str, np.ndarray], indices: list[int]) -> np.ndarray | dict[str, np.ndarray]:

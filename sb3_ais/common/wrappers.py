@@ -26,25 +26,35 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 
-def _discrete_sizes(space: spaces.Space, what: str) -> list[int]:
-    """The number of values of each discrete component of ``space`` (which must be discrete throughout)."""
+def discrete_sizes(space: spaces.Space, what: str) -> list[int]:
+    """
+    The number of values of each discrete component of ``space``, which must be discrete throughout, with values
+    from 0 (as SB3's one-hot encoding reads them) and one-dimensional ``MultiDiscrete`` parts.
+
+    :param space: a ``Discrete``, ``MultiDiscrete``, ``MultiBinary`` or a (nested) ``Tuple`` of them
+    :param what: what the space is, for the error
+    :return: the sizes, one per component, in the order the wrappers of this module lay the components out
+    :raises ValueError: naming ``what`` and the part that cannot be encoded
+    """
     if isinstance(space, spaces.Discrete):
         if space.start != 0:
-            raise ValueError(f"{what}: Discrete spaces must start at 0, got start={space.start}")
+            raise ValueError(f"{what}: Discrete spaces must start at 0, got start={space.start} in {space}")
         return [int(space.n)]
     if isinstance(space, spaces.MultiDiscrete):
         if space.nvec.ndim != 1:
             raise ValueError(f"{what}: MultiDiscrete spaces must be one-dimensional, got nvec of shape {space.nvec.shape}")
+        if np.any(space.start != 0):
+            raise ValueError(f"{what}: MultiDiscrete spaces must start at 0, got start={space.start.tolist()} in {space}")
         return [int(n) for n in space.nvec]
     if isinstance(space, spaces.MultiBinary):
         return [2] * int(np.prod(space.shape))
     if isinstance(space, spaces.Tuple):
-        return [size for part in space.spaces for size in _discrete_sizes(part, what)]
+        return [size for part in space.spaces for size in discrete_sizes(part, what)]
     raise ValueError(f"{what} must be Discrete, MultiDiscrete, MultiBinary or a Tuple of them, got {space}")
 
 
 def _discrete_values(space: spaces.Space, value: Any) -> list[int]:
-    """The components of a value of a discrete space, in the order of ``_discrete_sizes``."""
+    """The components of a value of a discrete space, in the order of ``discrete_sizes``."""
     if isinstance(space, spaces.Tuple):
         return [v for part, item in zip(space.spaces, value) for v in _discrete_values(part, item)]
     return [int(v) for v in np.asarray(value).reshape(-1)]
@@ -65,10 +75,10 @@ class MultiDiscreteObservation(gym.Wrapper):
     def __init__(self, env: gym.Env, previous_action: bool = False) -> None:
         super().__init__(env)
         self.previous_action = previous_action
-        sizes = _discrete_sizes(env.observation_space, "MultiDiscreteObservation: the observation space")
+        sizes = discrete_sizes(env.observation_space, "MultiDiscreteObservation: the observation space")
         self._n_action_values = 0
         if previous_action:
-            action_sizes = _discrete_sizes(env.action_space, "MultiDiscreteObservation: the action space")
+            action_sizes = discrete_sizes(env.action_space, "MultiDiscreteObservation: the action space")
             sizes += [size + 1 for size in action_sizes]
             self._n_action_values = len(action_sizes)
         self.observation_space = spaces.MultiDiscrete(sizes)
@@ -117,16 +127,15 @@ class OneHotObservation(MultiDiscreteObservation):
 def is_discrete_space(space: spaces.Space) -> bool:
     """
     Whether ``space`` is discrete throughout (``Discrete``, ``MultiDiscrete``, ``MultiBinary`` or a ``Tuple`` of them),
-    the spaces ``MultiDiscreteObservation`` and ``OneHotObservation`` encode.
+    the spaces ``MultiDiscreteObservation`` and ``OneHotObservation`` encode (``discrete_sizes`` then names a part
+    they cannot: values not from 0, a ``MultiDiscrete`` of more than one dimension).
 
     :param space: a gymnasium space
-    :return: True if the wrappers of this module can encode it
+    :return: True if it is made of discrete spaces only
     """
-    try:
-        _discrete_sizes(space, "space")
-    except ValueError:
-        return False
-    return True
+    if isinstance(space, spaces.Tuple):
+        return all(is_discrete_space(part) for part in space.spaces)
+    return isinstance(space, (spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary))
 
 
 def popgym_observation(env: gym.Env) -> gym.Env:
@@ -162,7 +171,7 @@ class VecMultiDiscreteObservation(VecEnvWrapper):
 
     def __init__(self, venv: VecEnv) -> None:
         self.tuple_space = venv.observation_space
-        sizes = _discrete_sizes(self.tuple_space, "VecMultiDiscreteObservation: the observation space")
+        sizes = discrete_sizes(self.tuple_space, "VecMultiDiscreteObservation: the observation space")
         super().__init__(venv, observation_space=spaces.MultiDiscrete(sizes))
 
     def encode(self, observation: Any) -> np.ndarray:
@@ -199,19 +208,35 @@ def tuple_observations_to_multidiscrete(space: spaces.Tuple, observations: tuple
         it (a tuple of per-component arrays whose first axis is the batch)
     :return: shape ``(n_components,)`` for one observation, ``(batch, n_components)`` for a batch
     """
-    if space.contains(_as_space_values(space, observations)):
-        return np.asarray(_discrete_values(space, observations), dtype=np.int64)
-    parts = _flat_parts(observations)
-    n = len(np.asarray(parts[0]))
-    return np.concatenate([np.asarray(part).reshape(n, -1) for part in parts], axis=1).astype(np.int64)
+    sizes = np.asarray(discrete_sizes(space, "the Tuple observation space"))
+    if _as_space_values(space, observations) is not None:  # the shapes of one observation
+        encoded = np.asarray(_discrete_values(space, observations), dtype=np.int64)
+    else:
+        parts = [np.asarray(part) for part in _flat_parts(observations)]
+        if any(part.ndim == 0 for part in parts):
+            raise ValueError(f"observations {observations!r} are neither one observation of {space} nor a batch of them")
+        n = len(parts[0])
+        encoded = np.concatenate([part.reshape(n, -1) for part in parts], axis=1).astype(np.int64)
+    if encoded.shape[-1] != len(sizes):
+        raise ValueError(f"observations {observations!r} have {encoded.shape[-1]} components, {space} has {len(sizes)}")
+    outside = np.argwhere((encoded < 0) | (encoded >= sizes))
+    if len(outside):
+        component = int(outside[0][-1])
+        value = encoded[tuple(outside[0])]
+        raise ValueError(
+            f"observations {observations!r} lie outside {space}: component {component} is {value}, "
+            f"must be in [0, {sizes[component]})"
+        )
+    return encoded
 
 
 def _as_space_values(space: spaces.Space, value: Any) -> Any:
-    # Python ints and NumPy arrays as the space's own types, so that contains() tells one observation from a batch.
+    # Python ints and NumPy arrays as the space's own types; None where the shapes are not one observation's.
     if isinstance(space, spaces.Tuple):
         if not isinstance(value, tuple) or len(value) != len(space.spaces):
             return None
-        return tuple(_as_space_values(part, item) for part, item in zip(space.spaces, value))
+        parts = tuple(_as_space_values(part, item) for part, item in zip(space.spaces, value))
+        return None if any(part is None for part in parts) else parts
     array = np.asarray(value)
     if isinstance(space, spaces.Discrete):
         return np.int64(array) if array.ndim == 0 else None
@@ -219,7 +244,7 @@ def _as_space_values(space: spaces.Space, value: Any) -> Any:
 
 
 def _flat_parts(observations: Any) -> list[Any]:
-    """The per-component arrays of a batch of nested-``Tuple`` observations, in the order of ``_discrete_sizes``."""
+    """The per-component arrays of a batch of nested-``Tuple`` observations, in the order of ``discrete_sizes``."""
     if isinstance(observations, tuple):
         return [part for item in observations for part in _flat_parts(item)]
     return [observations]
