@@ -90,6 +90,16 @@ def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without
         assert any(not th.equal(b, a) for b, a in zip(before, after)) is moves, kind
 
 
+def test_the_theory_diagnostics_measure_the_latent_targets_error():
+    from sb3_ais.theory.diagnostics import estimate_ais_constants
+
+    model = _latent()
+    model.learn(FAST["n_steps"])
+    # δ of P̂ against the next AIS it was trained to predict (which needs z_t and enc(a_t) at every step).
+    estimate = estimate_ais_constants(model, make_vec_env("Pendulum-v1", n_envs=1, seed=1), n_steps=16)
+    assert np.isfinite(estimate["delta"]) and estimate["delta"] > 0 and np.isfinite(estimate["epsilon"])
+
+
 def test_latent_target_settings_are_checked():
     with pytest.raises(ValueError, match="ais_next_state_target must be one of"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="state")

@@ -137,6 +137,12 @@ def test_predict_rejects_bad_state():
     model = AISPPO("AISGRUPolicy", "CartPole-v1", seed=0, **FAST)
     with pytest.raises(ValueError, match="state has shapes"):
         model.predict(np.zeros((1, 4), dtype=np.float32), state=(np.zeros((1, 5)), np.zeros((1, 2))))
+    # A state of 3 envs with 2 observations: the error shows the shapes as passed, not as reshaped.
+    _, state = model.predict(np.zeros((3, 4), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"state has shapes \(3, 16\) and \(3, 2\), expected \(2, 16\)"):
+        model.predict(np.zeros((2, 4), dtype=np.float32), state=state)
+    with pytest.raises(ValueError, match="episode_start has 3 entries for 2 observation"):
+        model.predict(np.zeros((2, 4), dtype=np.float32), episode_start=np.ones(3))
 
 
 def test_evaluate_policy_and_eval_callback(tmp_path):

@@ -137,6 +137,13 @@ def test_keyword_arguments_replace_the_entrys():
     assert model.n_steps == 64 and model.policy.gru_hidden_size == 8 and isinstance(model.get_env(), VecNormalize)
 
 
+def test_an_entrys_callback_is_named_not_dropped_silently(tmp_path):
+    config = tmp_path / "with_callback.yml"
+    config.write_text("Pendulum-v1: {n_steps: 64, batch_size: 32, callback: my_package.MyCallback}\n")
+    with pytest.warns(UserWarning, match=r"callback \('my_package.MyCallback'\).*model.learn\(callback=...\)"):
+        make_shipped("ais_ppo", "Pendulum-v1", seed=0, config_file=config, policy_kwargs=dict(gru_hidden_size=8))
+
+
 def test_errors_are_clear(tmp_path):
     with pytest.raises(ValueError, match=r"algo 'ppo'.*'ais_ppo', 'gru_ppo'"):
         shipped_hyperparameters("ppo", "Hopper-v5")

@@ -762,14 +762,22 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         else:
             if len(state) != 2:
                 raise ValueError("state must be the (hidden, previous_action) pair returned by predict()")
-            hidden = th.as_tensor(np.asarray(state[0]), dtype=th.float32, device=self.device).reshape(n_envs, -1)
-            previous_action = th.as_tensor(np.asarray(state[1]), dtype=th.float32, device=self.device).reshape(n_envs, -1)
-            if hidden.shape[1] != self.gru_hidden_size or previous_action.shape[1] != self.action_encoder.dim:
+            given_hidden, given_previous_action = np.asarray(state[0]), np.asarray(state[1])
+            # Checked as given (before any reshape), so the error shows the shapes the caller passed.
+            if (
+                given_hidden.size != n_envs * self.gru_hidden_size
+                or given_previous_action.size != n_envs * self.action_encoder.dim
+            ):
                 raise ValueError(
-                    f"state has shapes {tuple(hidden.shape)} and {tuple(previous_action.shape)}, expected "
-                    f"({n_envs}, {self.gru_hidden_size}) and ({n_envs}, {self.action_encoder.dim})"
+                    f"state has shapes {given_hidden.shape} and {given_previous_action.shape}, expected "
+                    f"({n_envs}, {self.gru_hidden_size}) and ({n_envs}, {self.action_encoder.dim}) for {n_envs} observation(s)"
                 )
-        starts = np.zeros(n_envs) if episode_start is None else np.asarray(episode_start, dtype=np.float32).reshape(n_envs)
+            hidden = th.as_tensor(given_hidden, dtype=th.float32, device=self.device).reshape(n_envs, -1)
+            previous_action = th.as_tensor(given_previous_action, dtype=th.float32, device=self.device).reshape(n_envs, -1)
+        starts = np.zeros(n_envs) if episode_start is None else np.asarray(episode_start, dtype=np.float32)
+        if starts.size != n_envs:
+            raise ValueError(f"episode_start has {starts.size} entries for {n_envs} observation(s): one per observation")
+        starts = starts.reshape(n_envs)
         with th.no_grad():
             actions, next_state = self._predict(
                 obs_tensor, (hidden, previous_action), th.as_tensor(starts, device=self.device), deterministic

@@ -21,6 +21,7 @@ entry's suggested budget. rl_zoo3 is not needed (except to register the NoVel id
 
 import importlib
 import importlib.util
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -328,6 +329,13 @@ def make_shipped(
     :return: the untrained model
     """
     settings = shipped_hyperparameters(algo, env_id, config_file)
+    if settings.callback is not None:
+        # rl-zoo passes an entry's callback to learn(); a model has nowhere to keep it.
+        warnings.warn(
+            f"the {settings.entry!r} entry of {settings.config_file} has a callback ({settings.callback!r}), which "
+            "make_shipped does not apply: pass it to model.learn(callback=...)",
+            stacklevel=2,
+        )
     return settings.make_model(settings.make_env(n_envs=n_envs, seed=seed), seed=seed, **kwargs)
 
 

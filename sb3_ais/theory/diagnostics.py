@@ -64,7 +64,8 @@ def estimate_ais_constants(
             distribution = policy.next_state_distribution(ais, encoded)
             shaped = actions.cpu().numpy().reshape((-1, *model.action_space.shape))  # type: ignore[misc]
             new_obs, rewards, dones, infos = env.step(policy.env_actions(shaped))
-            target = policy.next_state_target(obs_as_tensor(next_observations_from_step(new_obs, dones, infos), policy.device))
+            next_obs = obs_as_tensor(next_observations_from_step(new_obs, dones, infos), policy.device)
+            target = policy.next_state_target(next_obs, ais, encoded)  # z_t and enc(a_t): the latent target's inputs
             reward_errors.append(np.abs(rewards - predicted_reward))
             distributions.append(distribution)
             targets.append(target)
