@@ -32,8 +32,10 @@ def test_policy_is_a_recurrent_actor_critic_policy_without_lstms():
     policy = AISPPO("AISGRUPolicy", "CartPole-v1", **FAST).policy
     assert isinstance(policy, RecurrentActorCriticPolicy)
     assert not any("lstm" in name for name in policy.state_dict())
-    optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
-    assert optimised == {id(p) for p in policy.parameters()}  # every parameter in exactly one optimiser, none stray
+    ppo, ais = ({id(p) for g in opt.param_groups for p in g["params"]} for opt in (policy.optimizer, policy.ais_optimizer))
+    # Every parameter in exactly one optimiser (the GRU is PPO's too only with detach_ais=False), none stray.
+    assert ppo.isdisjoint(ais)
+    assert ppo | ais == {id(p) for p in policy.parameters()}
 
 
 def test_evaluate_actions_over_the_rollout_reproduces_its_values_and_log_probs():

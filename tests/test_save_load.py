@@ -1,9 +1,46 @@
 import numpy as np
 import pytest
 import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais import AISPPO, GRUPPO
 from tests.conftest import FAST
+
+
+def _assert_same_state_dict(expected: dict, actual: dict) -> None:
+    """The same entries (names, in order) holding equal tensors, compared name by name."""
+    assert list(actual) == list(expected)
+    for name, tensor in expected.items():
+        assert th.equal(actual[name], tensor), name
+
+
+def _assert_same_optimizer_state(expected: th.optim.Optimizer, actual: th.optim.Optimizer) -> None:
+    """The same hyperparameters and Adam state (step, exp_avg, exp_avg_sq) for every parameter; some state at all."""
+    expected_dict, actual_dict = expected.state_dict(), actual.state_dict()
+    assert actual_dict["param_groups"] == expected_dict["param_groups"]
+    assert list(actual_dict["state"]) == list(expected_dict["state"])
+    assert len(expected_dict["state"]) > 0  # the optimiser has stepped: there is something to lose
+    for index, state in expected_dict["state"].items():
+        _assert_same_state_dict(state, actual_dict["state"][index])
+
+
+def _predictions_along(model, observations):
+    """Deterministic actions and returned states (hidden, previous action) over a sequence of observations."""
+    state, start, actions, hidden, previous = None, np.ones(len(observations[0]), dtype=bool), [], [], []
+    for obs in observations:
+        action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros_like(start)
+        actions.append(action)
+        hidden.append(state.hidden)
+        previous.append(state.previous_action)
+    return np.array(actions), np.array(hidden), np.array(previous)
+
+
+def _observations(model, n_steps=10, n_envs=2, seed=0):
+    space = model.observation_space
+    space.seed(seed)
+    return [np.stack([space.sample() for _ in range(n_envs)]) for _ in range(n_steps)]
 
 
 def _rollout_predictions(model, n_steps=20):
@@ -24,13 +61,10 @@ def test_save_load_round_trip(tmp_path):
     loaded = AISPPO.load(tmp_path / "model.zip", env=model.get_env())
 
     assert loaded.ais_ipm == "kl_mixture" and loaded.ais_lambda == 0.6 and loaded.sequence_length == 8
-    for (name, p), (_, q) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
-        assert th.equal(p, q), name
-    # The AIS optimiser state (Adam moments) is saved too.
-    saved_state, loaded_state = model.policy.ais_optimizer.state_dict(), loaded.policy.ais_optimizer.state_dict()
-    assert len(loaded_state["state"]) == len(saved_state["state"]) > 0
-    for key in saved_state["state"]:
-        assert th.equal(saved_state["state"][key]["exp_avg"], loaded_state["state"][key]["exp_avg"])
+    _assert_same_state_dict(model.policy.state_dict(), loaded.policy.state_dict())
+    # Both optimisers' states (Adam steps and moments) are saved too, so that training continues them.
+    _assert_same_optimizer_state(model.policy.optimizer, loaded.policy.optimizer)
+    _assert_same_optimizer_state(model.policy.ais_optimizer, loaded.policy.ais_optimizer)
 
     model.get_env().seed(3)
     expected = _rollout_predictions(model)
@@ -48,16 +82,82 @@ def test_learn_continues_after_load(tmp_path):
     assert loaded._n_updates == 2 * FAST["n_epochs"]
 
 
-def test_gru_ppo_save_load(tmp_path):
+def test_gru_ppo_save_load_restores_weights_optimiser_and_recurrent_predictions(tmp_path):
     model = GRUPPO("AISGRUPolicy", "CartPole-v1", seed=0, **FAST)
     model.learn(FAST["n_steps"])
     model.save(tmp_path / "gru")
     loaded = GRUPPO.load(tmp_path / "gru")
     assert not loaded.use_ais_loss and loaded.policy.ais_optimizer is None
-    obs = np.zeros((1, 4), dtype=np.float32)
-    a, _ = model.predict(obs, deterministic=True)
-    b, _ = loaded.predict(obs, deterministic=True)
-    np.testing.assert_array_equal(a, b)
+    _assert_same_state_dict(model.policy.state_dict(), loaded.policy.state_dict())
+    _assert_same_optimizer_state(model.policy.optimizer, loaded.policy.optimizer)
+    observations = _observations(model)
+    for expected, actual in zip(
+        _predictions_along(model, observations), _predictions_along(loaded, observations), strict=True
+    ):
+        np.testing.assert_array_equal(actual, expected)
+
+
+def test_set_parameters_from_get_parameters_gives_a_fresh_model_the_same_predictions():
+    trained = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).learn(FAST["n_steps"])
+    fresh = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=1, **FAST)
+    observations = _observations(trained)
+    expected = _predictions_along(trained, observations)
+    before = _predictions_along(fresh, observations)
+    assert all(not np.allclose(b, e) for b, e in zip(before, expected, strict=True))  # the transfer has work to do
+    fresh.set_parameters(trained.get_parameters())
+    _assert_same_state_dict(trained.policy.state_dict(), fresh.policy.state_dict())
+    _assert_same_optimizer_state(trained.policy.optimizer, fresh.policy.optimizer)
+    _assert_same_optimizer_state(trained.policy.ais_optimizer, fresh.policy.ais_optimizer)
+    for name, e, a in zip(
+        ("actions", "hidden", "previous_action"), expected, _predictions_along(fresh, observations), strict=True
+    ):
+        np.testing.assert_array_equal(a, e, err_msg=name)
+
+
+class _RolloutSteps(BaseCallback):
+    """Every rollout step's GRU state as collect_rollouts used and produced it, over every learn() call."""
+
+    def __init__(self):
+        super().__init__()
+        self.steps = []
+
+    def _on_step(self) -> bool:
+        step = self.locals
+        self.steps.append(
+            dict(
+                obs=step["obs_tensor"].clone(),
+                hidden_before=step["hidden_before"].clone(),
+                previous_action=step["previous_action"].clone(),  # a_{t-1}, as the step used it
+                hidden=step["hidden"].clone(),  # z_t
+                encoded_action=step["encoded_actions"].clone(),  # a_t
+                new_obs=np.array(step["new_obs"], copy=True),
+                dones=np.array(step["dones"], copy=True),
+            )
+        )
+        return True
+
+
+def test_learn_without_resetting_continues_the_gru_state_of_the_last_observation():
+    n_envs, n_steps = 2, FAST["n_steps"]
+    # Pendulum's episodes last 200 steps: neither learn() call's 64 steps per env reaches an episode end.
+    model = AISPPO("AISGRUPolicy", make_vec_env("Pendulum-v1", n_envs=n_envs, seed=0), seed=0, **FAST)
+    steps = _RolloutSteps()
+    model.learn(n_steps * n_envs, callback=steps)
+    last = steps.steps[-1]
+    hidden, previous_action = model._last_gru_state
+    assert hidden.shape == (n_envs, model.policy.gru_hidden_size) and previous_action.shape[0] == n_envs
+    assert th.equal(hidden, last["hidden"]) and th.equal(previous_action, last["encoded_action"])
+    assert np.array_equal(model._last_obs, last["new_obs"]) and not last["dones"].any()
+    assert (hidden.abs().amax(dim=1) > 1e-3).all()  # a reset (zero) state would not pass for it
+
+    model.learn(n_steps * n_envs, callback=steps, reset_num_timesteps=False)
+    assert len(steps.steps) == 2 * n_steps and model.num_timesteps == 2 * n_steps * n_envs
+    first = steps.steps[n_steps]  # the second call's first step: it goes on from the first call's last one
+    np.testing.assert_array_equal(first["obs"].numpy(), last["new_obs"])
+    assert th.equal(first["hidden_before"], last["hidden"])
+    assert th.equal(first["previous_action"], last["encoded_action"])
+    final = steps.steps[-1]
+    assert th.equal(model._last_gru_state[0], final["hidden"]) and th.equal(model._last_gru_state[1], final["encoded_action"])
 
 
 def test_an_undetached_model_saved_before_ppo_stepped_the_gru_still_loads(tmp_path, monkeypatch):
@@ -76,8 +176,7 @@ def test_an_undetached_model_saved_before_ppo_stepped_the_gru_still_loads(tmp_pa
         old.save(tmp_path / "old.zip")
     with pytest.warns(UserWarning, match="starts afresh"):
         loaded = AISPPO.load(tmp_path / "old.zip", env=old.get_env())
-    for a, b in zip(old.policy.parameters(), loaded.policy.parameters()):
-        assert th.equal(a, b)
+    _assert_same_state_dict(old.policy.state_dict(), loaded.policy.state_dict())
     gru = {id(p) for p in loaded.policy.gru.parameters()}
     assert gru <= {id(p) for group in loaded.policy.optimizer.param_groups for p in group["params"]}
     loaded.learn(FAST["n_steps"])  # and trains on

@@ -39,28 +39,22 @@ def test_action_spaces(name):
 
 
 @pytest.mark.parametrize(
-    "observation_space",
+    "observation_space, next_state_size",
     [
-        spaces.Box(-1, 1, (2, 3), np.float32),
-        spaces.Discrete(5),
-        spaces.MultiDiscrete([2, 2]),
-        spaces.MultiBinary(4),
+        (spaces.Box(-1, 1, (2, 3), np.float32), 6),  # flattened
+        (spaces.Discrete(5), 5),  # one-hot of the next state
+        (spaces.MultiDiscrete([2, 2]), 4),  # one-hot of each component
+        (spaces.MultiBinary(4), 4),
     ],
     ids=["box_2d", "discrete", "multidiscrete", "multibinary"],
 )
-def test_observation_spaces(observation_space):
+def test_observation_spaces(observation_space, next_state_size):
     # MultiDiscrete observations used to crash at construction (features size a NumPy integer).
     env = make_vec_env(lambda: SpaceEnv(observation_space, spaces.Discrete(2)), n_envs=1)
     model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
-    assert model.policy.next_state_head[-1].out_features == model.policy.features_dim
+    assert model.policy.next_state_head[-1].out_features == model.policy.features_dim == next_state_size
     action, state = model.predict(env.reset(), deterministic=True)
     assert action.shape == (1,) and state.hidden.shape == (1, 16)
-
-
-def test_discrete_observations():
-    env = make_vec_env(lambda: SpaceEnv(spaces.Discrete(5), spaces.Discrete(2)), n_envs=1)
-    model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
-    assert model.policy.next_state_head[-1].out_features == 5  # one-hot of the next state
 
 
 def test_cnn_policy_predicts_next_image_features():
@@ -113,7 +107,8 @@ def test_subproc_vec_env_and_vecnormalize():
 
 @pytest.mark.parametrize("ipm", ["mmd_energy", "mmd_gaussian", "mmd_laplace", "kl_gaussian", "kl_mixture"])
 def test_every_ipm_trains(ipm):
-    _learn(AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_ipm=ipm, ais_mixture_components=3, **FAST))
+    mixture = dict(ais_mixture_components=3) if ipm == "kl_mixture" else {}  # read by that IPM only
+    _learn(AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_ipm=ipm, **mixture, **FAST))
 
 
 def test_mujoco_env():
@@ -130,15 +125,9 @@ def test_gru_ppo_baseline_has_no_ais_head_and_trains_gru_with_ppo():
     assert any(not np.allclose(b, p.detach()) for b, p in zip(before, model.policy.gru.parameters()))
 
 
-def gru_ids_of(model):
-    return {id(p) for p in model.policy.gru.parameters()}
-
-
 def test_ppo_gradient_does_not_reach_gru_by_default():
+    # Which optimiser holds the GRU, in both modes: tests/test_undetached.py.
     model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
-    gru_ids = {id(p) for p in model.policy.gru.parameters()}
-    assert gru_ids.isdisjoint(id(p) for group in model.policy.optimizer.param_groups for p in group["params"])
-    assert gru_ids <= {id(p) for group in model.policy.ais_optimizer.param_groups for p in group["params"]}
     model.learn(FAST["n_steps"])
     assert model.policy.ais_optimizer.param_groups[0]["lr"] == pytest.approx(1.5e-3)
     assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3.5e-4)
@@ -161,7 +150,3 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
     ais, features = undetached._encode_sequences(batch)
     undetached.ppo_losses(ais, features, batch, 0.2, None)[0].backward()
     assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in undetached.policy.gru.parameters())
-    # ...and the GRU is a parameter of both optimisers (each steps its own loss's gradient: tests/test_undetached.py).
-    ais_ids = {id(p) for group in undetached.policy.ais_optimizer.param_groups for p in group["params"]}
-    ppo_ids = {id(p) for group in undetached.policy.optimizer.param_groups for p in group["params"]}
-    assert gru_ids_of(undetached) <= ais_ids and gru_ids_of(undetached) <= ppo_ids

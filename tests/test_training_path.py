@@ -35,7 +35,7 @@ def test_exact_sequence_start_states_match_step_by_step_recomputation(device):
         FAST["n_steps"]
     )
     # learn() ran one update, so the GRU has moved since the rollout; the states the rollout stored are stale.
-    stale = model.rollout_buffer.hidden_before.cpu().numpy()
+    stale = model.rollout_buffer.hidden_before.cpu().numpy().copy()  # a copy: on CPU .numpy() shares the memory
     ais, _ = model.encode_rollout()
     reference_before, reference_ais = _step_by_step_states(model)
     assert th.allclose(ais, reference_ais, atol=1e-5)
@@ -63,7 +63,8 @@ def test_stored_sequence_start_states_are_left_as_the_rollout_stored_them():
 
     class Capture(BaseCallback):
         def _on_rollout_end(self) -> None:
-            captured["hidden_before"] = self.model.rollout_buffer.hidden_before.cpu().numpy()
+            # A copy: on CPU .numpy() is a view of the buffer, which would follow any in-place overwrite.
+            captured["hidden_before"] = self.model.rollout_buffer.hidden_before.cpu().numpy().copy()
 
         def _on_step(self) -> bool:
             return True

@@ -53,7 +53,7 @@ ZOO_ONLY_KEYS = (
     "callback",
 )
 # Keys whose "lin_<x>" strings are schedules (rl-zoo's, and ais_learning_rate as sb3_ais.zoo adds it).
-SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf", "delta_std", "ais_learning_rate")
+SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf", "ais_learning_rate")
 # Names the policy_kwargs and normalize strings may use (rl-zoo evaluates them in a module that imports these).
 _EVAL_NAMESPACE = {"nn": nn, "th": th, "torch": th, "np": np}
 
@@ -275,8 +275,6 @@ def shipped_hyperparameters(algo: str, env_id: str, config_file: str | Path | No
             normalize_kwargs["gamma"] = hyperparams["gamma"]
     if isinstance(hyperparams.get("policy_kwargs"), str):
         hyperparams["policy_kwargs"] = eval(hyperparams["policy_kwargs"], dict(_EVAL_NAMESPACE))
-    if "train_freq" in hyperparams and isinstance(hyperparams["train_freq"], list):
-        hyperparams["train_freq"] = tuple(hyperparams["train_freq"])
     policy = hyperparams.get("policy", "AISGRUPolicy")
     if isinstance(policy, str) and "." in policy:
         module, _, attribute = policy.rpartition(".")

@@ -9,16 +9,14 @@ import argparse
 import contextlib
 import importlib.util
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import yaml
 
-from sb3_ais import AISPPO, GRUPPO
 from sb3_ais.common.ipm import IPM_NAMES
+from sb3_ais.hyperparams import HYPERPARAMS_DIR, SHIPPED_ALGOS
 
-HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
-ZOO_ALGOS = {"ais_ppo": AISPPO, "gru_ppo": GRUPPO}
+ZOO_ALGOS = {algo: getattr(importlib.import_module(module), name) for algo, (module, name) in SHIPPED_ALGOS.items()}
 
 
 def convert_ais_ppo_params(params: dict[str, Any]) -> dict[str, Any]:
