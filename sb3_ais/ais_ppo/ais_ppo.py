@@ -71,7 +71,15 @@ _ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_
 
 
 class PPOSamples(NamedTuple):
-    """The fields PPO's loss reads (``AISRolloutBufferSamples`` has them too)."""
+    """
+    The fields PPO's loss reads, for a minibatch of single steps (``AISRolloutBufferSamples`` has them too).
+
+    :param actions: actions a_t taken in the rollout
+    :param old_values: V(z_t) at rollout time, shape ``(batch,)``
+    :param old_log_prob: log π(a_t | z_t) at rollout time, shape ``(batch,)``
+    :param advantages: GAE advantages, shape ``(batch,)``
+    :param returns: value targets (advantages plus rollout values), shape ``(batch,)``
+    """
 
     actions: th.Tensor
     old_values: th.Tensor
@@ -213,12 +221,31 @@ class AISPPO(PPO):
     The paper's GRU-PPO baseline (same GRU, no AIS loss, PPO gradients through the GRU) is
     ``AISPPO(..., use_ais_loss=False)`` or ``sb3_ais.GRUPPO``.
 
+    Two update modes follow from ``policy_kwargs["detach_ais"]`` (default: True with the AIS loss, False without it).
+    Detached (the paper's Algorithm 1): PPO trains the actor and critic on z_t from a no-grad GRU pass over the
+    rollout, on minibatches of single steps; the AIS loss trains the GRU on its own minibatches of whole sequences.
+    ``detach_ais=False`` (GRU-PPO; with the AIS loss, both losses reach the GRU): one GRU pass per minibatch of whole
+    sequences feeds both losses, and the PPO optimiser steps the features extractor and GRU too.
+
+    The class attribute ``taped_gru_gradients`` (True by default) picks how the GRU's weight gradients are computed:
+    True, by one hand-written backward recurrence over a pass kept without an autograd graph
+    (``sb3_ais.common.gru_gradients``; the same gradients as autograd's, both losses' from one recurrence with
+    ``detach_ais=False``), wherever the policy's ``encode_sequences_taped`` applies (autograd otherwise: a features
+    extractor with weights); False, by autograd (one backward pass per loss), kept for comparison and the tests. It is
+    a switch on the class, not a constructor parameter, and the class's value is not saved with a model (a value set
+    on an instance, ``model.taped_gru_gradients = False``, is saved with its other attributes).
+
     :param policy: The policy model (``"AISGRUPolicy"``, ``"CnnAISGRUPolicy"``, ``"MultiInputAISGRUPolicy"``)
     :param env: The environment to learn from (if registered in Gym, can be str)
-    :param learning_rate: PPO (actor and critic) learning rate, a float or a schedule of the remaining progress
+    :param learning_rate: Learning rate of the PPO optimiser, a float or a schedule of the remaining progress: for the
+        actor and critic, and with ``detach_ais=False`` (always without the AIS loss, with it only through
+        ``policy_kwargs``) also for the features extractor and GRU
     :param n_steps: Steps per environment per update
-    :param batch_size: Steps per minibatch (minibatches hold whole sequences, so sizes vary by up to
-        ``sequence_length - 1``)
+    :param batch_size: Steps per PPO minibatch. With the AIS detached (the default with the AIS loss) PPO's
+        minibatches are single steps, exactly ``batch_size`` of them as in SB3's PPO (the last one smaller where
+        ``batch_size`` does not divide ``n_steps * n_envs``). With ``detach_ais=False`` they hold whole sequences, so
+        sizes vary by up to ``sequence_length - 1`` (more with ``sequence_length="episode"``). Also the AIS
+        minibatches' size unless ``ais_batch_size`` is given
     :param n_epochs: Passes over the rollout per update
     :param gamma: Discount factor
     :param gae_lambda: GAE λ
@@ -227,21 +254,28 @@ class AISPPO(PPO):
     :param normalize_advantage: Normalise the advantages per minibatch
     :param ent_coef: Entropy coefficient
     :param vf_coef: Value loss coefficient
-    :param max_grad_norm: Gradient clipping norm of the PPO optimiser's parameters (actor and critic; the GRU too
-        when there is no AIS loss)
+    :param max_grad_norm: Gradient clipping norm of the PPO optimiser's parameters: the actor and critic, and with
+        ``detach_ais=False`` (always without the AIS loss, with it only through ``policy_kwargs``) also the features
+        extractor and GRU
     :param use_sde: Use generalised State Dependent Exploration
     :param sde_sample_freq: gSDE noise resampling frequency (-1: only at rollout start)
     :param target_kl: Stop the update epochs early when the approximate KL exceeds 1.5 x target_kl
-    :param ais_learning_rate: Learning rate of the AIS optimiser (GRU and predictors), float or schedule
+    :param ais_learning_rate: Learning rate of the AIS optimiser (features extractor, GRU and predictors), float or
+        schedule
     :param ais_max_grad_norm: Gradient clipping norm of the AIS optimiser's parameters (None: no clipping, as the
         paper)
     :param ais_batch_size: Steps per AIS minibatch (whole sequences; None: ``batch_size``). With the AIS detached
         from PPO (the default), the AIS and PPO updates run on their own minibatches: PPO's are single steps drawn
-        like SB3's PPO, reading z_t recomputed by the current GRU without gradient at the start of every epoch
-    :param ais_n_epochs: Passes of the AIS update over the rollout (None: ``n_epochs``)
-    :param sequence_start_states: Hidden state at the start of a training sequence that begins mid-episode. At the
-        start of every epoch one no-grad GRU pass over the rollout recomputes z_t for PPO and, except for
-        ``"stored"``, replaces the start states: ``"chained"`` runs over the training sequences in parallel, each from
+        like SB3's PPO, reading z_t recomputed by the current GRU without gradient at the start of every epoch. With
+        ``detach_ais=False`` one minibatch feeds both losses: leave it at ``batch_size``
+    :param ais_n_epochs: Passes of the AIS update over the rollout (None: ``n_epochs``; with ``detach_ais=False``
+        leave it at ``n_epochs``)
+    :param sequence_start_states: Hidden state at the start of a training sequence that begins mid-episode (the AIS
+        minibatches' sequences with the AIS detached, every minibatch's with ``detach_ais=False``). With the AIS
+        detached, one no-grad GRU pass over the rollout at the start of every epoch recomputes z_t for PPO and, except
+        for ``"stored"``, replaces the start states; with ``detach_ais=False`` PPO reads z_t from each minibatch's own
+        pass, and the no-grad pass runs at the start of every epoch but the first, only to replace the start states
+        (not at all for ``"stored"``). ``"chained"`` runs over the training sequences in parallel, each from
         its current start state, and hands each sequence's last state to the next sequence of its episode (states
         trail the current GRU by at most the epochs since the rollout; GRU depth ``sequence_length``); ``"exact"``
         runs over whole episode segments (the states the current GRU produces, as the paper's training from the
@@ -263,8 +297,9 @@ class AISPPO(PPO):
         rewards, so that λ weighs the two terms of the AIS loss on one scale whatever the rewards' units (POPGym's
         per-step rewards are ±1 / episode length: as they are, the reward term is about 0.3% of the AIS loss at λ 0.7 and the
         GRU learns only what predicts the next observation). False: the paper's loss on r as the env gives it
-    :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline (and lets PPO
-        gradients into the GRU unless ``policy_kwargs["detach_ais"]`` says otherwise)
+    :param use_ais_loss: Train the GRU with the AIS loss. False gives the GRU-PPO baseline: PPO's gradients reach
+        the GRU (``detach_ais`` defaults to False then, and ``policy_kwargs["detach_ais"]=True`` is refused: it would
+        leave the GRU untrained)
     :param sequence_length: Longest training sequence (truncated backpropagation through time); sequences also
         end at episode starts. ``"episode"``: no cut but at episode starts and rollout ends (up to ``n_steps`` steps; a
         minibatch then holds at least one whole sequence, so more than ``batch_size`` steps where one is longer).
@@ -675,6 +710,7 @@ class AISPPO(PPO):
         """
         AIS and features of every valid step of a batch of sequences (the GRU's one call for them).
 
+        :param batch: the sequences (a minibatch, or ``SequenceInputs`` for the whole rollout)
         :param chunk_size: run the features extractor on at most this many observations at a time (None: all at
             once); bounds the memory of a whole-rollout pass over images
         """
@@ -688,6 +724,9 @@ class AISPPO(PPO):
         ``_encode_sequences``, and with ``taped`` (where the policy can) the GRU's pass kept for one backward
         recurrence of several losses (``_step_losses``); the AIS is then read from the pass's output leaf.
 
+        :param batch: the sequences (a minibatch, or ``SequenceInputs`` for the whole rollout)
+        :param chunk_size: run the features extractor on at most this many observations at a time (None: all at once)
+        :param taped: try the taped pass (``AISActorCriticPolicy.encode_sequences_taped``); False: autograd's
         :return: ``(ais, features, taped_pass or None)``
         """
         mask = batch.sequence_mask
@@ -909,6 +948,11 @@ class AISPPO(PPO):
         One epoch with the AIS detached from PPO: PPO's step minibatches read z_t from one no-grad pass over the
         rollout (which also refreshes the sequence-start states); the AIS trains on its own sequence minibatches.
 
+        :param rng: random generator of the minibatch order
+        :param train_ppo: False once target_kl has stopped PPO, or after PPO's ``n_epochs``
+        :param train_ais: False after the AIS's ``ais_n_epochs``
+        :param clip_range: policy clipping parameter
+        :param clip_range_vf: value clipping parameter (None: no value clipping)
         :return: False if target_kl stopped PPO (now or in an earlier epoch)
         """
         # Starts from train_ppo: once target_kl has stopped PPO it stays stopped for the rest of the update.
@@ -945,7 +989,11 @@ class AISPPO(PPO):
         PPO's rate and clipping, as GRU-PPO; the AIS loss's (GRU and predictors) at the AIS's. Once target_kl stops
         PPO, the AIS goes on alone, as it does when detached.
 
+        :param rng: random generator of the minibatch order
+        :param epoch: the epoch's number in the update (the sequence-start states are fresh at epoch 0)
         :param train_ppo: False once target_kl has stopped PPO (the AIS trains alone)
+        :param clip_range: policy clipping parameter
+        :param clip_range_vf: value clipping parameter (None: no value clipping)
         :return: False if target_kl stopped PPO
         """
         if epoch > 0 and self.sequence_start_states != "stored":
@@ -974,6 +1022,8 @@ class AISPPO(PPO):
         Step each optimiser on the gradient of its own loss. Their shared parameters (GRU, features extractor) get
         both steps, each computed at the same parameters, so PPO's step is GRU-PPO's and the AIS's adds to it.
 
+        :param ppo_loss: the minibatch's PPO loss, stepped by the PPO optimiser (None: no PPO step)
+        :param ais_loss: the minibatch's AIS loss, stepped by the AIS optimiser (None: no AIS step)
         :param taped_pass: the minibatch's GRU pass if it was taped: autograd then stops at the GRU's outputs and one
             backward recurrence gives every loss's gradient of the GRU's weights
         """

@@ -58,6 +58,9 @@ class ActionEncoder(th.nn.Module):
 
     def forward(self, actions: th.Tensor) -> th.Tensor:
         """
+        Encode a batch of actions: one-hot for ``Discrete`` and ``MultiDiscrete`` (one block per component), the
+        flattened float vector for ``Box`` (clamped to the bounds with ``clamp_box``) and ``MultiBinary``.
+
         :param actions: actions, shape ``(batch, *action_shape)`` (Discrete: ``(batch,)`` or ``(batch, 1)``)
         :return: encoded actions, shape ``(batch, dim)``
         """

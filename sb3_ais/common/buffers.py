@@ -23,9 +23,24 @@ from sb3_ais.common.sequences import SequenceLayout, build_sequences, minibatch_
 
 class AISRolloutBufferSamples(NamedTuple):
     """
-    One minibatch: per-step fields for the valid steps of its sequences (in sequence-major order), the sequence
-    mask that scatters them into ``(n_sequences, sequence_length)`` for the GRU, and where each step lies in the
-    flat (env-major) rollout.
+    One minibatch of whole sequences: per-step fields for the valid steps of its sequences (n_valid of them, in
+    sequence-major order), the sequence mask that scatters them into ``(n_sequences, longest)`` for the GRU, and where
+    each step lies in the flat (env-major) rollout.
+
+    :param observations: observations s_t, ``n_valid`` of them
+    :param actions: actions a_t taken in the rollout, ``n_valid`` of them
+    :param old_values: V(z_t) at rollout time, shape ``(n_valid,)``
+    :param old_log_prob: log π(a_t | z_t) at rollout time, shape ``(n_valid,)``
+    :param advantages: GAE advantages, shape ``(n_valid,)``
+    :param returns: value targets (advantages plus rollout values), shape ``(n_valid,)``
+    :param next_observations: true next observations s_{t+1} (the terminal observation where an episode ended),
+        ``n_valid`` of them
+    :param ais_rewards: rewards r_t as the environment gave them (without the bootstrap of time-outs), shape
+        ``(n_valid,)``
+    :param previous_actions: encoded a_{t-1} (zero at episode starts), shape ``(n_valid, action_dim)``
+    :param initial_hidden: h before each sequence's first step, shape ``(n_sequences, hidden_size)``
+    :param sequence_mask: True at the valid steps of the padded sequences, shape ``(n_sequences, longest)``
+    :param flat_indices: flat (env-major) rollout index of each valid step, shape ``(n_valid,)``
     """
 
     observations: th.Tensor | TensorDict
@@ -43,7 +58,15 @@ class AISRolloutBufferSamples(NamedTuple):
 
 
 class SequenceInputs(NamedTuple):
-    """What the GRU reads for a set of sequences (no loss targets): see ``AISRolloutBufferSamples``."""
+    """
+    What the GRU reads for a set of sequences (no loss targets), as in ``AISRolloutBufferSamples``.
+
+    :param observations: observations s_t of the valid steps (``n_valid``, sequence-major)
+    :param previous_actions: encoded a_{t-1} (zero at episode starts), shape ``(n_valid, action_dim)``
+    :param initial_hidden: h before each sequence's first step, shape ``(n_sequences, hidden_size)``
+    :param sequence_mask: True at the valid steps of the padded sequences, shape ``(n_sequences, longest)``
+    :param flat_indices: flat (env-major) rollout index of each valid step, shape ``(n_valid,)``
+    """
 
     observations: th.Tensor | TensorDict
     previous_actions: th.Tensor

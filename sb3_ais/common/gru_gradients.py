@@ -38,7 +38,13 @@ class GRUTape(NamedTuple):
 
 
 class TapedGRUPass(NamedTuple):
-    """A minibatch's GRU pass without an autograd graph: its output leaf (``(n_sequences, length, hidden)``) and tape."""
+    """
+    A minibatch's GRU pass without an autograd graph.
+
+    :param outputs: the GRU's outputs z_t, a leaf that requires grad (the losses' gradients with respect to it feed
+        ``gru_weight_gradients``), shape ``(n_sequences, length, hidden_size)``
+    :param tape: what the backward recurrence needs (``taped_gru_forward``'s tape)
+    """
 
     outputs: th.Tensor
     tape: GRUTape

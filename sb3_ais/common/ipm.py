@@ -1,9 +1,12 @@
 """
 Transition losses d(P̂, s_{t+1})² for the AIS loss, one small pure function per IPM choice.
 
-Every function takes the parameters of the predicted next-state distribution P̂(· | z_t, a_t) and the
-observed next state x = s_{t+1} (one sample of the true P(· | s_t, a_t)) and returns one loss value per
-step (shape ``(batch,)``); the caller averages. Notation follows the paper's "Algorithmic Details" section.
+Every loss function (``energy_mmd_surrogate``, ``energy_mmd_squared``, ``kernel_mmd_squared``, ``gaussian_nll``,
+``gaussian_mixture_nll``) takes the parameters of the predicted next-state distribution P̂(· | z_t, a_t) (or samples
+of it) and the observed next state x = s_{t+1} (one sample of the true P(· | s_t, a_t)) and returns one loss value
+per step (shape ``(batch,)``); the caller averages. The kernels (``gaussian_kernel``, ``laplace_kernel``) and
+``median_heuristic_bandwidth`` are helpers of the kernel MMD that take points instead. Notation follows the paper's
+"Algorithmic Details" section.
 """
 
 from collections.abc import Callable
@@ -30,6 +33,10 @@ def energy_mmd_surrogate(mean: th.Tensor, next_state: th.Tensor) -> th.Tensor:
 
     where m is the mean of P̂. Since ``(m - 2x)ᵀ m = ‖m - x‖² - ‖x‖²`` its gradient with respect to m equals that of
     ``‖m - x‖²``, and it is an unbiased estimate of ∇ MMD²(P, P̂) (Proposition "prop-imp2" of the paper).
+
+    Training does not call it (AISPPO minimises ``energy_mmd_squared``): it is the paper's form, kept as the
+    reference that ``tests/test_ipm.py`` checks ``energy_mmd_squared`` against (this plus ``‖x‖²``, so the same
+    gradient).
 
     :param mean: predicted next-state mean m, shape ``(batch, dim)``
     :param next_state: observed next state x, shape ``(batch, dim)``

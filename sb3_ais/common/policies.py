@@ -75,15 +75,30 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
     """
     Actor-critic policy on a GRU history compressor trained as an approximate information state.
 
-    A subclass of sb3-contrib's ``RecurrentActorCriticPolicy`` with the GRU in place of its LSTMs (none is built) and
-    the same recurrent interface, with the policy's own state ``GRUState(hidden, previous_action)`` (tensors here,
-    arrays in ``predict``): ``forward(obs, state, episode_starts)``, ``get_distribution``, ``predict_values`` and
-    ``evaluate_actions(obs, actions, state, episode_starts)``. These run the GRU one step at a time (with resets at
-    episode starts); training uses the one-call path of ``encode_sequences``.
+    A subclass of sb3-contrib's ``RecurrentActorCriticPolicy`` for ``isinstance`` checks and the shape of its
+    recurrent interface only: ``__init__`` calls ``ActorCriticPolicy.__init__``, not
+    ``RecurrentActorCriticPolicy.__init__``, so no LSTM is built and that class's attributes (``lstm_actor``,
+    ``lstm_critic``, ``lstm_hidden_state_shape``, ``shared_lstm``, ...) do not exist (sb3-contrib's ``RecurrentPPO``
+    reads them, so it cannot train this policy).
+
+    The recurrent methods keep sb3-contrib's names and argument order, with the policy's own state
+    ``GRUState(hidden, previous_action)`` (tensors here, arrays in ``predict``) where sb3-contrib passes LSTM states:
+    ``forward(obs, state, episode_starts)`` and ``predict`` return the next ``GRUState``; ``predict_values`` and
+    ``evaluate_actions(obs, actions, state, episode_starts)`` take the state before s_t (before each sequence);
+    ``get_distribution`` returns ``(distribution, z_t)``, not sb3-contrib's ``(distribution, new_states)``, because
+    the next state also holds the encoded action, which is not drawn yet. These run the GRU one step at a time, with
+    resets at episode starts, as acting does (``AISPPO.collect_rollouts`` calls ``forward``).
+
+    ``AISPPO.train`` calls none of them: it runs the GRU over whole sequences in one pass (the rollout's or a
+    minibatch's) and reads the actor and critic with ``evaluate_actions_on_ais``. By default
+    (``AISPPO.taped_gru_gradients``) the losses' pass is ``encode_sequences_taped``; ``encode_sequences`` runs the
+    no-grad pass over the whole rollout (``AISPPO.encode_rollout``) and the autograd fallback (a features extractor
+    with weights, a GRU the taped pass does not cover, or ``taped_gru_gradients=False``).
 
     :param observation_space: Observation space
     :param action_space: Action space
-    :param lr_schedule: Learning rate schedule of the PPO optimiser (actor and critic)
+    :param lr_schedule: Learning rate schedule of the PPO optimiser (actor and critic; also the features extractor
+        and GRU with ``detach_ais=False``)
     :param net_arch: Actor and critic layers on top of the AIS (default: one hidden layer of 32, the paper's actor)
     :param activation_fn: Activation function of the actor, critic and predictors
     :param ortho_init: Whether to use orthogonal initialisation
@@ -441,7 +456,12 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
     def encode_sequences(self, features: th.Tensor, previous_actions: th.Tensor, initial_hidden: th.Tensor) -> th.Tensor:
         """
-        The one place the GRU runs over sequences during training: a single call for the whole minibatch.
+        The GRU over a batch of sequences in a single ``nn.GRU`` call, with autograd's graph (unless called under
+        ``no_grad``).
+
+        AISPPO calls it for the no-grad pass over the whole rollout (``AISPPO.encode_rollout``) and, for the losses,
+        only where the taped pass (``encode_sequences_taped``, the default) does not apply: a features extractor with
+        weights, a GRU other than one plain layer, or ``AISPPO.taped_gru_gradients=False``.
 
         Sequences contain no episode start after their first step (see ``sb3_ais.common.sequences``), so no reset
         is needed inside; padding sits at the end and does not affect the valid outputs.
@@ -539,12 +559,16 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None = None
     ) -> tuple[Distribution, th.Tensor]:
         """
-        The action distribution π(· | z_t) for one step of n environments.
+        The action distribution π(· | z_t) for one step of n environments (sb3-contrib's ``get_distribution``, with a
+        different second return value: see ``:return:``).
 
         :param obs: observations s_t
         :param state: ``(hidden, previous_action)`` before s_t
         :param episode_starts: 1 where s_t starts an episode
-        :return: ``(distribution, z_t)``; the state for the next step is ``GRUState(z_t, encoded action taken)``
+        :return: ``(distribution, z_t)``: unlike sb3-contrib's ``get_distribution``, which returns
+            ``(distribution, new_states)``, the second element is the AIS tensor z_t, not a state tuple; the state for
+            the next step is ``GRUState(z_t, policy.action_encoder(action taken))``, since it holds the encoded action
+            drawn from the distribution
         """
         ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
         return self.action_distribution(ais, features), ais

@@ -93,12 +93,22 @@ class MultiDiscreteObservation(gym.Wrapper):
         return np.asarray(values, dtype=np.int64)
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset the wrapped env and encode its first observation (previous action, if appended: "no action yet")."""
+        """
+        Reset the wrapped env and encode its first observation (previous action, if appended: "no action yet").
+
+        :param kwargs: keyword arguments of the wrapped env's ``reset`` (``seed``, ``options``)
+        :return: the encoded first observation and the wrapped env's info
+        """
         observation, info = self.env.reset(**kwargs)
         return self._observation(observation, None), info
 
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Step the wrapped env and encode its observation (with ``action`` appended if asked); the rest is unchanged."""
+        """
+        Step the wrapped env and encode its observation (with ``action`` appended if asked).
+
+        :param action: an action of the wrapped env's action space
+        :return: ``(observation, reward, terminated, truncated, info)``, the observation encoded, the rest unchanged
+        """
         observation, reward, terminated, truncated, info = self.env.step(action)
         return self._observation(observation, action), reward, terminated, truncated, info
 
@@ -187,11 +197,20 @@ class VecMultiDiscreteObservation(VecEnvWrapper):
         return tuple_observations_to_multidiscrete(self.tuple_space, observations)
 
     def reset(self) -> np.ndarray:
-        """Reset the wrapped VecEnv and return its ``Tuple`` observations as a batch of ``MultiDiscrete`` vectors."""
+        """
+        Reset the wrapped VecEnv.
+
+        :return: its ``Tuple`` observations as a batch of ``MultiDiscrete`` vectors, shape ``(n_envs, n_components)``
+        """
         return self._encode_batch(self.venv.reset())
 
     def step_wait(self) -> VecEnvStepReturn:
-        """Wait for the wrapped VecEnv's step; its observations and the infos' terminal observations as ``MultiDiscrete``."""
+        """
+        Wait for the wrapped VecEnv's step and encode its observations, and the infos' terminal observations, as
+        ``MultiDiscrete`` vectors.
+
+        :return: ``(observations, rewards, dones, infos)``, observations of shape ``(n_envs, n_components)``
+        """
         observations, rewards, dones, infos = self.venv.step_wait()
         for info in infos:
             if "terminal_observation" in info:

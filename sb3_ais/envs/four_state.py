@@ -25,6 +25,8 @@ UNUSED = -1  # the codebooks' "·" entries: (s, s') pairs that have probability 
 
 def transition_matrices() -> np.ndarray:
     """
+    The transition kernel of the paper's figure.
+
     :return: P with ``P[a, s, s']`` the probability of s -> s' under action a, shape ``(3, 4, 4)``
     """
     transitions = np.zeros((N_ACTIONS, N_STATES, N_STATES))
@@ -41,6 +43,8 @@ def transition_matrices() -> np.ndarray:
 
 def rewards(k: float) -> np.ndarray:
     """
+    The reward of each state.
+
     :param k: the penalty K of state 3
     :return: r(s), shape ``(4,)``
     """
@@ -115,15 +119,25 @@ class FourStateEnv(gym.Env):
         return z if self.observation_mode == "feature" else self.state
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[int, dict]:
-        """Start in state 0: the observation is Z_0 = 0 (or the state 0), the info ``{"state": 0}``; ``options`` unused."""
+        """
+        Start an episode in state 0.
+
+        :param seed: seed of the env's random generator (None: keep the current one)
+        :param options: unused
+        :return: the observation Z_0 = 0 (or the state 0) and the info ``{"state": 0}``
+        """
         super().reset(seed=seed)
         self.state, self.steps = START_STATE, 0
         return self._observation(0), {"state": self.state}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict]:
         """
-        Move with ``action``: reward r of the state left, observation the 1-bit feature of the move (or the new state),
-        never terminated, truncated after ``max_episode_steps``, the new state in the info.
+        Move with ``action``.
+
+        :param action: the action, in 0..2
+        :return: ``(observation, reward, terminated, truncated, info)``: the 1-bit feature of the move (or the new
+            state), the reward r of the state left, never terminated, truncated after ``max_episode_steps``, and the
+            info ``{"state": new state}``
         """
         action = int(action)
         if not 0 <= action < N_ACTIONS:
@@ -136,7 +150,12 @@ class FourStateEnv(gym.Env):
         return self._observation(z), reward, False, self.steps >= self.max_episode_steps, {"state": self.state}
 
     def render(self) -> str | np.ndarray | None:
-        """``"ansi"``: the states in a line, the current one bracketed; ``"rgb_array"``: its cell lit (red for state 3)."""
+        """
+        Draw the current state in the ``render_mode`` given at construction.
+
+        :return: ``"ansi"``: the states in a line, the current one bracketed; ``"rgb_array"``: an image of four cells,
+            the current one lit (red for state 3), shape ``(16, 64, 3)``; None without a render mode
+        """
         if self.render_mode == "ansi":
             return " ".join(f"[{s}]" if s == self.state else f" {s} " for s in range(N_STATES))
         if self.render_mode == "rgb_array":

@@ -79,6 +79,8 @@ def feature_chain_values(
 
 def simplex_grid(n_actions: int, resolution: int) -> np.ndarray:
     """
+    A regular grid on the probability simplex (the stochastic policies a grid search tries).
+
     :param n_actions: dimension of the simplex
     :param resolution: grid step 1/resolution
     :return: all probability vectors with entries in {0, 1/resolution, ..., 1}, shape ``(n, n_actions)``

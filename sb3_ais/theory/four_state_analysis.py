@@ -31,7 +31,26 @@ N_OBS = 2
 
 @dataclass
 class FourStateAnalysis:
-    """Results of ``analyse_four_state``; values are from start state 0, intervals as (low, high)."""
+    """
+    Results of ``analyse_four_state``; values are from start state 0, intervals as (low, high), maxima over the
+    histories of length < ``depth``.
+
+    :param gamma: discount factor of the values and bounds
+    :param k: the penalty K of state 3
+    :param depth: history length of the tree
+    :param epsilon: ε, the largest reward error |r(s_t) − r̂(z_t, a)| (P1)
+    :param delta_tv: δ, the largest TV distance between P(y_{t+1} | s_t, a) and P̂(· | z_t, a) (P2)
+    :param kappa_tv: κ_TV, the largest half span of V̂ over the next observations
+    :param reward_span: span(r̂) = max r̂ − min r̂ over the tree
+    :param bound_theorem: the theorem's bound ``ais_bound(ε, δ, γ, κ_TV)``
+    :param bound_tv: the total-variation corollary's bound ``tv_bound(ε, δ, γ, span(r̂))``
+    :param ais_dp_value: the true value of μ, the greedy policy of the AIS dynamic program (interval)
+    :param policy_value: the true value of the trained actor's deterministic policy (interval)
+    :param planned_value: V̂ at the root, the value μ plans with in the AIS model
+    :param tail_width: width of the intervals: the range of the discounted return after ``depth`` steps
+    :param epsilon_on_policy: ε over the histories and actions μ reaches with positive probability only
+    :param delta_tv_on_policy: δ over the histories and actions μ reaches with positive probability only
+    """
 
     gamma: float
     k: float
@@ -51,6 +70,8 @@ class FourStateAnalysis:
 
     def as_dict(self) -> dict:
         """
+        The analysis as a plain dictionary.
+
         :return: the fields as a dictionary (``dataclasses.asdict``; the intervals stay tuples)
         """
         return asdict(self)
