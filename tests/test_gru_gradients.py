@@ -59,7 +59,10 @@ def _trained_parameters(taped: bool, monkeypatch, algo=AISPPO, detach_ais=False,
     monkeypatch.setattr(AISPPO, "_taped_gradients", spy)
     monkeypatch.setattr(AISPPO, "taped_gru_gradients", taped)
     policy_kwargs = {**kwargs.pop("policy_kwargs", {}), "gru_hidden_size": 16, "detach_ais": detach_ais}
-    model = algo("AISGRUPolicy", "CartPole-v1", **{**FAST, **kwargs}, policy_kwargs=policy_kwargs)
+    settings = {**FAST, **kwargs}
+    if algo is GRUPPO:
+        del settings["ais_learning_rate"]  # GRU-PPO has no AIS loss (and refuses its parameters)
+    model = algo("AISGRUPolicy", "CartPole-v1", **settings, policy_kwargs=policy_kwargs)
     model.learn(2 * FAST["n_steps"])
     return {name: p.detach().clone() for name, p in model.policy.named_parameters()}, len(calls)
 

@@ -103,7 +103,7 @@ def test_the_theory_diagnostics_measure_the_latent_targets_error():
 def test_latent_target_settings_are_checked():
     with pytest.raises(ValueError, match="ais_next_state_target must be one of"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="state")
-    with pytest.raises(ValueError, match=r"ais_target_tau must be in \(0, 1\]"):
+    with pytest.raises(ValueError, match=r"ais_target_tau must be a float in \(0, 1\]"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", ais_target_tau=0.0)
     with pytest.raises(ValueError, match=r"next_state_indices .* no meaning"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", policy_kwargs=dict(next_state_indices=[0]))

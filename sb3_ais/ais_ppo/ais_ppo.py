@@ -3,7 +3,7 @@
 import inspect
 import numbers
 import warnings
-from typing import Any, ClassVar, NamedTuple, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
@@ -26,12 +26,14 @@ from sb3_ais.common.buffers import (
     AISDictRolloutBuffer,
     AISRolloutBuffer,
     AISRolloutBufferSamples,
+    PPOSamples,
     SequenceInputs,
     next_observations_from_step,
+    select_observations,
 )
 from sb3_ais.common.gru_gradients import TapedGRUPass, gru_weight_gradients
-from sb3_ais.common.ipm import IPM_NAMES, KERNELS, TRANSITION_HEAD_FOR_IPM, median_heuristic_bandwidth
-from sb3_ais.common.policies import NEXT_STATE_TARGETS, AISActorCriticPolicy
+from sb3_ais.common.ipm import IPM_NAMES, KERNELS, TRANSITION_HEAD_FOR_IPM, kernel_bandwidth
+from sb3_ais.common.policies import NEXT_STATE_TARGETS, AISActorCriticPolicy, reset_at_episode_starts
 from sb3_ais.common.sequences import scatter_to_sequences
 from sb3_ais.common.wrappers import (
     VecMultiDiscreteObservation,
@@ -68,24 +70,6 @@ def resolve_sequence_length(sequence_length: int | str, n_steps: int) -> int:
 
 # Policy keyword arguments that AISPPO derives from its own parameters.
 _ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components", "next_state_target")
-
-
-class PPOSamples(NamedTuple):
-    """
-    The fields PPO's loss reads, for a minibatch of single steps (``AISRolloutBufferSamples`` has them too).
-
-    :param actions: actions a_t taken in the rollout
-    :param old_values: V(z_t) at rollout time, shape ``(batch,)``
-    :param old_log_prob: log π(a_t | z_t) at rollout time, shape ``(batch,)``
-    :param advantages: GAE advantages, shape ``(batch,)``
-    :param returns: value targets (advantages plus rollout values), shape ``(batch,)``
-    """
-
-    actions: th.Tensor
-    old_values: th.Tensor
-    old_log_prob: th.Tensor
-    advantages: th.Tensor
-    returns: th.Tensor
 
 
 class NonFiniteLossError(RuntimeError):
@@ -392,15 +376,17 @@ class AISPPO(PPO):
         if not isinstance(ais_standardize_rewards, bool):
             raise ValueError(f"ais_standardize_rewards must be True or False, got {ais_standardize_rewards!r}")
         policy_kwargs = dict(policy_kwargs or {})
+        # The update mode the policy will have: _setup_model gives it detach_ais=False without the AIS loss, and the
+        # policy's own default is True.
+        detach_ais = policy_kwargs.get("detach_ais", use_ais_loss)
         if sequence_length is None:
-            detached = policy_kwargs.get("detach_ais", use_ais_loss)
-            sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detached else batch_size)
+            sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
         # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
         # is longer): there is no length for the minibatch sizes to hold.
         checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, n_steps)
         _check_minibatch_parameters(
             batch_size, n_epochs, ais_batch_size, ais_n_epochs, checked_length, sequence_start_states, use_ais_loss,
-            detach_ais=policy_kwargs.get("detach_ais", use_ais_loss),
+            detach_ais,
         )  # fmt: skip
         owned = [key for key in _ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
         if owned and _init_setup_model:
@@ -529,6 +515,8 @@ class AISPPO(PPO):
             "next_state_target": self.ais_next_state_target,
         }
         if not self.use_ais_loss:
+            # Here rather than in __init__, so that a loaded model gets it from its saved policy_kwargs too; with the
+            # AIS loss the policy's default (True) applies and policy_kwargs stay as saved models have them.
             self.policy_kwargs.setdefault("detach_ais", False)
         is_dict = isinstance(self.observation_space, spaces.Dict)
         self.rollout_buffer_class = AISDictRolloutBuffer if is_dict else AISRolloutBuffer
@@ -637,8 +625,8 @@ class AISPPO(PPO):
             with th.no_grad():
                 obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
                 if self._last_episode_starts.any():  # type: ignore[union-attr]
-                    keep = th.as_tensor(~self._last_episode_starts, dtype=th.float32, device=self.device).unsqueeze(1)  # type: ignore[operator]
-                    hidden, previous_action = hidden * keep, previous_action * keep
+                    starts = th.as_tensor(self._last_episode_starts, device=self.device)
+                    hidden, previous_action = reset_at_episode_starts(hidden, previous_action, starts)
                 hidden_before = hidden
                 actions, values, log_probs, (hidden, encoded_actions) = self.policy(
                     obs_tensor, (hidden_before, previous_action)
@@ -664,7 +652,7 @@ class AISPPO(PPO):
             if truncated:
                 # Bootstrap time-outs with V of the terminal observation, one GRU step past the last state.
                 with th.no_grad():
-                    terminal_obs = obs_as_tensor(_select(next_obs, truncated), self.device)
+                    terminal_obs = obs_as_tensor(select_observations(next_obs, truncated), self.device)
                     terminal_ais, terminal_features = self.policy.gru_step_with_features(
                         terminal_obs, hidden[truncated], encoded_actions[truncated]
                     )
@@ -796,9 +784,8 @@ class AISPPO(PPO):
         encoded_actions = self.policy.action_encoder(batch.actions)
         reward_loss = F.mse_loss(self.policy.predict_reward(ais, encoded_actions), self._reward_target(batch.ais_rewards))
         next_state = self.policy.next_state_target(batch.next_observations, ais, encoded_actions)
-        bandwidth = 1.0 if self.ais_kernel_bandwidth == "median" else float(self.ais_kernel_bandwidth)
-        if self.ais_ipm in KERNELS and self.ais_kernel_bandwidth == "median" and next_state.shape[0] > 1:
-            bandwidth = median_heuristic_bandwidth(next_state)  # only the kernel IPMs have a bandwidth
+        # Only the kernel IPMs read a bandwidth: the others skip the median's pairwise distances.
+        bandwidth = kernel_bandwidth(self.ais_kernel_bandwidth, next_state) if self.ais_ipm in KERNELS else 1.0
         transition_loss = self.policy.transition_loss(
             self.policy.next_state_distribution(ais, encoded_actions),
             next_state,
@@ -870,16 +857,6 @@ class AISPPO(PPO):
         entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
         loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
         return loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio.detach()
-
-    def _ppo_step_samples(self, indices: np.ndarray) -> "PPOSamples":
-        buffer = self.rollout_buffer
-        return PPOSamples(
-            actions=buffer.to_torch(buffer.actions[indices]),
-            old_values=buffer.to_torch(buffer.values[indices].flatten()),
-            old_log_prob=buffer.to_torch(buffer.log_probs[indices].flatten()),
-            advantages=buffer.to_torch(buffer.advantages[indices].flatten()),
-            returns=buffer.to_torch(buffer.returns[indices].flatten()),
-        )
 
     def _check_losses(self, deferred: bool = False) -> None:
         # On an accelerator the losses are checked once per epoch (deferred=True at the epoch's end): one host sync
@@ -963,7 +940,7 @@ class AISPPO(PPO):
             for indices in buffer.step_minibatches(self.batch_size, rng):
                 index_tensor = th.as_tensor(indices, device=self.device)
                 loss, stop = self._ppo_minibatch_loss(
-                    rollout_ais[index_tensor], rollout_features[index_tensor], self._ppo_step_samples(indices),
+                    rollout_ais[index_tensor], rollout_features[index_tensor], buffer.step_samples(indices),
                     clip_range, clip_range_vf,
                 )  # fmt: skip
                 if stop:
@@ -1174,9 +1151,3 @@ class AISPPO(PPO):
 
 # The defaults of the AIS loss's parameters: a value other than these was given (_check_parameters_are_read).
 _AIS_DEFAULTS = {name: inspect.signature(AISPPO.__init__).parameters[name].default for name in AIS_LOSS_PARAMETERS}
-
-
-def _select(obs: np.ndarray | dict[str, np.ndarray], indices: list[int]) -> np.ndarray | dict[str, np.ndarray]:
-    if isinstance(obs, dict):
-        return {key: value[indices] for key, value in obs.items()}
-    return obs[indices]

@@ -21,6 +21,24 @@ from stable_baselines3.common.type_aliases import TensorDict
 from sb3_ais.common.sequences import SequenceLayout, build_sequences, minibatch_sequence_ids, padded_indices
 
 
+class PPOSamples(NamedTuple):
+    """
+    The fields PPO's loss reads, for a minibatch of single steps (``AISRolloutBufferSamples`` has them too).
+
+    :param actions: actions a_t taken in the rollout
+    :param old_values: V(z_t) at rollout time, shape ``(batch,)``
+    :param old_log_prob: log π(a_t | z_t) at rollout time, shape ``(batch,)``
+    :param advantages: GAE advantages, shape ``(batch,)``
+    :param returns: value targets (advantages plus rollout values), shape ``(batch,)``
+    """
+
+    actions: th.Tensor
+    old_values: th.Tensor
+    old_log_prob: th.Tensor
+    advantages: th.Tensor
+    returns: th.Tensor
+
+
 class AISRolloutBufferSamples(NamedTuple):
     """
     One minibatch of whole sequences: per-step fields for the valid steps of its sequences (n_valid of them, in
@@ -108,10 +126,12 @@ class _AISStorage:
         self.hidden_size, self.encoded_action_dim = hidden_size, encoded_action_dim
         super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)  # type: ignore[call-arg]
 
-    def _reset_ais_fields(self, hidden_size: int, action_dim: int) -> None:
+    def reset(self) -> None:
+        """Reset SB3's fields and also the AIS ones (hidden states, previous actions, raw rewards, next observations)."""
+        super().reset()  # type: ignore[misc]
         # The recurrent fields stay on the model's device (tensors): the rollout writes them without a host copy.
-        self.hidden_before = th.zeros((self.buffer_size, self.n_envs, hidden_size), device=self.device)
-        self.previous_actions = th.zeros((self.buffer_size, self.n_envs, action_dim), device=self.device)
+        self.hidden_before = th.zeros((self.buffer_size, self.n_envs, self.hidden_size), device=self.device)
+        self.previous_actions = th.zeros((self.buffer_size, self.n_envs, self.encoded_action_dim), device=self.device)
         self.ais_rewards = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         # s_{t+1} where it is not the next step's observation: terminal observations (flat index (pos, env) of the
         # step that ended the episode -> observation) and the observations after the rollout's last step.
@@ -143,7 +163,7 @@ class _AISStorage:
         self.previous_actions[self.pos] = previous_actions
         self.ais_rewards[self.pos] = ais_rewards
         for env in np.flatnonzero(dones):
-            self.terminal_observations[(self.pos, int(env))] = _rows(next_obs, env)
+            self.terminal_observations[(self.pos, int(env))] = _copy(select_observations(next_obs, env))
         # Kept for the last step only: afterwards the next observation is the next step's.
         self.final_observations = _copy(next_obs)
 
@@ -153,7 +173,8 @@ class _AISStorage:
         n_steps, n_envs = self.buffer_size, self.n_envs
         # Env-major flat index of (t, e) is e * n_steps + t; its next step is the following index.
         next_index = np.arange(n_steps * n_envs) + 1
-        extras = [(env * n_steps + n_steps - 1, _rows(self.final_observations, env)) for env in range(n_envs)]
+        # Views of the rows: _stack copies them below.
+        extras = [(env * n_steps + n_steps - 1, select_observations(self.final_observations, env)) for env in range(n_envs)]
         extras += [(env * n_steps + pos, obs) for (pos, env), obs in self.terminal_observations.items()]
         for k, (flat, _) in enumerate(extras):  # terminal observations come last and win over the final ones
             next_index[flat] = -(k + 1)
@@ -172,12 +193,17 @@ class _AISStorage:
         stored = index < 0
         return _merge(self.observations, np.where(stored, 0, index), self._next_extra, -index[stored] - 1, stored)
 
-    def _flatten_ais_fields(self) -> None:
-        self.ais_rewards = self.swap_and_flatten(self.ais_rewards)  # type: ignore[attr-defined]
-        # swap_and_flatten for the device tensors: (n_steps, n_envs, d) -> env-major (n_envs * n_steps, d)
-        for name in ("hidden_before", "previous_actions"):
-            field = self.__dict__[name]
-            self.__dict__[name] = field.transpose(0, 1).reshape(-1, field.shape[-1])
+    def _flatten_all(self) -> None:
+        # SB3's swap_and_flatten, (n_steps, n_envs, ...) -> env-major (n_envs * n_steps, ...): its swapaxes and
+        # reshape are also tensor methods, so it flattens the device fields too.
+        if isinstance(self.observations, dict):
+            for key in self.observations:
+                self.observations[key] = self.swap_and_flatten(self.observations[key])  # type: ignore[attr-defined]
+        else:
+            self.observations = self.swap_and_flatten(self.observations)  # type: ignore[attr-defined]
+        sb3_fields = ("actions", "values", "log_probs", "advantages", "returns")
+        for name in (*sb3_fields, "ais_rewards", "hidden_before", "previous_actions"):
+            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])  # type: ignore[attr-defined]
 
     def prepare_sequences(self, sequence_length: int) -> None:
         """
@@ -221,13 +247,24 @@ class _AISStorage:
         inputs, flat = self._sequence_inputs(layout, sequence_ids)
         return AISRolloutBufferSamples(
             **inputs._asdict(),
-            actions=self.to_torch(self.actions[flat]),  # type: ignore[attr-defined]
-            old_values=self.to_torch(self.values[flat].flatten()),  # type: ignore[attr-defined]
-            old_log_prob=self.to_torch(self.log_probs[flat].flatten()),  # type: ignore[attr-defined]
-            advantages=self.to_torch(self.advantages[flat].flatten()),  # type: ignore[attr-defined]
-            returns=self.to_torch(self.returns[flat].flatten()),  # type: ignore[attr-defined]
+            **self.step_samples(flat)._asdict(),
             next_observations=self._to_torch_obs(self.next_observations_of(flat)),
             ais_rewards=self.to_torch(self.ais_rewards[flat].flatten()),  # type: ignore[attr-defined]
+        )
+
+    def step_samples(self, indices: np.ndarray) -> PPOSamples:
+        """
+        PPO's fields of the given flat (env-major) steps (after ``prepare_sequences``).
+
+        :param indices: flat step indices
+        :return: the steps' actions, rollout values and log-probabilities, advantages and returns
+        """
+        return PPOSamples(
+            actions=self.to_torch(self.actions[indices]),  # type: ignore[attr-defined]
+            old_values=self.to_torch(self.values[indices].flatten()),  # type: ignore[attr-defined]
+            old_log_prob=self.to_torch(self.log_probs[indices].flatten()),  # type: ignore[attr-defined]
+            advantages=self.to_torch(self.advantages[indices].flatten()),  # type: ignore[attr-defined]
+            returns=self.to_torch(self.returns[indices].flatten()),  # type: ignore[attr-defined]
         )
 
     def sequence_inputs(self, layout: SequenceLayout, sequence_ids: np.ndarray) -> SequenceInputs:
@@ -246,7 +283,7 @@ class _AISStorage:
         flat = indices[mask]
         flat_indices = th.as_tensor(flat, device=self.device)
         inputs = SequenceInputs(
-            observations=self._gather_obs(self.observations, flat),
+            observations=self._to_torch_obs(select_observations(self.observations, flat)),
             previous_actions=self.previous_actions[flat_indices],
             initial_hidden=self.hidden_before[th.as_tensor(indices[:, 0], device=self.device)],
             sequence_mask=th.as_tensor(mask, device=self.device),
@@ -282,14 +319,6 @@ class _AISStorage:
         for begin in range(0, len(order), batch_size):
             yield order[begin : begin + batch_size]
 
-    def _flatten_all(self) -> None:
-        raise NotImplementedError
-
-    def _gather_obs(self, observations: np.ndarray | dict[str, np.ndarray], flat: np.ndarray) -> th.Tensor | TensorDict:
-        if isinstance(observations, dict):
-            return {key: self.to_torch(obs[flat]) for key, obs in observations.items()}  # type: ignore[attr-defined]
-        return self.to_torch(observations[flat])  # type: ignore[attr-defined]
-
     def _to_torch_obs(self, observations: np.ndarray | dict[str, np.ndarray]) -> th.Tensor | TensorDict:
         if isinstance(observations, dict):
             return {key: self.to_torch(obs) for key, obs in observations.items()}  # type: ignore[attr-defined]
@@ -311,39 +340,26 @@ class AISRolloutBuffer(_AISStorage, RolloutBuffer):
     :param encoded_action_dim: Size of the encoded action (one-hot for discrete actions)
     """
 
-    def reset(self) -> None:
-        """Reset SB3's fields and also the AIS ones (hidden states, previous actions, raw rewards, next observations)."""
-        super().reset()
-        self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
-
-    def _flatten_all(self) -> None:
-        for name in ("observations", "actions", "values", "log_probs", "advantages", "returns"):
-            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
-        self._flatten_ais_fields()
-
 
 class AISDictRolloutBuffer(_AISStorage, DictRolloutBuffer):
     """
     ``DictRolloutBuffer`` with the AIS fields, for Dict observations. Parameters as ``AISRolloutBuffer``.
     """
 
-    def reset(self) -> None:
-        """Reset SB3's fields and also the AIS ones (hidden states, previous actions, raw rewards, next observations)."""
-        super().reset()
-        self._reset_ais_fields(self.hidden_size, self.encoded_action_dim)
 
-    def _flatten_all(self) -> None:
-        for key in self.observations:
-            self.observations[key] = self.swap_and_flatten(self.observations[key])
-        for name in ("actions", "values", "log_probs", "advantages", "returns"):
-            self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
-        self._flatten_ais_fields()
+def select_observations(
+    obs: np.ndarray | dict[str, np.ndarray], index: int | list[int] | np.ndarray
+) -> np.ndarray | dict[str, np.ndarray]:
+    """
+    Rows of an array observation, or of every entry of a Dict one.
 
-
-def _rows(obs: np.ndarray | dict[str, np.ndarray], index: int) -> np.ndarray | dict[str, np.ndarray]:
+    :param obs: observations, batch first (an array, or a dict of arrays)
+    :param index: which rows (an int: a view of one row, as NumPy indexing gives it)
+    :return: ``obs[index]``, with the structure of ``obs``
+    """
     if isinstance(obs, dict):
-        return {key: np.array(value[index]) for key, value in obs.items()}
-    return np.array(obs[index])
+        return {key: value[index] for key, value in obs.items()}
+    return obs[index]
 
 
 def _copy(obs: np.ndarray | dict[str, np.ndarray]) -> np.ndarray | dict[str, np.ndarray]:

@@ -4,9 +4,9 @@ Transition losses d(P̂, s_{t+1})² for the AIS loss, one small pure function pe
 Every loss function (``energy_mmd_surrogate``, ``energy_mmd_squared``, ``kernel_mmd_squared``, ``gaussian_nll``,
 ``gaussian_mixture_nll``) takes the parameters of the predicted next-state distribution P̂(· | z_t, a_t) (or samples
 of it) and the observed next state x = s_{t+1} (one sample of the true P(· | s_t, a_t)) and returns one loss value
-per step (shape ``(batch,)``); the caller averages. The kernels (``gaussian_kernel``, ``laplace_kernel``) and
-``median_heuristic_bandwidth`` are helpers of the kernel MMD that take points instead. Notation follows the paper's
-"Algorithmic Details" section.
+per step (shape ``(batch,)``); the caller averages. The kernels (``gaussian_kernel``, ``laplace_kernel``),
+``median_heuristic_bandwidth`` and ``kernel_bandwidth`` are helpers of the kernel MMD that take points instead.
+Notation follows the paper's "Algorithmic Details" section.
 """
 
 from collections.abc import Callable
@@ -79,6 +79,20 @@ def median_heuristic_bandwidth(points: th.Tensor, max_points: int = 256) -> floa
         distances = th.pdist(subset)
         median = float(distances.median()) if distances.numel() else 0.0
     return median if median > 0 else 1.0
+
+
+def kernel_bandwidth(bandwidth: float | str, points: th.Tensor) -> float:
+    """
+    The bandwidth of the Gaussian and Laplace kernels for a set of next-state targets.
+
+    :param bandwidth: σ > 0, or ``"median"`` (AISPPO's ``ais_kernel_bandwidth``)
+    :param points: the targets, shape ``(n, dim)``
+    :return: ``bandwidth``; for ``"median"`` the median heuristic of ``points``, or 1.0 for a single point (no
+        distance to take the median of)
+    """
+    if bandwidth != "median":
+        return float(bandwidth)
+    return median_heuristic_bandwidth(points) if points.shape[0] > 1 else 1.0
 
 
 def gaussian_kernel(x: th.Tensor, y: th.Tensor, bandwidth: float) -> th.Tensor:

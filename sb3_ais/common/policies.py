@@ -59,6 +59,21 @@ ACTOR_CRITIC_INPUTS = ("ais", "ais_and_features")
 LOG_STD_MIN, LOG_STD_MAX = -10.0, 2.0
 
 
+def reset_at_episode_starts(
+    hidden: th.Tensor, previous_action: th.Tensor, episode_starts: th.Tensor
+) -> tuple[th.Tensor, th.Tensor]:
+    """
+    The recurrent state with h_{t-1} and a_{t-1} set to zero where s_t starts an episode.
+
+    :param hidden: h_{t-1}, shape ``(n, gru_hidden_size)``
+    :param previous_action: encoded a_{t-1}, shape ``(n, action_dim)``
+    :param episode_starts: 1 (or True) where s_t starts an episode, shape ``(n,)``
+    :return: ``(hidden, previous_action)`` after the reset
+    """
+    keep = (1.0 - episode_starts.float()).unsqueeze(-1)
+    return hidden * keep, previous_action * keep
+
+
 class GRUState(NamedTuple):
     """
     Recurrent state of the policy for n environments, as returned by ``predict``.
@@ -401,14 +416,16 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             s_t, shape ``(n_envs, features_dim)``
         """
         if episode_starts is not None:
-            keep = (1.0 - episode_starts.float()).unsqueeze(-1)
-            hidden, previous_action = hidden * keep, previous_action * keep
+            hidden, previous_action = reset_at_episode_starts(hidden, previous_action, episode_starts)
         features = self.extract_features(obs)
         return self._gru_cell(features, hidden, previous_action), features
 
-    def _gru_cell(self, features: th.Tensor, hidden: th.Tensor, previous_action: th.Tensor) -> th.Tensor:
-        # The fused cell with nn.GRU's own weights: half the per-call overhead of nn.GRU on a length-1 sequence.
-        gru = self.gru
+    def _gru_cell(
+        self, features: th.Tensor, hidden: th.Tensor, previous_action: th.Tensor, gru: nn.GRU | None = None
+    ) -> th.Tensor:
+        # The fused cell with nn.GRU's own weights (the online GRU's, or the latent target's): half the per-call
+        # overhead of nn.GRU on a length-1 sequence.
+        gru = self.gru if gru is None else gru
         gru_input = th.cat([features, previous_action], dim=1)
         return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
 
@@ -446,8 +463,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         encoded = None if actions is None else self.action_encoder(actions).reshape(n_sequences, length, -1)
         outputs = []
         for t in range(length):
-            keep = (1.0 - starts[:, t]).unsqueeze(-1)
-            hidden, previous_action = hidden * keep, previous_action * keep
+            hidden, previous_action = reset_at_episode_starts(hidden, previous_action, starts[:, t])
             hidden = self._gru_cell(step_features[:, t], hidden, previous_action)
             outputs.append(hidden)
             if encoded is not None:
@@ -546,14 +562,19 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         :param deterministic: take the mode of the action distribution
         :return: ``(actions, values, log_probs, next state)``; the next state is ``GRUState(z_t, encoded a_t)``
         """
+        shaped, actions, distribution, features, next_state = self._act(obs, state, episode_starts, deterministic)
+        return shaped, self.value(next_state.hidden, features), distribution.log_prob(actions), next_state  # type: ignore[arg-type]
+
+    def _act(
+        self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None, deterministic: bool
+    ) -> tuple[th.Tensor, th.Tensor, Distribution, th.Tensor, "GRUState"]:
+        """One step of ``forward`` and ``_predict``: ``(actions shaped, actions flat, distribution, features, next state)``."""
         ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
         distribution = self.action_distribution(ais, features)
         actions = distribution.get_actions(deterministic=deterministic)
-        log_prob = distribution.log_prob(actions)
-        next_state = GRUState(ais, self.action_encoder(actions))  # type: ignore[arg-type]
         # As SB3's ActorCriticPolicy: actions in the shape of the action space (distributions work on flat ones).
         shaped = actions.reshape((-1, *self.action_space.shape))  # type: ignore[misc]
-        return shaped, self.value(ais, features), log_prob, next_state
+        return shaped, actions, distribution, features, GRUState(ais, self.action_encoder(actions))  # type: ignore[arg-type]
 
     def get_distribution(  # type: ignore[override]
         self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None = None
@@ -611,9 +632,8 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         deterministic: bool = False,
     ) -> tuple[th.Tensor, "GRUState"]:
         # forward() without the critic: acting needs no value.
-        distribution, ais = self.get_distribution(observation, state, episode_starts)
-        actions = distribution.get_actions(deterministic=deterministic)
-        return actions.reshape((-1, *self.action_space.shape)), GRUState(ais, self.action_encoder(actions))  # type: ignore[arg-type, misc]
+        shaped, _, _, _, next_state = self._act(observation, state, episode_starts, deterministic)
+        return shaped, next_state
 
     def evaluate_actions_on_ais(
         self, ais: th.Tensor, actions: th.Tensor, features: th.Tensor | None = None
@@ -653,10 +673,8 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
                     raise ValueError("the latent next-state target needs z_t and enc(a_t)")
                 assert self.target_features_extractor is not None
                 preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
-                gru = self.target_gru
-                gru_input = th.cat([self.target_features_extractor(preprocessed), encoded_actions], dim=1)
-                hidden = ais.detach()
-                return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
+                features = self.target_features_extractor(preprocessed)
+                return self._gru_cell(features, ais.detach(), encoded_actions, self.target_gru)
             if self.target_features_extractor is None:
                 target = self.extract_features(next_obs)
             else:
@@ -807,7 +825,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
                 obs_tensor, (hidden, previous_action), th.as_tensor(starts, device=self.device), deterministic
             )
             new_state = GRUState(next_state.hidden.cpu().numpy(), next_state.previous_action.cpu().numpy())
-        actions_np = self.env_actions(actions.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]
+        actions_np = self.env_actions(actions.cpu().numpy())  # _predict gives them in the action space's shape
         if not vectorized_env:
             actions_np = actions_np.squeeze(axis=0)
         return actions_np, new_state

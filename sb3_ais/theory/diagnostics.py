@@ -21,7 +21,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_ais.ais_ppo.ais_ppo import AISPPO
 from sb3_ais.common.buffers import next_observations_from_step
-from sb3_ais.common.ipm import KERNELS, kernel_mmd_squared, median_heuristic_bandwidth
+from sb3_ais.common.ipm import KERNELS, kernel_bandwidth
 from sb3_ais.theory.bounds import ais_bound
 
 
@@ -55,15 +55,13 @@ def estimate_ais_constants(
     reward_errors, distributions, targets = [], [], []
     with th.no_grad():
         for _ in range(n_steps):
-            ais, features = policy.gru_step_with_features(
-                obs_as_tensor(obs, policy.device), hidden, previous_action, th.as_tensor(starts, device=policy.device).float()
+            starts_tensor = th.as_tensor(starts, device=policy.device).float()
+            actions, (ais, encoded) = policy._predict(
+                obs_as_tensor(obs, policy.device), (hidden, previous_action), starts_tensor, deterministic
             )
-            actions = policy.action_distribution(ais, features).get_actions(deterministic=deterministic)
-            encoded = policy.action_encoder(actions)
             predicted_reward = model.predicted_rewards(ais, encoded).cpu().numpy()
             distribution = policy.next_state_distribution(ais, encoded)
-            shaped = actions.cpu().numpy().reshape((-1, *model.action_space.shape))  # type: ignore[misc]
-            new_obs, rewards, dones, infos = env.step(policy.env_actions(shaped))
+            new_obs, rewards, dones, infos = env.step(policy.env_actions(actions.cpu().numpy()))
             next_obs = obs_as_tensor(next_observations_from_step(new_obs, dones, infos), policy.device)
             target = policy.next_state_target(next_obs, ais, encoded)  # z_t and enc(a_t): the latent target's inputs
             reward_errors.append(np.abs(rewards - predicted_reward))
@@ -87,12 +85,9 @@ def _transition_error(
     if ipm == "mmd_energy":
         return th.linalg.vector_norm(distribution["mean"] - target, dim=1).cpu().numpy()
     if ipm in KERNELS:
-        mean, std = distribution["mean"], distribution["log_std"].exp()
-        samples = mean.unsqueeze(1) + std.unsqueeze(1) * th.randn(mean.shape[0], n_samples, mean.shape[1], device=mean.device)
-        bandwidth = model.ais_kernel_bandwidth
-        if bandwidth == "median":  # as in training, the median distance between the targets
-            bandwidth = median_heuristic_bandwidth(target) if target.shape[0] > 1 else 1.0
-        squared = kernel_mmd_squared(samples, target, KERNELS[ipm], float(bandwidth))
+        # The training loss's MMD² estimate, with the bandwidth chosen as in training.
+        bandwidth = kernel_bandwidth(model.ais_kernel_bandwidth, target)
+        squared = policy.transition_loss(distribution, target, ipm, bandwidth, n_samples)
         return squared.clamp(min=0).sqrt().cpu().numpy()
     return policy.transition_loss(distribution, target, ipm).cpu().numpy()
 
