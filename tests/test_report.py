@@ -69,8 +69,8 @@ def test_report_memory_section_scores_mmer_and_calls_wins_ties_losses(tmp_path):
     # The memory study's own label of its AISPPO row (the memory entry of its commits), not the MuJoCo studies'.
     assert "| popgym-A-v0 | AISPPO (former entry, detached) | 3 | -0.40 (-0.40 – -0.40) | 0.80 | 1500 | 2 |" in text
     assert "| popgym-A-v0 | RecurrentPPO (LSTM) | 3 | -0.40 (-0.40 – -0.40) | 0.50 |" in text
-    assert "- vs RecurrentPPO (LSTM): wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 1 (B-v0 0.10 vs 0.60)" in text
-    assert "- vs PPO, 4 frames: wins 0, ties 1 (A-v0 0.80 vs 0.78), losses 0" in text
+    assert "- vs RecurrentPPO (LSTM): wins 1 (A-v0 0.800 vs 0.500), ties 0, losses 1 (B-v0 0.100 vs 0.600)" in text
+    assert "- vs PPO, 4 frames: wins 0, ties 1 (A-v0 0.800 vs 0.780), losses 0" in text
     assert "- AISPPO (former entry, detached): 0.450" in text and "- RecurrentPPO (LSTM): 0.550" in text
     assert "not on every POPGym task yet: PPO (MLP); PPO, 4 frames; PPO, 16 frames; GRU-PPO" in text
     assert (figures / "memory_overview.png").exists()
@@ -98,7 +98,7 @@ def test_memory_rows_short_of_seeds_are_shown_but_not_compared(tmp_path):
     # (The memory section alone: the declared studies' sections that follow read the committed results.)
     memory_section = text.split("## Memory tasks")[1].split("\n## ")[0]
     assert "- vs RecurrentPPO" not in memory_section
-    assert "- vs PPO (MLP): wins 1 (A-v0 0.80 vs 0.10)" in memory_section
+    assert "- vs PPO (MLP): wins 1 (A-v0 0.800 vs 0.100)" in memory_section
 
 
 PROBE = """
@@ -200,7 +200,7 @@ def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_pat
     assert new == old.replace("1 of its 2", "10 of its 12").replace("| task | old |\n|---|---|", "\n".join(readme))
     with pytest.raises(ValueError, match="no table under"):
         sections.with_readme_memory_table("# Title\n", _study(tmp_path, MEMORY_TEST.format(results=results)))
-    assert "- vs The LSTM row: wins 1 (A-v0 0.80 vs 0.50), ties 0, losses 0" in text
+    assert "- vs The LSTM row: wins 1 (A-v0 0.800 vs 0.500), ties 0, losses 0" in text
 
 
 def test_study_section_counts_its_own_jobs_and_skips_another_budget(tmp_path):
@@ -613,7 +613,7 @@ def test_a_task_no_row_has_learnt_is_named_beside_the_ties():
         "popgym-C-v0": {"ais_ppo": -0.9, "ppo": -0.9},  # no reference: not judged
     }
     line = memory.unlearnt_task_line(medians, random_mmers)
-    assert line.startswith("No row's median MMER is more than 0.05 above the MMER of uniform random actions")
+    assert line.startswith("No row with every seed has a median MMER more than 0.05 above the MMER of uniform random")
     assert "A-v0 (best row -0.40, uniform random -0.44)" in line and "B-v0" not in line and "C-v0" not in line
     assert memory.unlearnt_task_line({"popgym-A-v0": {"ais_ppo": -0.44}}, random_mmers) is None  # one row: nothing to tie
 

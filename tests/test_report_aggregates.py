@@ -108,6 +108,28 @@ def test_aggregate_reading_normalises_by_the_reference_and_compares_on_common_se
     assert lines[0].startswith("Aggregate: no task yet")
 
 
+def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_median_at_or_below_zero():
+    sections = importlib.import_module("reporting.sections")
+    records = {
+        "ours": {
+            "A": [_run(4.0, seed=3), _run(6.0, seed=4)],
+            "B": [_run(3.0, seed=3)],
+            "C": [_run(1.0, seed=3), _run(1.0, seed=4)],
+        },
+        "base": {
+            "A": [_run(2.0, seed=3), _run(2.0, seed=4)],
+            "B": [_run(1.0, seed=3)],
+            "C": [_run(-5.0, seed=3), _run(0.0, seed=4)],
+        },
+    }
+    settings = {"ours": "ours", "against": ["base"], "normalise_by": "base"}
+    # B has seed 3 only (declared: 3 and 4): an interval over one run per row would be no interval at all.
+    lines = sections.aggregate_lines(settings, records, ["A", "B", "C"], seeds=(3, 4))
+    assert lines[0].startswith("Aggregate over 1 task(s) (A) (left out: C, where `base`'s median is not above 0)")
+    assert "| `ours` | 2.50 (" in "\n".join(lines)  # 4 / 2 and 6 / 2
+    assert sections.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
+
+
 def test_stratified_bootstrap_keeps_every_task_in_every_resample():
     sections = importlib.import_module("reporting.sections")
     # Task scores far apart: a resample without one of the tasks would move the IQM outside [10, 20].

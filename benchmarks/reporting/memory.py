@@ -144,7 +144,11 @@ def memory_win_tie_loss(
             if "ais_ppo" not in medians[env] or baseline not in medians[env]:
                 continue
             ours, theirs = medians[env]["ais_ppo"], medians[env][baseline]
-            outcome[compare_medians(env, ours, theirs)].append(f"{env.removeprefix('popgym-')} {ours:.2f} vs {theirs:.2f}")
+            # POPGym to three decimals: the tie is judged unrounded (0.923 vs 0.871 is none; 0.92 vs 0.87 reads as one).
+            digits = 3 if env.startswith("popgym-") else 0
+            outcome[compare_medians(env, ours, theirs)].append(
+                f"{env.removeprefix('popgym-')} {ours:.{digits}f} vs {theirs:.{digits}f}"
+            )
         if any(outcome.values()):
             lines.append(
                 f"- vs {label(baseline, labels)}: "
@@ -216,8 +220,9 @@ def unlearnt_task_line(medians: dict[str, dict[str, float]], random_mmers: dict[
     if not unlearnt:
         return None
     return (
-        f"No row's median MMER is more than {POPGYM_TIE} above the MMER of uniform random actions under the same "
-        f"evaluation on: {', '.join(unlearnt)}; no row has learnt these, and ties there are no evidence either way."
+        f"No row with every seed has a median MMER more than {POPGYM_TIE} above the MMER of uniform random actions "
+        f"under the same evaluation on: {', '.join(unlearnt)}; none of them has learnt these, and ties there are no "
+        "evidence either way."
     )
 
 

@@ -129,7 +129,7 @@ def report_table_lines(study: Study, records: Records, envs: list[str]) -> list[
     if study.report.get("popgym_table"):
         lines += [*popgym_table_lines(study, records), ""]
     if "aggregate" in study.report:
-        lines += [*aggregate_lines(study.report["aggregate"], records, envs), ""]
+        lines += [*aggregate_lines(study.report["aggregate"], records, envs, study.seeds), ""]
     if "rerun_of" in study.report:
         labels = {row.name: row.label for row in study.rows}
         twins = rerun_section(study.results, STUDIES[study.report["rerun_of"]].results, labels)
@@ -204,7 +204,8 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
     if done_when:
         lines += ["", *paragraph(done_when["why"]), ""]
         lines += done_when_lines(
-            medians, [task.env for task in study.tasks], done_when["ours"], list(done_when["against"]),
+            medians, [task.env for task in study.tasks if task.env.startswith("popgym-")], done_when["ours"],
+            list(done_when["against"]),
             int(done_when["at_least"]), labels,
         )  # fmt: skip
     unlearnt = unlearnt_task_line(medians, reference_mmers(REFERENCE_POLICIES))
@@ -371,6 +372,9 @@ def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
         if not (records.get(ours, {}).get(env) and records.get(theirs, {}).get(env)):
             continue
         common = {r["seed"] for r in records[ours][env]} & {r["seed"] for r in records[theirs][env]}
+        if not common:
+            lines += [f"{env}: `{ours}` and `{theirs}` share no seed yet.", ""]
+            continue
         runs = {name: [r for r in records[name][env] if r["seed"] in common] for name in (ours, theirs)}
         finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in runs}
         lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in runs}
@@ -449,6 +453,11 @@ def training_return_lines(records: Records, envs: list[str], last: int = 5) -> l
     return lines if len(lines) > 4 else []
 
 
+def _runs_on(records: Records, row: str, env: str, seeds: tuple[int, ...] | None) -> list[dict]:
+    # A row's runs on a task, only those of the declared seeds where there are declared seeds.
+    return [r for r in records[row][env] if seeds is None or r["seed"] in seeds]
+
+
 def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
     """
     IQM of all runs of all tasks and a 95% bootstrap interval that resamples runs within each task (rliable's
@@ -465,25 +474,43 @@ def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0)
     return iqm(np.concatenate(scores)), float(low), float(high)
 
 
-def aggregate_lines(settings: dict, records: Records, envs: list[str]) -> list[str]:
-    """The ``aggregate`` reading: normalised IQM with its interval per row, and ``ours``'s probability of improvement."""
+def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None) -> list[str]:
+    """
+    The ``aggregate`` reading: normalised IQM with its interval per row, and ``ours``'s probability of improvement.
+
+    :param settings: the declaration's ``aggregate`` (``ours``, ``against``, ``normalise_by``)
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds: a task enters once every row and the reference have all of them (and
+        only those runs count; an interval over fewer runs than declared would claim what one seed cannot say).
+        None: once they have the same seeds
+    :return: Markdown lines
+    """
     ours, against, reference = settings["ours"], list(settings["against"]), settings["normalise_by"]
     rows = [ours, *[row for row in against if row != ours]]
-    tasks = []
+    tasks, non_positive = [], []
     for env in envs:
-        seeds = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, reference}]
-        if all(seeds) and all(s == seeds[0] for s in seeds):
+        have = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, reference}]
+        if seeds is not None and not all(set(seeds) <= row_seeds for row_seeds in have):
+            continue
+        if seeds is None and not (all(have) and all(row_seeds == have[0] for row_seeds in have)):
+            continue
+        # Normalising divides by the reference's median: a ratio to a median at or below 0 means nothing.
+        if np.median([final_return(r) for r in _runs_on(records, reference, env, seeds)]) <= 0:
+            non_positive.append(env)
+        else:
             tasks.append(env)
+    skipped = f" (left out: {', '.join(non_positive)}, where `{reference}`'s median is not above 0)" if non_positive else ""
     if not tasks:
-        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have the same seeds."]
-    # For tasks whose returns are positive at the reference (MuJoCo); near zero the ratio would mean nothing.
-    scale = {env: abs(float(np.median([final_return(r) for r in records[reference][env]]))) or 1.0 for env in tasks}
+        wanted = "every declared seed" if seeds is not None else "the same seeds"
+        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
+    scale = {env: float(np.median([final_return(r) for r in _runs_on(records, reference, env, seeds)])) for env in tasks}
 
     def scores(row: str) -> list[np.ndarray]:
-        return [np.array([final_return(r) for r in records[row][env]]) / scale[env] for env in tasks]
+        return [np.array([final_return(r) for r in _runs_on(records, row, env, seeds)]) / scale[env] for env in tasks]
 
     lines = [
-        f"Aggregate over {len(tasks)} task(s) ({', '.join(tasks)}): final returns divided by `{reference}`'s median "
+        f"Aggregate over {len(tasks)} task(s) ({', '.join(tasks)}){skipped}: final returns divided by `{reference}`'s median "
         "on each task; IQM with a 95% stratified-bootstrap interval; probability that a run of "
         f"`{ours}` ends above one of the row on the same task (ties half), averaged over the tasks.",
         "",
