@@ -351,6 +351,10 @@ def run_job(
     :return: a line saying how the job ended
     """
     out = result_path(algo, env, seed, results)
+    if is_finished(out):  # another worker finished it since the job list was made
+        return f"skipped {out.name}: already finished"
+    # Read before the job: the checkout may move on during a job of hours.
+    commit, uncommitted = _commit(), _has_uncommitted_changes()
     zoo_algo, overrides = overrides_for(algo, env, memory_entry)
     with tempfile.TemporaryDirectory(prefix=f"{algo}_{env}_{seed}_") as log_folder:
         command = [
@@ -391,13 +395,18 @@ def run_job(
         "training_returns": training_returns,
         # Training and evaluation together, as a user waits for them (report.py's steps/s is budget / wall_seconds).
         "wall_seconds": wall,
-        "commit": _commit(),
+        "commit": commit,
+        # Edits to tracked files at the job's start: the commit alone is then not the code that ran.
+        "uncommitted_changes": uncommitted,
         # The same job's wall time differs between days by up to 3.5x (docs/findings.md); the host is part of the result.
         "machine": machine_description(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
         "command": "python " + shlex.join(command[1:]).replace(log_folder, "<tmp>"),
     }
-    out.write_text(json.dumps(record))
+    # Written whole, then renamed: a job killed mid-write leaves no truncated file that would count as finished.
+    partial = out.with_name(out.name + ".partial")
+    partial.write_text(json.dumps(record))
+    os.replace(partial, out)
     return f"done {out.name} in {wall:.0f}s, final mean return {np.mean(data['results'][-1]):.1f}"
 
 
@@ -454,6 +463,25 @@ def machine_description() -> dict[str, object]:
         "python": platform.python_version(),
         "versions": versions,
     }
+
+
+def is_finished(path: Path) -> bool:
+    """
+    Whether a job's result file is there and whole (a file that does not parse is a job to run again).
+
+    :param path: the result file
+    :return: True if it exists and holds a JSON object
+    """
+    try:
+        return isinstance(json.loads(path.read_text()), dict)
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        return False
+
+
+def _has_uncommitted_changes() -> bool:
+    """Whether tracked files differ from the commit (untracked files, e.g. results, do not count)."""
+    result = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=HERE, capture_output=True, text=True)
+    return bool(result.stdout.strip())
 
 
 def _commit() -> str:
@@ -527,26 +555,33 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str
         and ("seeds" not in given or seed in args.seeds)
     ]
     k, n = args.shard
-    return [job for i, job in enumerate(jobs) if i % n == k - 1 and not result_path(job[0], job[1], job[2], job[6]).exists()]
+    return [
+        job for i, job in enumerate(jobs) if i % n == k - 1 and not is_finished(result_path(job[0], job[1], job[2], job[6]))
+    ]
 
 
 def main() -> None:
     parser = build_parser()
     args = parser.parse_args()
+    given = {a.split("=")[0].removeprefix("--") for a in sys.argv[1:] if a.startswith("--")}
+    # A flag the chosen mode does not read is refused, not ignored: a study declares its own budget and folders.
+    unread = given & ({"results", "budget", "eval-freq", "eval-episodes"} if args.study else {"shard"})
+    if unread:
+        mode = "with --study (the study declares them)" if args.study else "without --study"
+        parser.error(f"{', '.join('--' + name for name in sorted(unread))} not read {mode}")
     if args.budget <= 0 or args.eval_freq <= 0 or args.eval_freq > args.budget:
         parser.error("need 0 < --eval-freq <= --budget")
     if args.jobs < 1:
         parser.error(f"--jobs must be at least 1, got {args.jobs}")
 
     if args.study:
-        given = {name for name in ("algos", "envs", "seeds") if any(a.split("=")[0] == f"--{name}" for a in sys.argv)}
-        todo = study_todo(args, given)
+        todo = study_todo(args, given & {"algos", "envs", "seeds"})
     else:
         # Seeds outermost: a study stopped early still has complete (algo x env) sets for the first seeds.
         todo = [
             (algo, env, seed, args.budget, args.eval_freq, args.eval_episodes, args.results, False)
             for seed, env, algo in itertools.product(args.seeds, args.envs, args.algos)
-            if not result_path(algo, env, seed, args.results).exists()
+            if not is_finished(result_path(algo, env, seed, args.results))
         ]
     for *_, results, _memory_entry in todo:
         results.mkdir(parents=True, exist_ok=True)

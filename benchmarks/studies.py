@@ -144,7 +144,7 @@ class Study:
     :param outcome: what the rule gave, once the jobs ran (None: not yet); a study with an outcome is finished
     :param title: the heading of its section in RESULTS.md (default: its name)
     :param report: settings for the report only (benchmarks/reporting reads them; e.g. ``rounds`` of a selection)
-    :param rule_check: how the rule is computed from the results (a function of ``benchmarks/rules.py`` and its
+    :param rule_check: how the rule is computed from the results (a function of ``benchmarks/reporting/rules.py`` and its
         arguments), where the declaration names one; kept as written
     """
 
@@ -256,6 +256,13 @@ def _text(value: Any) -> str | None:
     return " ".join(str(value).split()) if value else None
 
 
+# What a declaration's ``report:`` may ask for (docs/benchmarks.md): a misspelt setting is an error, not a silent no-op.
+REPORT_KEYS = (
+    *("rounds", "last", "margin", "pair", "joins", "mmer", "digits", "training_returns", "popgym_table", "done_when"),
+    *("readme_table", "curves", "aggregate", "stand_still", "time", "rerun_of", "section"),
+)
+
+
 def load_study(path: Path) -> Study:
     """
     Read one study declaration, with an error naming the file and the field for anything malformed.
@@ -279,6 +286,9 @@ def load_study(path: Path) -> Study:
         raise ValueError(f"{where}: a {data['kind']} needs its rule, written before its jobs run")
     if not isinstance(data.get("report", {}), dict):
         raise ValueError(f"{where}: report must be a mapping of report settings")
+    unknown_report = set(data.get("report") or {}) - set(REPORT_KEYS)
+    if unknown_report:
+        raise ValueError(f"{where}: unknown report settings {sorted(unknown_report)} (known: {', '.join(REPORT_KEYS)})")
     defaults = {key: data[key] for key in ("budget", "eval_freq", "eval_episodes")}
     tasks = set(data["tasks"])
     return Study(

@@ -29,6 +29,15 @@ def test_learning_runner_skips_finished_jobs(tmp_path):
     assert np.isclose(json.loads((tmp_path / "ppo__Fake-v0__0.json").read_text())["returns"][-1][0], 1.0)
 
 
+def test_a_truncated_result_file_is_a_job_to_run_again(tmp_path):
+    learning = _load_script("learning")
+    fake_result(tmp_path, "ppo", 0, 1.0)
+    whole = tmp_path / "ppo__Fake-v0__0.json"
+    assert learning.is_finished(whole)
+    whole.write_text(whole.read_text()[:40])  # as a job killed mid-write would have left it before writes were atomic
+    assert not learning.is_finished(whole) and not learning.is_finished(tmp_path / "missing.json")
+
+
 @pytest.mark.parametrize(
     "arguments, message",
     [
@@ -36,6 +45,10 @@ def test_learning_runner_skips_finished_jobs(tmp_path):
         (["--budget", "1000", "--eval-freq", "2000"], "--eval-freq <= --budget"),
         (["--algos", "ppo_frame_stack_1"], "unknown algorithm 'ppo_frame_stack_1'"),
         (["--algos", "ppo_mlp"], "unknown algorithm 'ppo_mlp'"),
+        (["--shard", "1/2"], "--shard not read without --study"),
+        # (The runner here always gives --results.)
+        (["--study", "memory_test", "--budget", "1000"], "--budget, --results not read with --study"),
+        (["--study", "memory_test", "--eval-freq=10"], "--eval-freq, --results not read with --study"),
     ],
 )
 def test_learning_runner_rejects_bad_arguments(tmp_path, arguments, message):
@@ -506,6 +519,11 @@ def test_a_job_writes_its_curve_wall_time_and_machine(tmp_path):
     # CartPole's untrained episodes last tens of steps: some end in each interval, each returns its length.
     assert len(record["training_returns"]) == 2 and all(1 <= r <= 256 for r in record["training_returns"])
     assert record["wall_seconds"] > 0 and record["command"].startswith("python -m sb3_ais.zoo train --algo ppo")
+    assert isinstance(record["uncommitted_changes"], bool) and not list(tmp_path.glob("*.partial"))
+    # Its file there, a second call (another worker's copy of the job list) does not run it again.
+    assert learning.run_job(
+        "ppo", "CartPoleNoVel-v1", 0, budget=512, eval_freq=256, eval_episodes=2, results=tmp_path
+    ).startswith("skipped")
     machine = record["machine"]
     assert machine["logical_cpus"] == os.cpu_count() and machine["versions"]["torch"] == torch.__version__
     assert machine["versions"]["stable_baselines3"] and len(machine["date"]) == len("2026-01-01")

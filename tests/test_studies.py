@@ -73,6 +73,11 @@ def test_rows_that_show_other_jobs_are_not_run_there(tmp_path):
     assert not any(c.runs for c in cells.values())
 
 
+def test_a_misspelt_report_setting_is_named(tmp_path):
+    with pytest.raises(ValueError, match=r"unknown report settings \['popgym_tabel'\]"):
+        _load(tmp_path, "  r: {config: ppo}\n", extra="report: {popgym_tabel: true}\n")
+
+
 def test_a_probe_row_carries_its_rule_and_a_probe_needs_one(tmp_path):
     probe_row = "  p: {config: ppo, rule: 'adopted if ahead.', outcome: 'adopted.'}\n"
     study = _load(tmp_path, probe_row, extra="report: {mmer: true}\ntitle: A probe\n")

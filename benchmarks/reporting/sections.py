@@ -419,7 +419,7 @@ def mmer_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
     ]
 
 
-def training_return_lines(records: Records, envs: list[str], last: int = 5) -> list[str]:
+def training_return_lines(records: Records, envs: list[str], last: int = LAST) -> list[str]:
     """
     The training episodes' returns (the policy as it samples its actions) beside the deterministic evaluation's.
 

@@ -50,11 +50,14 @@ def final_table_header() -> list[str]:
 def display_command(record: dict) -> str:
     """
     The job's command as a reader runs it from the repository root (at the job's commit): ``python -m ...``, config
-    files relative to the root (older jobs recorded the snapshot directory they ran from), ``-params`` quoted.
+    files relative to the root (older jobs recorded the snapshot directory they ran from), a fresh log folder,
+    ``-params`` quoted.
     """
     command = re.sub(r"--conf-file \S*?/(sb3_ais|benchmarks)/hyperparams/", r"--conf-file \1/hyperparams/", record["command"])
     if command.startswith("-m "):
         command = "python " + command
+    # The job's log folder was a temporary one: recorded as a placeholder, shown as a shell that makes one.
+    command = command.replace(" -f <tmp> ", ' -f "$(mktemp -d)" ')
     if not record.get("overrides") or " -params " not in command:
         return command
     return command.split(" -params ")[0] + " -params " + " ".join(_shell_word(o) for o in record["overrides"])
@@ -68,7 +71,12 @@ def command_lines(records: Iterable[dict]) -> list[str]:
     :param records: job records, in the order to list them
     :return: Markdown lines
     """
-    lines = (f"- `{display_command(r)}` (commit {r.get('commit', '?')}, {r['wall_seconds']:.0f} s)" for r in records)
+    lines = (
+        f"- `{display_command(r)}` (commit {r.get('commit', '?')}"
+        + (" with uncommitted changes" if r.get("uncommitted_changes") else "")
+        + f", {r['wall_seconds']:.0f} s)"
+        for r in records
+    )
     return list(dict.fromkeys(lines))
 
 
