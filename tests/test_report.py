@@ -372,6 +372,32 @@ report:
 """
 
 
+def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_every_seed(tmp_path):
+    sections, records_module = _reporting("sections"), _reporting("records")
+    results = tmp_path / "results"
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
+        fake_result(results, "ais_ppo", seed, 110.0, env="A-v0")  # 110.5: within 10% of 100.5
+        fake_result(results, "ppo", seed, 100.0, env="B-v0")
+    for seed in (3, 4):
+        fake_result(results, "ais_ppo", seed, 300.0, env="B-v0")
+    readings = "  readings: {{ours: ais_ppo, against: [ppo], level_within: 0.1, why: The rule.}}\n"
+    declaration = MUJOCO_FRESH.format(results=results).replace("tasks: [A-v0]", "tasks: [A-v0, B-v0]") + readings.format()
+    study = _study(tmp_path, declaration)
+    runs, _, _ = records_module.study_records(study)
+    lines = sections.reading_lines(study, runs, ["A-v0", "B-v0"])
+    assert lines == [
+        "The rule.",
+        "",
+        "- `ais_ppo` vs `ppo`: level on 1 (A-v0 110 vs 100); not all seeds yet on 1 (B-v0 300 vs 100)",
+    ]
+    fake_result(results, "ais_ppo", 5, 90.0, env="B-v0")  # median 300.5 with every seed: ahead
+    runs, _, _ = records_module.study_records(study)
+    assert sections.reading_lines(study, runs, ["A-v0", "B-v0"])[-1] == (
+        "- `ais_ppo` vs `ppo`: ahead on 1 (B-v0 300 vs 100); level on 1 (A-v0 110 vs 100)"
+    )
+
+
 def test_readme_mujoco_table_marks_missing_seeds_jobs_and_tasks(tmp_path):
     sections = _reporting("sections")
     results = tmp_path / "results"

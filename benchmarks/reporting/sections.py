@@ -13,11 +13,14 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
   AISPPO's wins, ties and losses against each row; with ``done_when`` (``ours``, ``against``, ``at_least``, ``why``)
   also a declared condition read from that table (``memory.done_when_lines``);
 - a declaration's ``rule_check`` (a function of ``rules.py``): the rule evaluated on the results so far;
-- ``aggregate`` (``ours``, ``against``, ``normalise_by``): over the tasks where every one of those rows has the same
-  seeds, the IQM of scores normalised by the median final return of ``normalise_by`` on each task, with a stratified
+- ``aggregate`` (``ours``, ``against``, ``normalise_by``): over the tasks where every one of those rows has every
+  declared seed, the IQM of scores normalised by the median final return of ``normalise_by`` on each task, with a stratified
   bootstrap interval, and the probability that ``ours`` improves on each row (Agarwal et al., NeurIPS 2021);
 - ``stand_still`` (task -> ``episode_length``, ``returns: [low, high]``, ``why``): per row, how many runs stood still
   (``aggregates.stands_still``), and whether the task can separate the rows at all (not if every run stood still);
+- ``readings`` (``ours``, ``against``, ``level_within``, ``why``): per task with every declared seed, ``ours`` ahead
+  of, level with or behind each row by median final return, level within a declared fraction of the row's median,
+  and the ``stand_still`` tasks where no run of either row moved (``reading_lines``);
 - ``curves``: a figure of every row's learning curves, one panel per task (``figures.study_curves_figure``);
 - ``time`` (``tasks``, ``at``): each row's best return by the time the ``at`` rows' jobs ended, and a figure of return
   against wall-clock seconds on ``tasks`` (``time_to_result``);
@@ -146,6 +149,56 @@ def report_table_lines(study: Study, records: Records, envs: list[str]) -> list[
     for env, settings in study.report.get("stand_still", {}).items():
         if env in envs:
             lines += [*paragraph(stand_still_line(env, settings, records)), ""]
+    if "readings" in study.report:
+        lines += [*reading_lines(study, records, envs), ""]
+    return lines
+
+
+def reading_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """
+    The declared per-task reading (``report: readings``): on each task where both rows have every declared seed,
+    ``ours`` is ahead of (behind) a row of ``against`` if its median final return is above (below) the row's by more
+    than ``level_within`` times the row's median, level otherwise; a task of ``stand_still`` where every run of both
+    rows stood still cannot separate them.
+
+    :param study: a study whose ``report`` declares ``readings: {ours, against, level_within, why}``
+    :param records: row -> env -> finished runs
+    :param envs: the study's tasks
+    :return: Markdown lines: the rule's reason, one line per row of ``against``
+    """
+    settings = study.report["readings"]
+    ours, band = settings["ours"], float(settings["level_within"])
+    still = study.report.get("stand_still", {})
+    lines = [*paragraph(settings["why"]), ""]
+    for theirs in settings["against"]:
+        outcome: dict[str, list[str]] = {
+            key: [] for key in ("ahead", "level", "behind", "cannot separate", "not all seeds yet")
+        }
+        for env in envs:
+            runs = {row: records.get(row, {}).get(env, []) for row in (ours, theirs)}
+            if not all(runs.values()):
+                continue  # not a task of both rows, or not started
+            complete = all(set(study.seeds) <= {r["seed"] for r in runs[row]} for row in runs)
+            runs = {row: [r for r in row_runs if r["seed"] in study.seeds] for row, row_runs in runs.items()}
+            medians = {row: float(np.median([final_return(r) for r in row_runs])) for row, row_runs in runs.items()}
+            cell = f"{env} {medians[ours]:.0f} vs {medians[theirs]:.0f}"
+            if not complete:
+                outcome["not all seeds yet"].append(cell)
+                continue
+            if env in still:
+                length, (low, high) = int(still[env]["episode_length"]), (float(v) for v in still[env]["returns"])
+                bounds = (length, low, high)
+                if all(stands_still(r, *bounds) for row_runs in runs.values() for r in row_runs):
+                    outcome["cannot separate"].append(cell + ", every run stood still")
+                    continue
+            gap = medians[ours] - medians[theirs]
+            key = "level" if abs(gap) <= band * abs(medians[theirs]) else "ahead" if gap > 0 else "behind"
+            outcome[key].append(cell)
+        if any(outcome.values()):
+            lines.append(
+                f"- `{ours}` vs `{theirs}`: "
+                + "; ".join(f"{key} on {len(cells)} ({', '.join(cells)})" for key, cells in outcome.items() if cells)
+            )
     return lines
 
 

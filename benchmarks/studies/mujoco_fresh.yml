@@ -43,6 +43,17 @@ report:
   # The paper's question on seeds that chose nothing: does the AIS loss add to the same settings without it (GRU-PPO),
   # and where does AISPPO stand against tuned PPO?
   aggregate: {ours: ais_ppo, against: [gru_ppo, ppo], normalise_by: ppo}
+  # The README's ahead / level / behind on these seeds, declared on 2026-12-21 with 22 of the 57 jobs finished
+  # (before any task had every seed of AISPPO and a row it is read against).
+  readings:
+    ours: ais_ppo
+    against: [gru_ppo, ppo, ppo_ais_settings]
+    level_within: 0.1
+    why: >
+      The rule for the README's claims on these seeds (declared with 22 of the 57 jobs finished, before any task had
+      every seed of AISPPO and of a row it is read against): on each task, once both rows have seeds 3-5, AISPPO is
+      ahead of (behind) a row if its median final return is more than 10% of that row's median above (below) it, and
+      level otherwise; a task where every run of both rows stood still cannot separate them.
   # Hopper-v5 at 300k: on seeds 0-2 every tuned row stood still from its first evaluations (return ≈ 1000, the healthy
   # reward). Declared before the fresh Hopper-v5 jobs of AISPPO and GRU-PPO ran: does it again, for every row?
   stand_still:
