@@ -5,7 +5,7 @@ variants table and every job's command.
 """
 
 import argparse
-import platform
+from collections import Counter
 from pathlib import Path
 
 from . import memory
@@ -27,6 +27,13 @@ ORDER = (
     "factors_300k",
     "ablations_100k",
 )
+
+
+def _machines(runs: dict) -> str:
+    # The CPUs the jobs recorded (learning.machine_description), not the report host's: jobs ran on several kinds.
+    records = [r for by_algo in runs.values() for algo_runs in by_algo.values() for r in algo_runs]
+    counts = Counter(r.get("machine", {}).get("cpu", "not recorded (jobs before the runner recorded it)") for r in records)
+    return ", ".join(f"{cpu}: {n} job{'s' if n != 1 else ''}" for cpu, n in counts.most_common())
 
 
 def ordered_studies() -> list[Study]:
@@ -147,8 +154,8 @@ def main() -> None:
             "Every algorithm in a block of rows (env, budget) has the same budget, the same seeds and the same evaluation "
             '(deterministic policy on a separate env, rl-zoo\'s EvalCallback). "Final return" is the mean over the '
             "evaluation episodes at the last evaluation; median and IQR are over seeds; the IQM pools seeds x episodes. "
-            f"Machine: {platform.machine()}, {platform.processor() or 'CPU'}, one torch thread per job, two jobs in "
-            "parallel. Wall times (in the command list) are those of the job's process and include any time it was "
+            f"Machines, as the main table's jobs recorded them: {_machines(runs)}; one torch thread per job, one job "
+            "per core. Wall times (in the command list) are those of the job's process and include any time it was "
             "paused or shared its core (the three RecurrentPPO jobs on HalfCheetah-v5 at 300k ran three at a time on the "
             "two cores). Code: commit(s) "
             + ", ".join(sorted({r.get("commit", "unrecorded") for e in runs.values() for a in e.values() for r in a}))
