@@ -247,6 +247,15 @@ def study_rows() -> dict[str, tuple[str, list[str]]]:
     rows: dict[str, tuple[str, list[str]]] = {}
     for study in load_studies().values():
         for row in study.rows:
+            # A VARIANTS or frame-stack name is its own configuration: a config or overrides beside it would be ignored.
+            if (row.name in VARIANTS or frame_stack_size(row.name) is not None) and (
+                row.overrides or row.config not in (row.name, *([VARIANTS[row.name][0]] if row.name in VARIANTS else []))
+            ):
+                raise ValueError(
+                    f"row {row.name!r} (study {study.name}) is a configuration of learning.py by its name: it takes no "
+                    f"overrides and no other config (got config {row.config!r}, overrides {list(row.overrides)}); "
+                    "give the row a name of its own"
+                )
             # A row that shows another row's jobs (jobs_of) is not a configuration of its own.
             if row.name in VARIANTS or frame_stack_size(row.name) is not None or row.jobs_of:
                 continue

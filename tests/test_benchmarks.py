@@ -8,6 +8,7 @@ import re
 import shlex
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,18 @@ def test_learning_runner_skips_finished_jobs(tmp_path):
     )  # fmt: skip
     assert "0 jobs to run" in done.stdout
     assert np.isclose(json.loads((tmp_path / "ppo__Fake-v0__0.json").read_text())["returns"][-1][0], 1.0)
+
+
+def test_a_row_named_as_a_runner_configuration_takes_no_other_settings(monkeypatch):
+    learning = _load_script("learning")
+    studies = learning.load_studies()
+    study = studies["memory_test"]
+    row = study.row("ppo_frame_stack_16")
+    # As if the declaration gave the frame-stacked row overrides: the runner would run its name's configuration.
+    changed = replace(study, rows=(replace(row, overrides=("n_steps:64",)),))
+    monkeypatch.setattr(learning, "load_studies", lambda: {"memory_test": changed})
+    with pytest.raises(ValueError, match=r"'ppo_frame_stack_16' .* takes no overrides"):
+        learning.study_rows()
 
 
 def test_a_truncated_result_file_is_a_job_to_run_again(tmp_path):
