@@ -563,6 +563,17 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str
         and ("envs" not in given or task.env in args.envs)
         and ("seeds" not in given or seed in args.seeds)
     ]
+    for algo, env, seed, budget, eval_freq, eval_episodes, results, _ in jobs:
+        path = result_path(algo, env, seed, results)
+        if is_finished(path):
+            # The file name is the job's identity: a file of other settings is another job, not this one done.
+            record = json.loads(path.read_text())
+            recorded = tuple(record.get(key) for key in ("budget", "eval_freq", "eval_episodes"))
+            if recorded != (budget, eval_freq, eval_episodes):
+                raise SystemExit(
+                    f"{path} holds a job of budget, eval_freq, eval_episodes {recorded}; study {study.name} declares "
+                    f"{(budget, eval_freq, eval_episodes)} for it: move the file or give the study another folder"
+                )
     k, n = args.shard
     return [
         job for i, job in enumerate(jobs) if i % n == k - 1 and not is_finished(result_path(job[0], job[1], job[2], job[6]))

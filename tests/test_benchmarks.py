@@ -42,6 +42,20 @@ def test_a_row_named_as_a_runner_configuration_takes_no_other_settings(monkeypat
         learning.study_rows()
 
 
+def test_a_result_file_of_other_settings_is_not_taken_for_the_declared_job(tmp_path, monkeypatch):
+    learning = _load_script("learning")
+    (tmp_path / "s.yml").write_text(
+        f"kind: study\ndescription: d\nresults: {tmp_path / 'results'}\nseeds: [0]\nbudget: 6000\neval_freq: 1000\n"
+        "eval_episodes: 2\ntasks:\n  Fake-v0:\nrows:\n  ppo: {config: ppo}\n"
+    )
+    monkeypatch.setattr(learning, "load_studies", lambda: {"s": learning.load_study(tmp_path / "s.yml")})
+    args = learning.build_parser().parse_args(["--study", "s"])
+    assert len(learning.study_todo(args, set())) == 1
+    fake_result(tmp_path / "results", "ppo", 0, 1.0)  # budget 3000: a job of another study's settings
+    with pytest.raises(SystemExit, match=r"budget, eval_freq, eval_episodes \(3000, 1000, 2\); study s declares"):
+        learning.study_todo(args, set())
+
+
 def test_a_truncated_result_file_is_a_job_to_run_again(tmp_path):
     learning = _load_script("learning")
     fake_result(tmp_path, "ppo", 0, 1.0)
