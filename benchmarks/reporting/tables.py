@@ -41,7 +41,7 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
 def final_table_header() -> list[str]:
     """The header of ``final_table``'s rows."""
     return [
-        "| env | algorithm | seeds | final return, median | IQR | IQM [95% bootstrap CI] "
+        "| env | algorithm | seeds | final return, median | IQR | IQM of seeds x episodes [95% bootstrap CI] "
         f"| mean of the last {LAST} evaluations, median | episode length, median | budget (steps) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
