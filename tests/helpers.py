@@ -88,3 +88,15 @@ def fake_result(folder, algo: str, seed: int, final: float, env: str = "Fake-v0"
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))
+
+
+def reporting_module(name: str):
+    """A module of benchmarks/reporting, imported as benchmarks/report.py imports it (benchmarks/ on the path)."""
+    import importlib
+    import sys
+    from pathlib import Path
+
+    benchmarks = str(Path(__file__).resolve().parents[1] / "benchmarks")
+    if benchmarks not in sys.path:
+        sys.path.insert(0, benchmarks)
+    return importlib.import_module(f"reporting.{name}")

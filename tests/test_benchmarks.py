@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import torch
 
-from tests.helpers import evaluated_entry, fake_result
+from tests.helpers import evaluated_entry, fake_result, reporting_module
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -514,6 +514,12 @@ def test_concentration_reference_without_memory_repeats_its_first_mismatch():
     assert np.allclose(returns, matches * match + (52 - matches) * mismatch) and np.all(matches < 26)
     table = references.reference_returns([env], episodes=20)
     assert table[env][references.CONCENTRATION_FIRST_FACE_DOWN]["mean"] < table[env][references.UNIFORM_RANDOM]["mean"]
+
+
+def test_the_report_reads_references_only_for_the_evaluation_they_assume():
+    memory = reporting_module("memory")
+    reference = _load_script("reference_policies")
+    assert (memory.REFERENCE_EVALUATIONS, memory.REFERENCE_EPISODES) == (reference.EVALUATIONS, reference.EVALUATION_EPISODES)
 
 
 def test_reference_policies_reject_bad_arguments():

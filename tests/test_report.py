@@ -1,6 +1,5 @@
 """The report (benchmarks/report.py, benchmarks/reporting/) on synthetic job files and on the committed ones."""
 
-import importlib
 import json
 import subprocess
 import sys
@@ -8,17 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from tests.helpers import fake_result
+from tests.helpers import fake_result, reporting_module
 
 ROOT = Path(__file__).resolve().parents[1]
 REPORT = [sys.executable, str(ROOT / "benchmarks" / "report.py")]
 
 
-def _reporting(module: str):
-    """A module of benchmarks/reporting, imported as report.py imports it."""
-    if str(ROOT / "benchmarks") not in sys.path:
-        sys.path.insert(0, str(ROOT / "benchmarks"))
-    return importlib.import_module(f"reporting.{module}")
+_reporting = reporting_module
 
 
 def _study(tmp_path: Path, text: str, name: str = "probe"):

@@ -18,6 +18,9 @@ from .tables import command_lines
 
 # Returns of policies that learn nothing on the POPGym tasks (benchmarks/reference_policies.py).
 REFERENCE_POLICIES = HERE / "results" / "reference_policies.json"
+# The evaluation those references' MMERs assume (reference_policies.EVALUATIONS, EVALUATION_EPISODES): 50 evaluations
+# of 10 episodes. A task evaluated otherwise gets no reference: the best of fewer (more) means lies lower (higher).
+REFERENCE_EVALUATIONS, REFERENCE_EPISODES = 50, 10
 # The NoVel tasks of the memory study (rl-zoo's), scored by their final return where POPGym's are scored by MMER.
 NOVEL_ENVS = ("CartPoleNoVel-v1", "PendulumNoVel-v1")
 # POPGym scales its rewards so that returns lie in about [-1, 1]; a difference of medians within this is a tie.

@@ -49,7 +49,8 @@ from .aggregates import (
 )
 from .aggregates import stands_still
 from .figures import study_curves_figure
-from .memory import REFERENCE_POLICIES, POPGYM_TIE, done_when_lines, memory_win_tie_loss, popgym_summary_lines
+from .memory import REFERENCE_EPISODES, REFERENCE_EVALUATIONS, REFERENCE_POLICIES, POPGYM_TIE, done_when_lines
+from .memory import memory_win_tie_loss, popgym_summary_lines
 from .memory import reference_mmers, reference_policy_lines, rerun_section, unlearnt_task_line
 from .records import STUDIES, Study, study_records
 from .rules import rule_check_lines
@@ -261,18 +262,28 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
             list(done_when["against"]),
             int(done_when["at_least"]), labels,
         )  # fmt: skip
-    unlearnt = unlearnt_task_line(medians, reference_mmers(REFERENCE_POLICIES))
+    unlearnt = unlearnt_task_line(medians, _reference_mmers(study))
     if unlearnt:
         lines += ["", *paragraph(unlearnt)]
     return lines
+
+
+def _reference_mmers(study: Study) -> dict[str, float]:
+    # Uniform random actions' MMER on the study's tasks that are evaluated as the reference file assumes.
+    evaluated = {
+        task.env
+        for task in study.tasks
+        if task.budget // task.eval_freq == REFERENCE_EVALUATIONS and task.eval_episodes == REFERENCE_EPISODES
+    }
+    return {env: mmer for env, mmer in reference_mmers(REFERENCE_POLICIES).items() if env in evaluated}
 
 
 def _study_popgym_summary(study: Study, records: Records, seconds: bool) -> tuple[list[str], dict[str, dict[str, float]]]:
     # The declared tasks and seeds: a row is compared on a task once it has every seed, and has a mean once on all.
     labels = {row.name: row.label for row in study.rows}
     tasks = [task.env for task in study.tasks]
-    # The column of random actions' MMER where the reference file scores the study's tasks.
-    random_mmers = {env: mmer for env, mmer in reference_mmers(REFERENCE_POLICIES).items() if env in tasks}
+    # The column of random actions' MMER where the reference file scores the study's tasks as the study evaluates.
+    random_mmers = _reference_mmers(study)
     return popgym_summary_lines(records, labels, tasks, len(study.seeds), seconds=seconds, random_mmers=random_mmers or None)
 
 
