@@ -72,7 +72,11 @@ def rerun_block(study: Study) -> list[str]:
 
 
 def _memory_study() -> Study | None:
-    return next((study for study in STUDIES.values() if study.report.get("section") == "memory"), None)
+    # RESULTS.md has one memory section: two studies asking for it would leave one unreported without a word.
+    memory_studies = [study for study in STUDIES.values() if study.report.get("section") == "memory"]
+    if len(memory_studies) > 1:
+        raise ValueError(f"studies {[s.name for s in memory_studies]} all declare section: memory; one may")
+    return memory_studies[0] if memory_studies else None
 
 
 def _novel_folder() -> Path:
