@@ -26,10 +26,11 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(ais_mixture_components=3), "ais_mixture_components is read only by ais_ipm kl_mixture, not by 'mmd_energy'"),
         (dict(ais_mmd_samples=4), "ais_mmd_samples is read only by ais_ipm mmd_gaussian or mmd_laplace"),
         (dict(ais_lambda="0.3"), "ais_lambda must be a float"),
-        (dict(ais_target_tau=None), "ais_target_tau must be a float"),
+        (dict(ais_next_state_target="latent", ais_target_tau=None), "ais_target_tau must be a float"),
         (dict(ais_batch_size=0), "ais_batch_size must be an int >= 1 or None, got 0"),
         (dict(n_epochs=0), "n_epochs must be an int >= 1, got 0"),
         (dict(batch_size=16.0), "batch_size must be an int"),
+        (dict(ais_target_tau=0.1), "ais_target_tau is read only with ais_next_state_target='latent'"),
         (dict(use_ais_loss=False, ais_lambda=0.5, ais_n_epochs=3), r"\['ais_n_epochs', 'ais_lambda'\] have no effect"),
         (dict(sequence_length=0), "sequence_length"),
         (dict(batch_size=4, sequence_length=8), "batch_size"),
@@ -66,6 +67,11 @@ def test_numpy_numbers_are_numbers():
         ais_kernel_bandwidth=np.float32(2.0),
     )
     assert model.ais_lambda == 0.5 and model.n_epochs == 2
+
+
+def test_an_unknown_policy_name_lists_the_ones_there_are():
+    with pytest.raises(ValueError, match=r"'MlpPolicy' unknown to AISPPO: use one of \['AISGRUPolicy'"):
+        AISPPO("MlpPolicy", "Pendulum-v1", **FAST)
 
 
 def test_gru_ppo_refuses_the_ais_loss_and_its_parameters():

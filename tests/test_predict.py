@@ -141,6 +141,8 @@ def test_predict_rejects_bad_state():
     _, state = model.predict(np.zeros((3, 4), dtype=np.float32))
     with pytest.raises(ValueError, match=r"state has shapes \(3, 16\) and \(3, 2\), expected \(2, 16\)"):
         model.predict(np.zeros((2, 4), dtype=np.float32), state=state)
+    with pytest.raises(ValueError, match=r"state must be the GRUState.* got ndarray"):  # the hidden state alone
+        model.predict(np.zeros((2, 4), dtype=np.float32), state=np.zeros((2, 16)))
     with pytest.raises(ValueError, match="episode_start has 3 entries for 2 observation"):
         model.predict(np.zeros((2, 4), dtype=np.float32), episode_start=np.ones(3))
 

@@ -180,3 +180,18 @@ def test_an_undetached_model_saved_before_ppo_stepped_the_gru_still_loads(tmp_pa
     gru = {id(p) for p in loaded.policy.gru.parameters()}
     assert gru <= {id(p) for group in loaded.policy.optimizer.param_groups for p in group["params"]}
     loaded.learn(FAST["n_steps"])  # and trains on
+
+
+def test_load_checks_the_parameters_it_is_given_as_the_constructor_does(tmp_path):
+    AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).save(tmp_path / "model")
+    env = make_vec_env("Pendulum-v1", n_envs=1)
+    for given, message in ((dict(ais_lambda=5.0), "ais_lambda must be"), (dict(ais_ipm="bogus"), "ais_ipm must be"),
+                           (dict(sequence_start_states="bogus"), "sequence_start_states must be")):  # fmt: skip
+        with pytest.raises(ValueError, match=message):
+            AISPPO.load(tmp_path / "model", env=env, **given)
+
+
+def test_an_aisppo_file_is_not_loaded_as_gru_ppo(tmp_path):
+    AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).save(tmp_path / "model")
+    with pytest.raises(ValueError, match=r"load it with AISPPO\.load"):
+        GRUPPO.load(tmp_path / "model")

@@ -137,6 +137,13 @@ def test_keyword_arguments_replace_the_entrys():
     assert model.n_steps == 64 and model.policy.gru_hidden_size == 8 and isinstance(model.get_env(), VecNormalize)
 
 
+def test_a_misspelt_env_id_is_not_given_the_default_entry():
+    with pytest.raises(ValueError, match="CartPol-v1 is not a registered environment id"):
+        shipped_hyperparameters("ais_ppo", "CartPol-v1")
+    with pytest.raises(ValueError, match="n_envs must be an int >= 1"):
+        make_shipped("ais_ppo", "Pendulum-v1", n_envs=0)
+
+
 def test_an_entrys_callback_is_named_not_dropped_silently(tmp_path):
     config = tmp_path / "with_callback.yml"
     config.write_text("Pendulum-v1: {n_steps: 64, batch_size: 32, callback: my_package.MyCallback}\n")

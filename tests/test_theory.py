@@ -163,6 +163,30 @@ def test_diagnostics_callback_logs_epsilon_delta_and_bound(tmp_path, device):
         AISDiagnosticsCallback(gym.make("Pendulum-v1"), eval_freq=0)
 
 
+def test_diagnostics_take_any_env_of_the_models_task_and_refuse_another():
+    from sb3_ais.theory import estimate_ais_constants
+
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, n_steps=64, batch_size=32, n_epochs=1,
+                   policy_kwargs=dict(gru_hidden_size=16))  # fmt: skip
+    assert estimate_ais_constants(model, gym.make("Pendulum-v1"), n_steps=8)["epsilon"] >= 0  # a plain gymnasium env
+    with pytest.raises(ValueError, match=r"the env's observation_space Box.* is not the model's"):
+        estimate_ais_constants(model, gym.make("CartPole-v1"), n_steps=8)
+    callback = AISDiagnosticsCallback(gym.make("CartPole-v1"), n_steps=8)
+    with pytest.raises(ValueError, match="is not the model's"):  # at the start of training, not after a rollout
+        model.learn(64, callback=callback)
+    assert model.num_timesteps == 0
+
+
+def test_diagnostics_encode_a_tuple_observation_env_as_training_did():
+    pytest.importorskip("popgym")
+    from sb3_ais.theory import estimate_ais_constants
+
+    model = AISPPO("AISGRUPolicy", "popgym-AutoencodeEasy-v0", seed=0, n_steps=64, batch_size=32, n_epochs=1,
+                   policy_kwargs=dict(gru_hidden_size=16))  # fmt: skip
+    estimate = estimate_ais_constants(model, gym.make("popgym-AutoencodeEasy-v0"), n_steps=8)
+    assert np.isfinite(estimate["epsilon"]) and np.isfinite(estimate["delta"])
+
+
 @pytest.mark.parametrize("gamma", [0.5, 0.9, 0.99])
 def test_a_markovian_one_bit_abstraction_is_optimal_from_state_0(gamma):
     # The paper says no memoryless policy on a 1-bit abstraction avoids state 3; for Markovian abstractions S -> {0, 1}

@@ -147,7 +147,7 @@ def _check_counts(batch_size: int, n_epochs: int, ais_batch_size: int | None, ai
             raise ValueError(f"{name} must be an int >= 1{' or None' if optional else ''}, got {value!r}")
 
 
-def _check_parameters_are_read(given: dict[str, Any], use_ais_loss: bool, ais_ipm: str) -> None:
+def _check_parameters_are_read(given: dict[str, Any], use_ais_loss: bool, ais_ipm: str, ais_next_state_target: str) -> None:
     # A parameter set to something other than its default that nothing reads is a mistake to report, not to ignore.
     unread = [name for name in AIS_LOSS_PARAMETERS if name in given] if not use_ais_loss else []
     if unread:
@@ -155,6 +155,8 @@ def _check_parameters_are_read(given: dict[str, Any], use_ais_loss: bool, ais_ip
     for name, ipms in IPM_SPECIFIC_PARAMETERS.items():
         if name in given and ais_ipm not in ipms:
             raise ValueError(f"{name} is read only by ais_ipm {' or '.join(ipms)}, not by {ais_ipm!r}: leave it out")
+    if "ais_target_tau" in given and ais_next_state_target != "latent":
+        raise ValueError("ais_target_tau is read only with ais_next_state_target='latent' (the target it moves): leave it out")
 
 
 def _check_minibatch_parameters(
@@ -360,7 +362,7 @@ class AISPPO(PPO):
         # Checks that need no environment come first, so a wrong value fails before any env is built.
         arguments = locals()
         given = {name: arguments[name] for name in AIS_LOSS_PARAMETERS if arguments[name] != _AIS_DEFAULTS[name]}
-        _check_parameters_are_read(given, use_ais_loss, ais_ipm)
+        _check_parameters_are_read(given, use_ais_loss, ais_ipm, ais_next_state_target)
         _check_counts(batch_size, n_epochs, ais_batch_size, ais_n_epochs)
         _check_positive_rate("learning_rate", learning_rate)
         _check_positive_rate("ais_learning_rate", ais_learning_rate)
@@ -505,7 +507,34 @@ class AISPPO(PPO):
                 "spaces; wrap the env in gymnasium.wrappers.FlattenObservation to give it one Box"
             )
 
+    def _get_policy_from_name(self, policy_name: str) -> type[BasePolicy]:
+        # SB3's error names no alternative, and an SB3 user tries "MlpPolicy" first.
+        if policy_name not in self.policy_aliases:
+            raise ValueError(
+                f"Policy {policy_name!r} unknown to {type(self).__name__}: use one of {list(self.policy_aliases)} (the "
+                "recurrent AIS policies, for vector, image and Dict observations)"
+            )
+        return self.policy_aliases[policy_name]
+
+    def _check_settings(self) -> None:
+        # Again when the model is built: SB3's load() sets its keyword arguments (and custom_objects) on the model
+        # without the constructor, and a value that is wrong there must fail as it does in the constructor.
+        _check_positive_rate("ais_learning_rate", self.ais_learning_rate)
+        _check_ais_parameters(
+            self.ais_lambda, self.ais_ipm, self.ais_kernel_bandwidth, self.ais_max_grad_norm, self.ais_mmd_samples,
+            self.ais_mixture_components, self.ais_next_state_target, self.ais_target_tau,
+        )  # fmt: skip
+        _check_counts(self.batch_size, self.n_epochs, self.ais_batch_size, self.ais_n_epochs)  # type: ignore[arg-type]
+        if self.sequence_start_states not in SEQUENCE_START_STATES:
+            raise ValueError(
+                f"sequence_start_states must be one of {SEQUENCE_START_STATES}, got {self.sequence_start_states!r}"
+            )
+        for name in ("ais_standardize_rewards", "use_ais_loss"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+
     def _setup_model(self) -> None:
+        self._check_settings()
         # The policy's predictor shapes and the buffer's extra fields follow from the algorithm's parameters.
         self.policy_kwargs = {
             **self.policy_kwargs,

@@ -802,8 +802,11 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         if state is None:
             hidden, previous_action = self.initial_state(n_envs)
         else:
-            if len(state) != 2:
-                raise ValueError("state must be the (hidden, previous_action) pair returned by predict()")
+            if not isinstance(state, (tuple, list)) or len(state) != 2:
+                raise ValueError(
+                    "state must be the GRUState(hidden, previous_action) pair returned by predict(), got "
+                    f"{type(state).__name__}" + (f" of {len(state)} items" if isinstance(state, (tuple, list)) else "")
+                )
             given_hidden, given_previous_action = np.asarray(state[0]), np.asarray(state[1])
             # Checked as given (before any reshape), so the error shows the shapes the caller passed.
             if (

@@ -27,6 +27,12 @@ class GRUPPO(AISPPO):
             raise ValueError("GRUPPO is AISPPO without the AIS loss: for the AIS loss use AISPPO, not use_ais_loss")
         super().__init__(policy, env, use_ais_loss=False, **kwargs)
 
+    def _setup_model(self) -> None:
+        # A file saved by AISPPO (use_ais_loss=True) loaded through GRUPPO.load would train with the AIS loss.
+        if self.use_ais_loss:
+            raise ValueError("this model has the AIS loss (an AISPPO model): load it with AISPPO.load, not GRUPPO.load")
+        super()._setup_model()
+
     def learn(
         self: SelfGRUPPO,
         total_timesteps: int,

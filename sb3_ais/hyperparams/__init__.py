@@ -257,6 +257,8 @@ def shipped_hyperparameters(algo: str, env_id: str, config_file: str | Path | No
         name = env_id if own_entry else memory_entry_name(env_id)
         hyperparams = dict(entries[env_id])
     elif "default" in entries:
+        # A misspelt id would quietly get the default entry: it must at least be an environment.
+        _register(env_id)
         name, hyperparams = "default", dict(entries["default"])
     else:
         raise ValueError(f"{config_file} has no entry for {env_id} and no 'default' entry")
@@ -326,6 +328,8 @@ def make_shipped(
         ``policy_kwargs`` given here replaces the entry's whole dict)
     :return: the untrained model
     """
+    if n_envs is not None and not (isinstance(n_envs, int) and n_envs >= 1):
+        raise ValueError(f"n_envs must be an int >= 1 or None (the entry's), got {n_envs!r}")
     settings = shipped_hyperparameters(algo, env_id, config_file)
     if settings.callback is not None:
         # rl-zoo passes an entry's callback to learn(); a model has nowhere to keep it.

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.utils import obs_as_tensor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
@@ -22,12 +23,32 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from sb3_ais.ais_ppo.ais_ppo import AISPPO
 from sb3_ais.common.buffers import next_observations_from_step
 from sb3_ais.common.ipm import KERNELS, kernel_bandwidth
+from sb3_ais.common.wrappers import VecMultiDiscreteObservation
 from sb3_ais.theory.bounds import ais_bound
+
+
+def diagnostic_env(model: AISPPO, env: Any) -> VecEnv:
+    """
+    ``env`` as the model sees its observations: a gymnasium env vectorised, a ``Tuple``-observation env encoded as the
+    model's training env was (``VecMultiDiscreteObservation``), checked against the model's spaces.
+
+    :param model: the model whose constants are estimated
+    :param env: a VecEnv or a gymnasium env of the model's task
+    :return: the vectorised env
+    :raises ValueError: if its observation or action space is not the model's
+    """
+    vec_env = env if isinstance(env, VecEnv) else DummyVecEnv([lambda: env])
+    if isinstance(vec_env.observation_space, spaces.Tuple) and model.tuple_observation_space is not None:
+        vec_env = VecMultiDiscreteObservation(vec_env)
+    for name in ("observation_space", "action_space"):
+        if getattr(vec_env, name) != getattr(model, name):
+            raise ValueError(f"the env's {name} {getattr(vec_env, name)} is not the model's {getattr(model, name)}")
+    return vec_env
 
 
 def estimate_ais_constants(
     model: AISPPO,
-    env: VecEnv,
+    env: Any,
     n_steps: int = 1000,
     deterministic: bool = False,
     quantiles: tuple[float, ...] = (0.5, 0.9, 0.99),
@@ -37,7 +58,7 @@ def estimate_ais_constants(
     Run the policy for ``n_steps`` steps per env of ``env`` and estimate ε and δ (see the module docstring).
 
     :param model: a model trained with the AIS loss
-    :param env: environment to roll out (normalised like the training env, if that was normalised)
+    :param env: environment to roll out, a VecEnv or a gymnasium env (normalised like the training env, if that was)
     :param n_steps: steps per environment
     :param deterministic: act with the mode of the policy
     :param quantiles: quantiles to report besides the maximum
@@ -49,6 +70,7 @@ def estimate_ais_constants(
         raise ValueError("the model has no AIS predictors (use_ais_loss=False)")
     if n_steps < 1:
         raise ValueError(f"n_steps must be >= 1, got {n_steps}")
+    env = diagnostic_env(model, env)
     obs = env.reset()
     hidden, previous_action = policy.initial_state(env.num_envs)
     starts = np.ones(env.num_envs, dtype=bool)
@@ -128,7 +150,7 @@ class AISDiagnosticsCallback(BaseCallback):
             raise ValueError(f"n_steps must be >= 1, got {n_steps}")
         if kappa is not None and kappa < 0:
             raise ValueError(f"kappa must be >= 0, got {kappa}")
-        self.eval_env = eval_env if isinstance(eval_env, VecEnv) else DummyVecEnv([lambda: eval_env])
+        self.eval_env = eval_env
         self.n_steps, self.eval_freq, self.kappa, self.deterministic = n_steps, eval_freq, kappa, deterministic
         self.n_rollouts = 0
         self.last_diagnostics: dict[str, float] = {}
@@ -136,6 +158,7 @@ class AISDiagnosticsCallback(BaseCallback):
     def _init_callback(self) -> None:
         if not isinstance(self.model, AISPPO) or not self.model.use_ais_loss:
             raise ValueError("AISDiagnosticsCallback needs an AISPPO model trained with the AIS loss")
+        self.eval_env = diagnostic_env(self.model, self.eval_env)  # a wrong env fails here, before the first rollout
 
     def _on_step(self) -> bool:
         return True
