@@ -108,6 +108,11 @@ def test_trains_and_acts_on_every_popgym_space_type(popgym, space_type, algo):
         assert single == model.predict(np.array([one]), deterministic=True)[0][0]
 
 
+def test_errors_name_the_tuple_space_the_user_gave(popgym):
+    with pytest.raises(ValueError, match=r"needs a Dict observation space, got Tuple\(Discrete\(2\), Discrete\(4\)\)"):
+        AISPPO("MultiInputAISGRUPolicy", POPGYM_SPACE_TYPES["tuple_obs"], **FAST)
+
+
 def test_a_tuple_with_a_box_inside_is_refused_with_the_wrapper_to_use():
     env = SpaceEnv(spaces.Tuple((spaces.Box(-1, 1, (2,)), spaces.Discrete(3))), spaces.Discrete(2))
     with pytest.raises(ValueError, match=r"Tuple\(Box.*gymnasium.wrappers.FlattenObservation"):

@@ -496,7 +496,8 @@ class AISPPO(PPO):
         if is_dict and not wants_dict:
             raise ValueError("Dict observation spaces need policy 'MultiInputAISGRUPolicy'")
         if wants_dict and not is_dict:
-            raise ValueError(f"'MultiInputAISGRUPolicy' needs a Dict observation space, got {self.observation_space}")
+            given = self.tuple_observation_space or self.observation_space  # the env's own space, as the user knows it
+            raise ValueError(f"'MultiInputAISGRUPolicy' needs a Dict observation space, got {given}")
         if isinstance(self.observation_space, (spaces.Discrete, spaces.MultiDiscrete)):
             discrete_sizes(self.observation_space, "observation_space")  # SB3's one-hot needs values from 0, one axis
         supported = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
