@@ -43,6 +43,7 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(batch_size=128, n_steps=64), "batch_size"),
         (dict(policy_kwargs=dict(transition_head="mean")), "set by AISPPO"),
         (dict(policy_kwargs=dict(gru_hidden_size=0)), "gru_hidden_size"),
+        (dict(policy_kwargs=dict(detach_critic=True)), "detach_ais=True already does: set detach_ais=False"),
         (dict(policy_kwargs=dict(share_features_extractor=False)), "share_features_extractor"),
         (dict(use_ais_loss=False, policy_kwargs=dict(detach_ais=True)), "untrained"),
         (dict(policy_kwargs=dict(next_state_indices=[0, 3])), r"next_state_indices \[3\] are outside .* size 3"),

@@ -194,6 +194,10 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             raise ValueError(f"n_mixture_components must be >= 1, got {n_mixture_components}")
         if next_state_target not in NEXT_STATE_TARGETS:
             raise ValueError(f"next_state_target must be one of {NEXT_STATE_TARGETS}, got {next_state_target!r}")
+        if detach_critic and detach_ais:
+            raise ValueError(
+                "detach_critic=True stops the value loss at the GRU, which detach_ais=True already does: set detach_ais=False"
+            )
         if next_state_target == "latent" and next_state_indices is not None:
             raise ValueError(
                 "next_state_indices selects entries of the observation: it has no meaning for next_state_target='latent'"
