@@ -83,7 +83,8 @@ def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without
     kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
     for kind, moves in (("observation", False), ("latent", True)):
         env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
-        model = AISPPO("CnnAISGRUPolicy", env, seed=0, ais_next_state_target=kind, ais_target_tau=0.5, **kwargs)
+        tau = {"ais_target_tau": 0.5} if kind == "latent" else {}  # the observation target refuses a rate it ignores
+        model = AISPPO("CnnAISGRUPolicy", env, seed=0, ais_next_state_target=kind, **tau, **kwargs)
         before = [p.detach().clone() for p in model.policy.target_features_extractor.parameters()]
         model.learn(FAST["n_steps"])
         after = list(model.policy.target_features_extractor.parameters())
