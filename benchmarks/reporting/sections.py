@@ -180,7 +180,7 @@ def reading_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
             if not all(runs.values()):
                 continue  # not a task of both rows, or not started
             complete = all(set(study.seeds) <= {r["seed"] for r in runs[row]} for row in runs)
-            runs = {row: [r for r in row_runs if r["seed"] in study.seeds] for row, row_runs in runs.items()}
+            runs = {row: _runs_on(records, row, env, study.seeds) for row in runs}
             medians = {row: float(np.median([final_return(r) for r in row_runs])) for row, row_runs in runs.items()}
             cell = f"{env} {medians[ours]:.0f} vs {medians[theirs]:.0f}"
             if not complete:
