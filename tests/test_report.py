@@ -391,6 +391,27 @@ def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_e
     assert sections.reading_lines(study, runs, ["A-v0", "B-v0"])[-1] == (
         "- `ais_ppo` vs `ppo`: ahead on 1 (B-v0 300 vs 100); level on 1 (A-v0 110 vs 100)"
     )
+    # The README's table carries the same readings in a last column, named after the rule.
+    assert sections.readme_return_table(study, runs) == [
+        "| task | PPO | AISPPO | AISPPO's reading (level: ±10%) |",
+        "|---|---|---|---|",
+        "| A-v0 | 100 | 110 | level with PPO |",
+        "| B-v0 | 100 | 300 | ahead of PPO |",
+    ]
+
+
+def test_the_readme_reading_cell_groups_rows_by_reading_and_waits_for_complete_ones():
+    sections = _reporting("sections")
+    names = {"ppo": "PPO", "gru_ppo": "GRU-PPO", "other": "Other"}
+    readings = {
+        "ppo": {"A-v0": ("ahead", 2.0, 1.0), "B-v0": ("not all seeds yet", 2.0, 1.0)},
+        "gru_ppo": {"A-v0": ("level", 2.0, 1.9), "B-v0": ("cannot separate", 1.0, 1.0)},
+        "other": {"A-v0": ("ahead", 2.0, 1.0)},
+    }
+    assert sections.readme_reading_cell(readings, "A-v0", names) == "ahead of PPO, Other; level with GRU-PPO"
+    assert sections.readme_reading_cell(readings, "B-v0", names) == "not separable from GRU-PPO"
+    assert sections.readme_reading_cell({"ppo": {"B-v0": ("not all seeds yet", 2.0, 1.0)}}, "B-v0", names) == ("seeds missing")
+    assert sections.readme_reading_cell(readings, "C-v0", names) == "seeds missing"  # no row started there
 
 
 def test_readme_mujoco_table_marks_missing_seeds_jobs_and_tasks(tmp_path):

@@ -157,26 +157,28 @@ def report_table_lines(study: Study, records: Records, envs: list[str]) -> list[
     return lines
 
 
-def reading_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+READING_KINDS = ("ahead", "level", "behind", "cannot separate", "not all seeds yet")
+
+
+def task_readings(study: Study, records: Records, envs: list[str]) -> dict[str, dict[str, tuple[str, float, float]]]:
     """
     The declared per-task reading (``report: readings``): on each task where both rows have every declared seed,
     ``ours`` is ahead of (behind) a row of ``against`` if its median final return is above (below) the row's by more
     than ``level_within`` times the row's median, level otherwise; a task of ``stand_still`` where every run of both
-    rows stood still cannot separate them.
+    rows stood still cannot separate them; a task where a row lacks seeds is ``"not all seeds yet"``.
 
     :param study: a study whose ``report`` declares ``readings: {ours, against, level_within, why}``
     :param records: row -> env -> finished runs
     :param envs: the study's tasks
-    :return: Markdown lines: the rule's reason, one line per row of ``against``
+    :return: row of ``against`` -> task -> (one of ``READING_KINDS``, our median, the row's median), for the tasks
+        both rows have started
     """
     settings = study.report["readings"]
     ours, band = settings["ours"], float(settings["level_within"])
     still = study.report.get("stand_still", {})
-    lines = [*paragraph(settings["why"]), ""]
+    readings: dict[str, dict[str, tuple[str, float, float]]] = {}
     for theirs in settings["against"]:
-        outcome: dict[str, list[str]] = {
-            key: [] for key in ("ahead", "level", "behind", "cannot separate", "not all seeds yet")
-        }
+        readings[theirs] = {}
         for env in envs:
             runs = {row: records.get(row, {}).get(env, []) for row in (ours, theirs)}
             if not all(runs.values()):
@@ -184,23 +186,63 @@ def reading_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
             complete = all(set(study.seeds) <= {r["seed"] for r in runs[row]} for row in runs)
             runs = {row: _runs_on(records, row, env, study.seeds) for row in runs}
             medians = {row: float(np.median([final_return(r) for r in row_runs])) for row, row_runs in runs.items()}
-            cell = f"{env} {medians[ours]:.0f} vs {medians[theirs]:.0f}"
             if not complete:
-                outcome["not all seeds yet"].append(cell)
-                continue
-            if env in still:
-                length, (low, high) = int(still[env]["episode_length"]), (float(v) for v in still[env]["returns"])
-                bounds = (length, low, high)
-                if all(stands_still(r, *bounds) for row_runs in runs.values() for r in row_runs):
-                    outcome["cannot separate"].append(cell + ", every run stood still")
-                    continue
-            outcome[relative_reading(medians[ours], medians[theirs], band)].append(cell)
+                reading = "not all seeds yet"
+            elif env in still and all(
+                stands_still(r, int(still[env]["episode_length"]), *(float(v) for v in still[env]["returns"]))
+                for row_runs in runs.values()
+                for r in row_runs
+            ):
+                reading = "cannot separate"
+            else:
+                reading = relative_reading(medians[ours], medians[theirs], band)
+            readings[theirs][env] = (reading, medians[ours], medians[theirs])
+    return readings
+
+
+def reading_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """
+    The declared per-task reading (``task_readings``) as text: the rule's reason, then per row of ``against`` the
+    tasks of each reading with both medians.
+
+    :param study: a study whose ``report`` declares ``readings: {ours, against, level_within, why}``
+    :param records: row -> env -> finished runs
+    :param envs: the study's tasks
+    :return: Markdown lines: the rule's reason, one line per row of ``against``
+    """
+    ours = study.report["readings"]["ours"]
+    lines = [*paragraph(study.report["readings"]["why"]), ""]
+    for theirs, by_env in task_readings(study, records, envs).items():
+        outcome: dict[str, list[str]] = {key: [] for key in READING_KINDS}
+        for env, (reading, our_median, their_median) in by_env.items():
+            still = ", every run stood still" if reading == "cannot separate" else ""
+            outcome[reading].append(f"{env} {our_median:.0f} vs {their_median:.0f}{still}")
         if any(outcome.values()):
             lines.append(
                 f"- `{ours}` vs `{theirs}`: "
                 + "; ".join(f"{key} on {len(cells)} ({', '.join(cells)})" for key, cells in outcome.items() if cells)
             )
     return lines
+
+
+def readme_reading_cell(readings: dict[str, dict[str, tuple[str, float, float]]], env: str, names: dict[str, str]) -> str:
+    """
+    The README table's reading of one task: the rows ``ours`` is ahead of, level with and behind (or cannot be
+    separated from), of those whose reading there is complete; ``seeds missing`` while none is.
+
+    :param readings: ``task_readings``'s result
+    :param env: the task
+    :param names: row -> its name in the README
+    :return: the cell's text, e.g. ``ahead of PPO; level with GRU-PPO``
+    """
+    words = {"ahead": "ahead of", "level": "level with", "behind": "behind", "cannot separate": "not separable from"}
+    by_kind: dict[str, list[str]] = {kind: [] for kind in words}
+    for theirs, by_env in readings.items():
+        if env in by_env and by_env[env][0] in by_kind:
+            by_kind[by_env[env][0]].append(names.get(theirs, theirs))
+    if not any(by_kind.values()):
+        return "seeds missing"
+    return "; ".join(f"{words[kind]} {', '.join(rows)}" for kind, rows in by_kind.items() if rows)
 
 
 def stand_still_line(env: str, settings: dict, records: Records) -> str:
@@ -304,7 +346,8 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
     The README's table of a study whose tasks have returns on scales of their own (MuJoCo): per task, each row's
     median final return over the seeds run so far; ``*``: fewer than the row's declared seeds, ``not run``: none yet,
     ``—``: the row does not run on the task. Columns are named by ``report: {readme_table: {labels: {row: name}}}``
-    where given (the README's lines are short), else by the rows' labels.
+    where given (the README's lines are short), else by the rows' labels. A study that declares ``readings`` gets a
+    last column: the declared reading of each task (``readme_reading_cell``), so that the README's claims are the rule's.
 
     :param study: the study
     :param records: its rows' finished runs, if already read (None: ``study_records``)
@@ -312,9 +355,15 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
     """
     records = study_records(study)[0] if records is None else records
     names = study.report.get("readme_table", {}).get("labels", {})
+    names = {row.name: names.get(row.name, row.label) for row in study.rows}
+    settings = study.report.get("readings")
+    readings = task_readings(study, records, [task.env for task in study.tasks]) if settings else {}
+    reading_header = (
+        [f"{names[settings['ours']]}'s reading (level: ±{float(settings['level_within']):.0%})"] if settings else []
+    )
     lines = [
-        "| task | " + " | ".join(names.get(row.name, row.label) for row in study.rows) + " |",
-        "|---|" + "---|" * len(study.rows),
+        "| task | " + " | ".join([*names.values(), *reading_header]) + " |",
+        "|---|" + "---|" * (len(study.rows) + len(reading_header)),
     ]
     for task in study.tasks:
         cells = []
@@ -327,6 +376,9 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
             else:
                 short = "*" if len(runs) < len(row.seeds_on(task.env, study.seeds)) else ""
                 cells.append(f"{np.median(final_returns(runs)):.0f}{short}")
+        if settings:
+            shown = next(row for row in study.rows if row.name == settings["ours"]).shows(task.env)
+            cells.append(readme_reading_cell(readings, task.env, names) if shown else "—")
         lines.append(f"| {task.env} | " + " | ".join(cells) + " |")
     return lines
 

@@ -38,7 +38,7 @@ rows:
 report:
   # The README's MuJoCo table (median final return per task and row, `*` while seeds are missing) and figure.
   readme_table:
-    labels: {ppo: PPO (rl-zoo), gru_ppo: GRU-PPO, ais_ppo: AISPPO, ppo_ais_settings: "PPO, AISPPO's settings"}
+    labels: {ppo: PPO (rl-zoo), gru_ppo: GRU-PPO, ais_ppo: AISPPO, ppo_ais_settings: "PPO (AISPPO's settings)"}
   curves: true
   # The paper's question on seeds that chose nothing: does the AIS loss add to the same settings without it (GRU-PPO),
   # and where does AISPPO stand against tuned PPO?
