@@ -343,7 +343,7 @@ def test_readme_mujoco_table_is_the_fresh_studys_from_the_committed_results():
     """The README's MuJoCo table is the fresh-seed study's, as report.py makes it from the job files, line for line."""
     sections, records = _reporting("sections"), _reporting("records")
     expected = sections.readme_return_table(records.STUDIES["mujoco_fresh"])
-    assert len(expected) == 2 + 6, expected  # header, rule, the six tasks
+    assert len(expected) == 2 + 6 + 2, expected  # header, rule, the six tasks, the aggregate's two rows
     assert "\n".join(expected) in (ROOT / "README.md").read_text()
 
 
@@ -398,6 +398,23 @@ def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_e
         "| A-v0 | 100 | 110 | level with PPO |",
         "| B-v0 | 100 | 300 | ahead of PPO |",
     ]
+
+
+def test_readme_mujoco_table_ends_with_the_declared_aggregate_over_the_complete_tasks(tmp_path):
+    sections, records_module = _reporting("sections"), _reporting("records")
+    results = tmp_path / "results"
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
+        fake_result(results, "ais_ppo", seed, 100.0 + 10.05 * seed, env="A-v0")  # 130.65, 140.7, 150.75
+    declaration = MUJOCO_FRESH.format(results=results) + "  aggregate: {ours: ais_ppo, against: [ppo], normalise_by: ppo}\n"
+    study = _study(tmp_path, declaration)
+    runs, _, _ = records_module.study_records(study)
+    # A-v0 is complete, B-v0 (PPO's only) is not: the IQM of PPO-normalised finals, AISPPO's 1.30, 1.40, 1.50.
+    assert sections.readme_return_table(study, runs)[-2:] == [
+        "| **IQM** (1 of 2 tasks) | 1.00 [1.00, 1.00] | 1.40 [1.30, 1.50] |",
+        "| **P(AISPPO ends above)** | 1.00 |  |",
+    ]
+    assert sections.readme_aggregate_rows(study, {}, {"ppo": "PPO", "ais_ppo": "AISPPO"}, 0) == []  # nothing complete
 
 
 def test_the_readme_reading_cell_groups_rows_by_reading_and_waits_for_complete_ones():

@@ -380,7 +380,42 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
             shown = next(row for row in study.rows if row.name == settings["ours"]).shows(task.env)
             cells.append(readme_reading_cell(readings, task.env, names) if shown else "—")
         lines.append(f"| {task.env} | " + " | ".join(cells) + " |")
+    if "aggregate" in study.report:
+        lines += readme_aggregate_rows(study, records, names, len(reading_header))
     return lines
+
+
+def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str], extra_columns: int) -> list[str]:
+    """
+    The README table's last two rows for a study that declares ``aggregate``: per row the IQM of final returns
+    normalised by the reference row's median on each task, with its 95% interval in brackets, and the probability
+    that ``ours`` ends above the row (``aggregate_scores``), over the tasks complete so far; ``—`` for rows the
+    aggregate does not read.
+
+    :param study: the study
+    :param records: its rows' finished runs
+    :param names: row -> its column's name
+    :param extra_columns: columns after the rows' (the reading's)
+    :return: two Markdown lines, or none while no task is complete
+    """
+    settings = study.report["aggregate"]
+    tasks, _, by_row = aggregate_scores(settings, records, [task.env for task in study.tasks], study.seeds)
+    if not tasks:
+        return []
+    iqm, improvement = [], []
+    for row in study.rows:
+        if row.name not in by_row:
+            iqm.append("—")
+            improvement.append("—")
+            continue
+        value, low, high, better = by_row[row.name]
+        iqm.append(f"{value:.2f} [{low:.2f}, {high:.2f}]")
+        improvement.append("" if better is None else f"{better:.2f}")
+    filler = ["—"] * extra_columns
+    return [
+        f"| **IQM** ({len(tasks)} of {len(study.tasks)} tasks) | " + " | ".join(iqm + filler) + " |",
+        f"| **P({names[settings['ours']]} ends above)** | " + " | ".join(improvement + filler) + " |",
+    ]
 
 
 def with_readme_table(readme: str, heading: str, study: Study, table: list[str], finished: int, declared: int) -> str:
@@ -590,9 +625,13 @@ def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0)
     return iqm(np.concatenate(scores)), float(low), float(high)
 
 
-def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None) -> list[str]:
+def aggregate_scores(
+    settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None
+) -> tuple[list[str], list[str], dict[str, tuple[float, float, float, float | None]]]:
     """
-    The ``aggregate`` reading: normalised IQM with its interval per row, and ``ours``'s probability of improvement.
+    The ``aggregate`` reading's numbers: per row the IQM of final returns normalised by the reference row's median on
+    each task, its 95% stratified-bootstrap interval, and the probability that a run of ``ours`` ends above one of the
+    row on the same task (ties half), averaged over the tasks.
 
     :param settings: the declaration's ``aggregate`` (``ours``, ``against``, ``normalise_by``)
     :param records: row -> env -> job records
@@ -600,7 +639,9 @@ def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tu
     :param seeds: the study's declared seeds: a task enters once every row and the reference have all of them (and
         only those runs count; an interval over fewer runs than declared would claim what one seed cannot say).
         None: once they have the same seeds
-    :return: Markdown lines
+    :return: the tasks aggregated, the complete tasks left out because the reference's median is not above 0, and
+        row -> (IQM, interval's low, interval's high, probability of improvement; None for ``ours``), ``ours`` first
+        (empty while no task is complete)
     """
     ours, against, reference = settings["ours"], list(settings["against"]), settings["normalise_by"]
     rows = [ours, *[row for row in against if row != ours]]
@@ -616,15 +657,40 @@ def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tu
             non_positive.append(env)
         else:
             tasks.append(env)
-    skipped = f" (left out: {', '.join(non_positive)}, where `{reference}`'s median is not above 0)" if non_positive else ""
-    if not tasks:
-        wanted = "every declared seed" if seeds is not None else "the same seeds"
-        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
     scale = {env: float(np.median([final_return(r) for r in _runs_on(records, reference, env, seeds)])) for env in tasks}
 
     def scores(row: str) -> list[np.ndarray]:
         return [np.array([final_return(r) for r in _runs_on(records, row, env, seeds)]) / scale[env] for env in tasks]
 
+    by_row: dict[str, tuple[float, float, float, float | None]] = {}
+    for row in rows if tasks else []:
+        improvement = (
+            None
+            if row == ours
+            else float(np.mean([probability_of_improvement(a, b) for a, b in zip(scores(ours), scores(row))]))
+        )
+        by_row[row] = (*stratified_iqm_ci(scores(row)), improvement)
+    return tasks, non_positive, by_row
+
+
+def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None) -> list[str]:
+    """
+    The ``aggregate`` reading (``aggregate_scores``) as text: normalised IQM with its interval per row, and ``ours``'s
+    probability of improvement.
+
+    :param settings: the declaration's ``aggregate`` (``ours``, ``against``, ``normalise_by``)
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds (``aggregate_scores``)
+    :return: Markdown lines
+    """
+    ours, reference = settings["ours"], settings["normalise_by"]
+    tasks, non_positive, by_row = aggregate_scores(settings, records, envs, seeds)
+    skipped = f" (left out: {', '.join(non_positive)}, where `{reference}`'s median is not above 0)" if non_positive else ""
+    if not tasks:
+        rows = [ours, *[row for row in settings["against"] if row != ours]]
+        wanted = "every declared seed" if seeds is not None else "the same seeds"
+        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
     lines = [
         f"Aggregate over {len(tasks)} task(s) ({', '.join(tasks)}){skipped}: final returns divided by `{reference}`'s median "
         "on each task; IQM with a 95% stratified-bootstrap interval; probability that a run of "
@@ -633,12 +699,7 @@ def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tu
         "| row | IQM (95% CI) | P(`" + ours + "` > row) |",
         "|---|---|---|",
     ]
-    for row in rows:
-        value, low, high = stratified_iqm_ci(scores(row))
-        improvement = (
-            ""
-            if row == ours
-            else f"{np.mean([probability_of_improvement(a, b) for a, b in zip(scores(ours), scores(row))]):.2f}"
-        )
-        lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {improvement} |")
+    for row, (value, low, high, improvement) in by_row.items():
+        shown = "" if improvement is None else f"{improvement:.2f}"
+        lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {shown} |")
     return lines
