@@ -20,7 +20,8 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
   (``aggregates.stands_still``), and whether the task can separate the rows at all (not if every run stood still);
 - ``readings`` (``ours``, ``against``, ``level_within``, ``why``): per task with every declared seed, ``ours`` ahead
   of, level with or behind each row by median final return, level within a declared fraction of the row's median,
-  and the ``stand_still`` tasks where no run of either row moved (``reading_lines``);
+  and the ``stand_still`` tasks where no run of either row moved (``task_readings``; the README's MuJoCo table shows
+  them in a last column and the ``aggregate`` in two last rows, ``readme_return_table``);
 - ``curves``: a figure of every row's learning curves, one panel per task (``figures.study_curves_figure``);
 - ``time`` (``tasks``, ``at``): each row's best return by the time the ``at`` rows' jobs ended, and a figure of return
   against wall-clock seconds on ``tasks`` (``time_to_result``);
