@@ -49,6 +49,15 @@ rows:
   ais_ppo:
     config: ais_ppo
     label: AISPPO (memory default)
+outcome: >
+  All 108 jobs ran (the last, RecurrentPPO on CountRecallMedium seed 12, on 2026-12-21). The memory issue's done-when,
+  the table's part (done_when below): not met. Against RecurrentPPO AISPPO's normalised mean is at or above (0.143 vs
+  0.137), but it is ahead or tied on 3 of the 6 tasks where 4 are asked: ahead on MultiarmedBanditEasy (median MMER
+  0.628 vs 0.520) and NoisyPositionOnlyCartPoleEasy (1.000 vs 0.764), tied on PositionOnlyPendulumEasy (0.923 vs
+  0.897), behind on ConcentrationEasy (-0.600 vs -0.501), CountRecallMedium (-0.656 vs -0.505) and
+  RepeatPreviousMedium (-0.439 vs -0.356). Against 16 stacked frames it is met (0.143 vs 0.115, 5 of 6). GRU-PPO,
+  the same GRU and settings without the AIS loss, has the table's best normalised mean (0.17). ConcentrationEasy
+  separates nothing (no row above random actions' MMER).
 report:
   mmer: true
   # The jobs from commit e55b991 on: their training episodes beside their deterministic evaluation.
