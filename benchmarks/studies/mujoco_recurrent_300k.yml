@@ -22,3 +22,33 @@ rows:
   ppo_lstm_ais_settings:
     config: ppo_lstm_ais_settings
     label: RecurrentPPO, AISPPO's settings
+  # The rows it is read against, their jobs those of the six-task study (mujoco_300k: the same seeds, budget and
+  # evaluation), not run again: AISPPO's shipped entries (which these seeds chose) and RecurrentPPO on the paper's
+  # settings.
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO (shipped entries; seeds 0-2 chose them)
+    results_from:
+      HalfCheetah-v5: benchmarks/results/factors_300k
+      Hopper-v5: benchmarks/results/factors_300k
+      Walker2d-v5: benchmarks/results/learning_300k
+    jobs_of:
+      HalfCheetah-v5: combo_norm_net
+      Hopper-v5: combo_norm_net_rollout_features
+      Walker2d-v5: ais_ppo_log_std_0
+  ppo_lstm:
+    config: ppo_lstm
+    label: RecurrentPPO, the paper's settings
+    results_from: {default: benchmarks/results/learning_300k}
+report:
+  # Read by the band of the fresh MuJoCo table (mujoco_fresh's `readings`, declared before any of its tasks was
+  # complete), added here on 2026-12-21 with 1 of this study's 9 jobs finished (HalfCheetah-v5 seed 0: 3666).
+  readings:
+    ours: ais_ppo
+    against: [ppo_lstm_ais_settings, ppo_lstm]
+    level_within: 0.1
+    why: >
+      The rule of the README's RecurrentPPO claim, the fresh MuJoCo table's: on each task, once both rows have seeds
+      0-2, AISPPO is ahead of (behind) a row if its median final return is more than 10% of that row's median above
+      (below) it, and level otherwise. AISPPO's row is a selection result on these seeds (they chose its entries),
+      which favours it; RecurrentPPO's settings were not tuned on any seed.
