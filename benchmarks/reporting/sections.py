@@ -366,6 +366,7 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
         "| task | " + " | ".join([*names.values(), *reading_header]) + " |",
         "|---|" + "---|" * (len(study.rows) + len(reading_header)),
     ]
+    ours_row = next(row for row in study.rows if row.name == settings["ours"]) if settings else None
     for task in study.tasks:
         cells = []
         for row in study.rows:
@@ -377,9 +378,8 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
             else:
                 short = "*" if len(runs) < len(row.seeds_on(task.env, study.seeds)) else ""
                 cells.append(f"{np.median(final_returns(runs)):.0f}{short}")
-        if settings:
-            shown = next(row for row in study.rows if row.name == settings["ours"]).shows(task.env)
-            cells.append(readme_reading_cell(readings, task.env, names) if shown else "—")
+        if ours_row is not None:
+            cells.append(readme_reading_cell(readings, task.env, names) if ours_row.shows(task.env) else "—")
         lines.append(f"| {task.env} | " + " | ".join(cells) + " |")
     if "aggregate" in study.report:
         lines += readme_aggregate_rows(study, records, names, len(reading_header))
@@ -664,11 +664,12 @@ def aggregate_scores(
         return [np.array([final_return(r) for r in _runs_on(records, row, env, seeds)]) / scale[env] for env in tasks]
 
     by_row: dict[str, tuple[float, float, float, float | None]] = {}
+    ours_scores = scores(ours) if tasks else []
     for row in rows if tasks else []:
         improvement = (
             None
             if row == ours
-            else float(np.mean([probability_of_improvement(a, b) for a, b in zip(scores(ours), scores(row))]))
+            else float(np.mean([probability_of_improvement(a, b) for a, b in zip(ours_scores, scores(row))]))
         )
         by_row[row] = (*stratified_iqm_ci(scores(row)), improvement)
     return tasks, non_positive, by_row
