@@ -189,11 +189,7 @@ def task_readings(study: Study, records: Records, envs: list[str]) -> dict[str, 
             medians = {row: float(np.median([final_return(r) for r in row_runs])) for row, row_runs in runs.items()}
             if not complete:
                 reading = "not all seeds yet"
-            elif env in still and all(
-                stands_still(r, int(still[env]["episode_length"]), *(float(v) for v in still[env]["returns"]))
-                for row_runs in runs.values()
-                for r in row_runs
-            ):
+            elif env in still and all(stood_still(still[env], r) for row_runs in runs.values() for r in row_runs):
                 reading = "cannot separate"
             else:
                 reading = relative_reading(medians[ours], medians[theirs], band)
@@ -246,6 +242,17 @@ def readme_reading_cell(readings: dict[str, dict[str, tuple[str, float, float]]]
     return "; ".join(f"{words[kind]} {', '.join(rows)}" for kind, rows in by_kind.items() if rows)
 
 
+def stood_still(settings: dict, run: dict) -> bool:
+    """
+    Whether ``run`` stood still by a study's ``stand_still`` band of its task (``aggregates.stands_still``).
+
+    :param settings: ``episode_length`` and ``returns`` (``[low, high]``)
+    :param run: a finished run's record
+    """
+    low, high = (float(value) for value in settings["returns"])
+    return stands_still(run, int(settings["episode_length"]), low, high)
+
+
 def stand_still_line(env: str, settings: dict, records: Records) -> str:
     """
     Whether ``env`` separates the rows: per row the runs that stood still (``aggregates.stands_still``); if every run
@@ -258,7 +265,7 @@ def stand_still_line(env: str, settings: dict, records: Records) -> str:
     low, high = (float(value) for value in settings["returns"])
     length = int(settings["episode_length"])
     counts = {
-        row: (sum(stands_still(run, length, low, high) for run in by_env[env]), len(by_env[env]))
+        row: (sum(stood_still(settings, run) for run in by_env[env]), len(by_env[env]))
         for row, by_env in records.items()
         if by_env.get(env)
     }
