@@ -753,3 +753,32 @@ def test_done_when_reads_the_mean_and_the_ahead_or_tied_count():
     assert "**not met**" in memory.done_when_lines(medians, tasks, "ours", ["level"], 4)[0]  # 3 of 3 < 4
     lines = memory.done_when_lines(medians, tasks, "ours", ["level", "short"], 2)
     assert "normalised mean not yet computable" in lines[1] and "**open**" in lines[1] and "open:" in lines[-1]
+
+
+def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_bullet(tmp_path):
+    sections, records_module = _reporting("sections"), _reporting("records")
+    results = tmp_path / "results"
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
+        fake_result(results, "ais_ppo", seed, 130.0, env="A-v0")  # 130.5: ahead by more than 10%
+    fake_result(results, "ais_ppo", 3, 130.0, env="B-v0")  # B-v0: one seed of one row
+    readings = "  readings: {ours: ais_ppo, against: [ppo], level_within: 0.1, why: The rule.}\n"
+    line = "  readme_line: {lead: 'PPO, seeds 3-5', labels: {ais_ppo: Ours}}\n"
+    declaration = MUJOCO_FRESH.format(results=results).replace("tasks: [A-v0]", "tasks: [A-v0, B-v0]") + readings + line
+    study = _study(tmp_path, declaration)
+    runs, finished, declared = records_module.study_records(study)
+    words = "ahead on A-v0 (130 vs 100), seeds missing on B-v0."
+    bullet = [f"- PPO, seeds 3-5, 7 of its 12 jobs: Ours vs PPO with a long label: {words}"]
+    assert sections.readme_readings_line(study, runs, finished, declared) == bullet
+    # The bullet and its indented continuation lines are replaced; the bullets around it stay.
+    readme = "# T\n\n- First.\n- PPO, seeds 3-5, old text\n  more old text.\n- Last.\n"
+    assert sections.with_readme_line(readme, study) == "# T\n\n- First.\n" + "\n".join(bullet) + "\n- Last.\n"
+    with pytest.raises(ValueError, match="no bullet beginning '- PPO, seeds 3-5'"):
+        sections.with_readme_line("# T\n\n- Other.\n", study)
+
+
+def test_the_readmes_recurrentppo_bullet_is_its_studys_reading_from_the_committed_results():
+    sections, records = _reporting("sections"), _reporting("records")
+    study = records.STUDIES["mujoco_recurrent_300k"]
+    runs, finished, declared = records.study_records(study)
+    assert "\n".join(sections.readme_readings_line(study, runs, finished, declared)) in (ROOT / "README.md").read_text()

@@ -13,7 +13,7 @@ from .aggregates import LAST, late_return
 from .figures import block_name, panels, plot_env, save, save_single
 from .main_table import MAIN_ALGOS, MUJOCO_BUDGET, declared_aliases, load, mujoco_win_loss
 from .records import HERE, MAIN_FOLDERS, STUDIES, Study, has_jobs
-from .sections import paragraph, study_section, with_readme_memory_table, with_readme_mujoco_table
+from .sections import paragraph, study_section, with_readme_line, with_readme_memory_table, with_readme_mujoco_table
 from .tables import command_lines, final_table, final_table_header
 
 # The order of the studies' sections in RESULTS.md (after the main table); a study not named here follows these.
@@ -196,6 +196,10 @@ def main() -> None:
     args.output.write_text("\n".join(text))
     if args.readme is not None:
         readme = with_readme_memory_table(args.readme.read_text(), STUDIES["memory_test"])
-        args.readme.write_text(with_readme_mujoco_table(readme, STUDIES["mujoco_fresh"]))
+        readme = with_readme_mujoco_table(readme, STUDIES["mujoco_fresh"])
+        for study in STUDIES.values():
+            if "readme_line" in study.report:
+                readme = with_readme_line(readme, study)
+        args.readme.write_text(readme)
     print("\n".join(table))
     print(f"wrote {args.output} and {args.figures}/")

@@ -22,6 +22,8 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
   of, level with or behind each row by median final return, level within a declared fraction of the row's median,
   and the ``stand_still`` tasks where no run of either row moved (``task_readings``; the README's MuJoCo table shows
   them in a last column and the ``aggregate`` in two last rows, ``readme_return_table``);
+- ``readme_line`` (``lead``, ``labels``): the README bullet that begins with ``lead``, its ``readings`` in words
+  (``readme_readings_line``), so that a README sentence about a study other than the table's is the rule's too;
 - ``curves``: a figure of every row's learning curves, one panel per task (``figures.study_curves_figure``);
 - ``time`` (``tasks``, ``at``): each row's best return by the time the ``at`` rows' jobs ended, and a figure of return
   against wall-clock seconds on ``tasks`` (``time_to_result``);
@@ -455,6 +457,58 @@ def with_readme_table(readme: str, heading: str, study: Study, table: list[str],
         r"\d+( of its\s+)\d+ jobs", lambda match: f"{finished}{match.group(1)}{declared} jobs", readme[start_of_section:start]
     )
     return readme[:start_of_section] + section + "\n" + "\n".join(table) + readme[end:]
+
+
+def readme_readings_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
+    """
+    A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels}}``'s lead, the study's
+    finished and declared jobs, then per row of ``against`` the tasks of each complete reading with both medians and
+    the tasks whose seeds are missing.
+
+    :param study: a study that declares ``readings`` and ``readme_line``
+    :param records: its rows' finished runs
+    :param finished: its finished jobs
+    :param declared: its declared jobs
+    :return: the bullet, wrapped at 120 characters (continuation lines indented by two spaces)
+    """
+    settings = study.report["readme_line"]
+    names = {row.name: settings.get("labels", {}).get(row.name, row.label) for row in study.rows}
+    envs = [task.env for task in study.tasks]
+    parts = []
+    for theirs, by_env in task_readings(study, records, envs).items():
+        cells: dict[str, list[str]] = {kind: [] for kind in READING_KINDS}
+        for env in envs:
+            reading, ours, their_median = by_env.get(env, ("not all seeds yet", 0.0, 0.0))
+            complete = reading != "not all seeds yet"
+            cells[reading].append(f"{env} ({ours:.0f} vs {their_median:.0f})" if complete else env)
+        words = [f"{kind} on {', '.join(tasks)}" for kind, tasks in cells.items() if tasks and kind != "not all seeds yet"]
+        if cells["not all seeds yet"]:
+            words.append(f"seeds missing on {', '.join(cells['not all seeds yet'])}")
+        parts.append(f"{names[study.report['readings']['ours']]} vs {names[theirs]}: {', '.join(words)}")
+    text = f"- {settings['lead']}, {finished} of its {declared} jobs: " + "; ".join(parts) + "."
+    return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
+
+
+def with_readme_line(readme: str, study: Study) -> str:
+    """
+    ``readme`` with the bullet that begins with ``study``'s ``readme_line`` lead replaced by ``readme_readings_line``
+    (the bullet ends at the next bullet, blank line or heading), the rest unchanged.
+
+    :param readme: the README's text
+    :param study: a study that declares ``readings`` and ``readme_line``
+    :return: the new text
+    :raises ValueError: if no bullet of the README begins with the lead
+    """
+    lead = f"- {study.report['readme_line']['lead']}"
+    lines = readme.split("\n")
+    start = next((i for i, line in enumerate(lines) if line.startswith(lead)), None)
+    if start is None:
+        raise ValueError(f"the README has no bullet beginning {lead!r} (study {study.name}'s readme_line)")
+    end = start + 1
+    while end < len(lines) and lines[end].startswith("  "):
+        end += 1
+    records, finished, declared = study_records(study)
+    return "\n".join([*lines[:start], *readme_readings_line(study, records, finished, declared), *lines[end:]])
 
 
 def with_readme_memory_table(readme: str, study: Study) -> str:

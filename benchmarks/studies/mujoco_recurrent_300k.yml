@@ -52,3 +52,7 @@ report:
       0-2, AISPPO is ahead of (behind) a row if its median final return is more than 10% of that row's median above
       (below) it, and level otherwise. AISPPO's row is a selection result on these seeds (they chose its entries),
       which favours it; RecurrentPPO's settings were not tuned on any seed.
+  # The README's RecurrentPPO sentence is this reading in words (the bullet that begins with `lead`).
+  readme_line:
+    lead: "RecurrentPPO, seeds 0-2 ([study](benchmarks/studies/mujoco_recurrent_300k.yml): they chose AISPPO's entries)"
+    labels: {ais_ppo: AISPPO, ppo_lstm_ais_settings: "RecurrentPPO (AISPPO's settings)", ppo_lstm: "RecurrentPPO (paper's)"}
