@@ -768,7 +768,7 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
     study = _study(tmp_path, declaration)
     runs, finished, declared = records_module.study_records(study)
     words = "ahead on A-v0 (130 vs 100), seeds missing on B-v0."
-    bullet = [f"- PPO, seeds 3-5, 7 of its 12 jobs: Ours vs PPO with a long label: {words}"]
+    bullet = [f"- PPO, seeds 3-5, 7 of its 12 jobs: Ours vs PPO with a long label: {words}"]  # Ours vs each row
     assert sections.readme_readings_line(study, runs, finished, declared) == bullet
     # The bullet and its indented continuation lines are replaced; the bullets around it stay.
     readme = "# T\n\n- First.\n- PPO, seeds 3-5, old text\n  more old text.\n- Last.\n"

@@ -462,8 +462,8 @@ def with_readme_table(readme: str, heading: str, study: Study, table: list[str],
 def readme_readings_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
     """
     A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels}}``'s lead, the study's
-    finished and declared jobs, then per row of ``against`` the tasks of each complete reading with both medians and
-    the tasks whose seeds are missing.
+    finished and declared jobs, then ``ours`` and per row of ``against`` the tasks of each complete reading with both
+    medians and the tasks whose seeds are missing.
 
     :param study: a study that declares ``readings`` and ``readme_line``
     :param records: its rows' finished runs
@@ -484,8 +484,9 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
         words = [f"{kind} on {', '.join(tasks)}" for kind, tasks in cells.items() if tasks and kind != "not all seeds yet"]
         if cells["not all seeds yet"]:
             words.append(f"seeds missing on {', '.join(cells['not all seeds yet'])}")
-        parts.append(f"{names[study.report['readings']['ours']]} vs {names[theirs]}: {', '.join(words)}")
-    text = f"- {settings['lead']}, {finished} of its {declared} jobs: " + "; ".join(parts) + "."
+        parts.append(f"vs {names[theirs]}: {', '.join(words)}")
+    ours = names[study.report["readings"]["ours"]]
+    text = f"- {settings['lead']}, {finished} of its {declared} jobs: {ours} " + "; ".join(parts) + "."
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 
