@@ -478,9 +478,9 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
     for theirs, by_env in task_readings(study, records, envs).items():
         cells: dict[str, list[str]] = {kind: [] for kind in READING_KINDS}
         for env in envs:
-            reading, ours, their_median = by_env.get(env, ("not all seeds yet", 0.0, 0.0))
+            reading, our_median, their_median = by_env.get(env, ("not all seeds yet", 0.0, 0.0))
             complete = reading != "not all seeds yet"
-            cells[reading].append(f"{env} ({ours:.0f} vs {their_median:.0f})" if complete else env)
+            cells[reading].append(f"{env} ({our_median:.0f} vs {their_median:.0f})" if complete else env)
         words = [f"{kind} on {', '.join(tasks)}" for kind, tasks in cells.items() if tasks and kind != "not all seeds yet"]
         if cells["not all seeds yet"]:
             words.append(f"seeds missing on {', '.join(cells['not all seeds yet'])}")

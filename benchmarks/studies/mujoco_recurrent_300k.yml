@@ -55,4 +55,7 @@ report:
   # The README's RecurrentPPO sentence is this reading in words (the bullet that begins with `lead`).
   readme_line:
     lead: "RecurrentPPO, seeds 0-2 ([study](benchmarks/studies/mujoco_recurrent_300k.yml): they chose AISPPO's entries)"
-    labels: {ais_ppo: AISPPO, ppo_lstm_ais_settings: "RecurrentPPO (AISPPO's settings)", ppo_lstm: "RecurrentPPO (paper's settings)"}
+    labels:
+      ais_ppo: AISPPO
+      ppo_lstm_ais_settings: RecurrentPPO (AISPPO's settings)
+      ppo_lstm: RecurrentPPO (paper's settings)
