@@ -6,7 +6,8 @@ title: "Walker2d-v5 on five seeds: AISPPO against GRU-PPO"
 description: >
   On seeds 0-2 GRU-PPO is ahead on the median and AISPPO on two of the three seeds; seeds 3 and 4 of the same two rows
   (`make benchmark-walker2d-seeds`), the same budget and evaluation, join them here. The six-task table above stays on
-  seeds 0-2.
+  seeds 0-2. Seeds 3-4 ran older commits; the fresh-seed study (mujoco_fresh, seeds 3-5, this release's code) does not
+  keep the outcome below: AISPPO 1835 against GRU-PPO 2699 there, behind by its rule.
 results: benchmarks/results/walker2d_seeds_300k
 seeds: [3, 4]
 budget: 300000
