@@ -451,8 +451,19 @@ def test_readme_mujoco_table_marks_missing_seeds_jobs_and_tasks(tmp_path):
     assert new == old.replace("0 of its 9", "4 of its 9").replace("| task | old |\n|---|---|", table)
     wrapped = old.replace("0 of its 9", "0 of its\n9")  # the README wraps its lines at 120 characters
     assert sections.with_readme_mujoco_table(wrapped, study) == new.replace("4 of its 9", "4 of its\n9")
+    # A status word before the count says whether every job has finished, in either direction.
+    flagged = old.replace("Done: 0 of its 9 jobs.", "Complete: 9 of its\n9 jobs.")
+    assert "**Incomplete**: 4 of its\n9 jobs so far." in sections.with_readme_mujoco_table(flagged, study)
     with pytest.raises(ValueError, match="no table under"):
         sections.with_readme_mujoco_table("# T\n\n## Results: memory tasks\n\n| task |\n", study)
+
+
+def test_job_count_says_complete_only_when_every_job_has_finished():
+    sections = _reporting("sections")
+    text = "A. **Incomplete**: 3 of its 9 jobs so far. B: 3 of its\n9 jobs so far."
+    done = sections.COUNT.sub(lambda match: sections.job_count(match, 9, 9), text)
+    assert done == "A. Complete: 9 of its 9 jobs. B: 9 of its\n9 jobs so far."  # no status word: the count only
+    assert sections.COUNT.sub(lambda match: sections.job_count(match, 3, 9), done) == text
 
 
 def test_readme_memory_table_is_the_test_studys_from_the_committed_results():

@@ -108,6 +108,20 @@ def test_aggregate_reading_normalises_by_the_reference_and_compares_on_common_se
     assert lines[0].startswith("Aggregate: no task yet")
 
 
+def test_aggregate_interval_does_not_depend_on_the_order_of_the_tasks():
+    # The README passes the declared order, RESULTS.md the sorted one: both must print the same interval.
+    sections = importlib.import_module("reporting.sections")
+    rng = np.random.default_rng(1)
+    records = {
+        row: {env: [_run(float(rng.uniform(1, 9)), seed=seed) for seed in range(3)] for env in ("A", "B", "C")}
+        for row in ("ours", "base")
+    }
+    settings = {"ours": "ours", "against": ["base"], "normalise_by": "base"}
+    forward = sections.aggregate_scores(settings, records, ["A", "B", "C"])
+    assert sections.aggregate_scores(settings, records, ["C", "A", "B"]) == forward
+    assert forward[0] == ["A", "B", "C"]
+
+
 def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_median_at_or_below_zero():
     sections = importlib.import_module("reporting.sections")
     records = {

@@ -452,11 +452,29 @@ def with_readme_table(readme: str, heading: str, study: Study, table: list[str],
         raise ValueError(f"study {study.name} has no finished job: the README's table is left as it is")
     end = readme.find("\n\n", start + 1, section_end)
     end = section_end if end < 0 else end
-    # The count may be wrapped over two lines (the README's 120-character limit): keep the whitespace as it is.
-    section = re.sub(
-        r"\d+( of its\s+)\d+ jobs", lambda match: f"{finished}{match.group(1)}{declared} jobs", readme[start_of_section:start]
-    )
+    section = re.sub(COUNT, lambda match: job_count(match, finished, declared), readme[start_of_section:start])
     return readme[:start_of_section] + section + "\n" + "\n".join(table) + readme[end:]
+
+
+# A README's "N of its M jobs" count, optionally with its status word before it and "so far" after it; the count may
+# be wrapped over two lines (the README's 120-character limit), so the whitespace in it is kept as it is.
+COUNT = re.compile(r"(?P<status>\*\*Incomplete\*\*: |Complete: )?\d+(?P<space> of its\s+)\d+ jobs(?P<so_far> so far)?")
+
+
+def job_count(match: re.Match, finished: int, declared: int) -> str:
+    """
+    A ``COUNT`` match with ``finished`` of ``declared``; where it has a status word, the word (and "so far") says
+    whether every job has finished.
+
+    :param match: the match
+    :param finished: the study's finished jobs
+    :param declared: its declared jobs
+    :return: the replacement text
+    """
+    count = f"{finished}{match['space']}{declared} jobs"
+    if match["status"] is None:
+        return count + (match["so_far"] or "")
+    return f"Complete: {count}" if finished == declared else f"**Incomplete**: {count} so far"
 
 
 def readme_readings_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
@@ -709,7 +727,8 @@ def aggregate_scores(
     ours, against, reference = settings["ours"], list(settings["against"]), settings["normalise_by"]
     rows = [ours, *[row for row in against if row != ours]]
     tasks, non_positive = [], []
-    for env in envs:
+    # Sorted: the stratified bootstrap's draws then do not depend on the caller's task order (README and RESULTS.md).
+    for env in sorted(envs):
         have = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, reference}]
         if seeds is not None and not all(set(seeds) <= row_seeds for row_seeds in have):
             continue
