@@ -431,7 +431,7 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
 def with_readme_table(readme: str, heading: str, study: Study, table: list[str], finished: int, declared: int) -> str:
     """
     ``readme`` with the first table after ``heading`` replaced by ``table`` and, in that section, its "N of its M
-    jobs" count by ``finished`` and ``declared``; the rest unchanged.
+    jobs" count by ``finished`` and ``declared`` (with its status word, ``job_count``); the rest unchanged.
 
     :param readme: the README's text
     :param heading: the section's heading line, e.g. ``"## Results: memory tasks"`` (matched as a prefix)
@@ -452,7 +452,7 @@ def with_readme_table(readme: str, heading: str, study: Study, table: list[str],
         raise ValueError(f"study {study.name} has no finished job: the README's table is left as it is")
     end = readme.find("\n\n", start + 1, section_end)
     end = section_end if end < 0 else end
-    section = re.sub(COUNT, lambda match: job_count(match, finished, declared), readme[start_of_section:start])
+    section = COUNT.sub(lambda match: job_count(match, finished, declared), readme[start_of_section:start])
     return readme[:start_of_section] + section + "\n" + "\n".join(table) + readme[end:]
 
 

@@ -61,3 +61,10 @@ report:
       episode_length: 1000
       returns: [950, 1050]
       why: the healthy reward of 1 a step, earned by not falling and not moving
+outcome: >
+  All 57 jobs ran (the last, AISPPO on Humanoid-v5 seed 5, on 2026-12-23). By the declared readings: AISPPO against
+  GRU-PPO ahead on Ant-v5 (2705 vs 1384) and HalfCheetah-v5 (4791 vs 3618), level on Hopper-v5 and Swimmer-v5, behind
+  on Humanoid-v5 (567 vs 675) and Walker2d-v5 (1835 vs 2699); against tuned PPO ahead on Ant-v5 (untuned there, 165)
+  and Humanoid-v5 (567 vs 501), level on HalfCheetah-v5, Swimmer-v5 and Walker2d-v5, not separable on Hopper-v5 (every
+  run of both stood still); against PPO with AISPPO's settings ahead on Ant-v5 (2705 vs 2065). Six-task IQM of finals
+  over PPO's median: AISPPO 1.07 [1.03, 1.40], GRU-PPO 1.16 [0.98, 1.45], PPO 1.00 [0.96, 1.01].
