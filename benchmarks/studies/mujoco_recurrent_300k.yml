@@ -52,6 +52,14 @@ report:
       0-2, AISPPO is ahead of (behind) a row if its median final return is more than 10% of that row's median above
       (below) it, and level otherwise. AISPPO's row is a selection result on these seeds (they chose its entries),
       which favours it; RecurrentPPO's settings were not tuned on any seed.
+  # Hopper-v5: AISPPO's three runs stood still (return ≈ 1000 in 1000 steps), as every tuned row did in the fresh
+  # table. Declared on 2026-12-24 with 4 of the 9 jobs finished and none of Hopper-v5's RecurrentPPO jobs (the fresh
+  # table's band): if RecurrentPPO stands still too, the task cannot separate the two rows.
+  stand_still:
+    Hopper-v5:
+      episode_length: 1000
+      returns: [950, 1050]
+      why: the healthy reward of 1 a step, earned by not falling and not moving
   # The README's RecurrentPPO sentence is this reading in words (the bullet that begins with `lead`).
   readme_line:
     lead: "RecurrentPPO, seeds 0-2 ([study](benchmarks/studies/mujoco_recurrent_300k.yml): they chose AISPPO's entries)"
