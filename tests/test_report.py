@@ -786,6 +786,20 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
     assert sections.with_readme_line(readme, study) == "# T\n\n- First.\n" + "\n".join(bullet) + "\n- Last.\n"
     with pytest.raises(ValueError, match="no bullet beginning '- PPO, seeds 3-5'"):
         sections.with_readme_line("# T\n\n- Other.\n", study)
+    # B-v0 declared a stand-still band, every run of both rows in it for the full episode: not separable there.
+    for seed in (3, 4, 5):
+        for algo in ("ppo", "ais_ppo"):
+            fake_result(results, algo, seed, 900.0, env="B-v0")  # last half's evaluations: 450, 900.5
+            path = results / f"{algo}__B-v0__{seed}.json"
+            path.write_text(json.dumps({**json.loads(path.read_text()), "episode_lengths": [[1000, 1000]] * 3}))
+    still = "  stand_still: {B-v0: {episode_length: 1000, returns: [400, 1100], why: standing}}\n"
+    study = _study(tmp_path, declaration + still)
+    runs, finished, declared = records_module.study_records(study)
+    assert sections.readme_readings_line(study, runs, finished, declared) == [
+        "- PPO, seeds 3-5, 12 of its 12 jobs: Ours vs PPO with a long label: ahead on A-v0 (130 vs 100), "
+        "not separable on B-v0",
+        "  (900 vs 900).",
+    ]
 
 
 def test_the_readmes_recurrentppo_bullet_is_its_studys_reading_from_the_committed_results():

@@ -481,7 +481,7 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
     """
     A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels}}``'s lead, the study's
     finished and declared jobs, then ``ours`` and per row of ``against`` the tasks of each complete reading with both
-    medians and the tasks whose seeds are missing.
+    medians ("not separable" where every run of both stood still) and the tasks whose seeds are missing.
 
     :param study: a study that declares ``readings`` and ``readme_line``
     :param records: its rows' finished runs
@@ -499,7 +499,11 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
             reading, our_median, their_median = by_env.get(env, ("not all seeds yet", 0.0, 0.0))
             complete = reading != "not all seeds yet"
             cells[reading].append(f"{env} ({our_median:.0f} vs {their_median:.0f})" if complete else env)
-        words = [f"{kind} on {', '.join(tasks)}" for kind, tasks in cells.items() if tasks and kind != "not all seeds yet"]
+        words = [
+            f"{'not separable' if kind == 'cannot separate' else kind} on {', '.join(tasks)}"
+            for kind, tasks in cells.items()
+            if tasks and kind != "not all seeds yet"
+        ]
         if cells["not all seeds yet"]:
             words.append(f"seeds missing on {', '.join(cells['not all seeds yet'])}")
         parts.append(f"vs {names[theirs]}: {', '.join(words)}")
