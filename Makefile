@@ -108,9 +108,10 @@ benchmark-memory-time: $(STAMP)
 # The six MuJoCo tasks on fresh seeds 3-5 (the shipped entries were chosen on seeds 0-2).
 benchmark-mujoco-fresh: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_fresh $(STUDY_ARGS)
-# RecurrentPPO with AISPPO's shipped MuJoCo settings (the six-task table's RecurrentPPO rows ran the paper's).
+# RecurrentPPO with AISPPO's shipped MuJoCo settings (the six-task table's RecurrentPPO rows ran the paper's): seeds 0-2, 3-5.
 benchmark-mujoco-recurrent: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_recurrent_300k $(STUDY_ARGS)
+	$(PY) benchmarks/learning.py --study mujoco_recurrent_fresh $(STUDY_ARGS)
 # Hopper-v5 and HalfCheetah-v5 at rl-zoo's 1M steps, fresh seeds 3-5 (at 300k Hopper's tuned rows all stand still).
 benchmark-mujoco-1m: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_1m $(STUDY_ARGS)
