@@ -714,6 +714,13 @@ def test_stand_still_reading_says_when_a_task_cannot_separate_its_rows():
     assert "`a` 2 of 2, `b` 1 of 1" in tie and "cannot separate the rows" in tie
     apart = sections.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still, moved]}, "b": {"Hop-v0": [still]}})
     assert "`a` 1 of 2" in apart and "cannot separate" not in apart
+    # Two rows still on every run, a third moved: those two cannot be separated, the third is compared as usual.
+    pair = sections.stand_still_line(
+        "Hop-v0", settings, {"a": {"Hop-v0": [still]}, "b": {"Hop-v0": [still]}, "c": {"Hop-v0": [moved]}}
+    )
+    assert (
+        "Every run of `a`, `b` stood still: this task cannot separate those rows" in pair and "the others are compared" in pair
+    )
     alone = sections.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still]}, "b": {}})
     assert "nothing to separate yet" in alone
 

@@ -258,7 +258,8 @@ def stood_still(settings: dict, run: dict) -> bool:
 def stand_still_line(env: str, settings: dict, records: Records) -> str:
     """
     Whether ``env`` separates the rows: per row the runs that stood still (``aggregates.stands_still``); if every run
-    of every row did, the rows' returns differ by noise only and their ties and gaps there are no evidence.
+    of every row did (or of two rows or more: those), their returns differ by noise only and their ties and gaps there
+    are no evidence.
 
     :param env: the task
     :param settings: ``episode_length``, ``returns`` (``[low, high]``) and ``why`` (what a return in that band means)
@@ -280,6 +281,13 @@ def stand_still_line(env: str, settings: dict, records: Records) -> str:
         return f"{rule} One row has runs so far: nothing to separate yet."
     if all(n == total for n, total in counts.values()):
         return f"{rule} Every run stood still: this task cannot separate the rows at this budget (a tie by construction)."
+    # The readings are pairwise: two rows whose every run stood still are a tie there even if a third row moved.
+    still_rows = [f"`{row}`" for row, (n, total) in counts.items() if n == total]
+    if len(still_rows) >= 2:
+        return (
+            f"{rule} Every run of {', '.join(still_rows)} stood still: this task cannot separate those rows at this budget "
+            "(a tie by construction); the others are compared there as on any other task."
+        )
     return f"{rule} Not every run stood still: the rows are compared there as on any other task."
 
 
