@@ -10,6 +10,14 @@ description: >
   seeds of the six-task table it is compared with), 300k steps, the six-task study's evaluation. Hopper-v5's entry
   also feeds (z_t, s_t) to AISPPO's heads, which sb3-contrib's RecurrentPPO cannot.
 results: benchmarks/results/mujoco_recurrent_300k
+outcome: >
+  All 9 jobs ran (the last, Hopper-v5 seed 0, on 2026-12-24). By the declared reading, AISPPO (its entries chosen on
+  these seeds) against RecurrentPPO on AISPPO's settings: ahead on HalfCheetah-v5 (4793 vs 3551, every seed) and
+  Walker2d-v5 (1749 vs 1352; seed 0 the other way, 904 vs 1458); not separable on Hopper-v5 (every run of both stood
+  still; RecurrentPPO's seed 0 fell at its last evaluation, 295). Against RecurrentPPO on the paper's settings ahead on
+  all three (1028, 373, 318). The settings give RecurrentPPO 3.5x on HalfCheetah-v5 and 4.3x on Walker2d-v5. GRU-PPO
+  on the same seeds (the same entries without the AIS loss) has 3931 and 2160: the LSTM row is level with it on
+  HalfCheetah-v5 and below it on Walker2d-v5. The same row on fresh seeds 3-5: mujoco_recurrent_fresh.
 seeds: [0, 1, 2]
 budget: 300000
 eval_freq: 10000
