@@ -799,6 +799,9 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
             fake_result(results, algo, seed, 900.0, env="B-v0")  # last half's evaluations: 450, 900.5
             path = results / f"{algo}__B-v0__{seed}.json"
             path.write_text(json.dumps({**json.loads(path.read_text()), "episode_lengths": [[1000, 1000]] * 3}))
+    bad = _study(tmp_path, declaration.replace("labels:", "against: [gru_ppo], labels:"))
+    with pytest.raises(ValueError, match="names rows its readings do not read against"):
+        sections.readme_readings_line(bad, runs, finished, declared)
     still = "  stand_still: {B-v0: {episode_length: 1000, returns: [400, 1100], why: standing}}\n"
     study = _study(tmp_path, declaration + still)
     runs, finished, declared = records_module.study_records(study)
@@ -811,6 +814,9 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
 
 def test_the_readmes_recurrentppo_bullet_is_its_studys_reading_from_the_committed_results():
     sections, records = _reporting("sections"), _reporting("records")
-    study = records.STUDIES["mujoco_recurrent_300k"]
-    runs, finished, declared = records.study_records(study)
-    assert "\n".join(sections.readme_readings_line(study, runs, finished, declared)) in (ROOT / "README.md").read_text()
+    for name in ("mujoco_recurrent_300k", "mujoco_recurrent_fresh"):
+        study = records.STUDIES[name]
+        runs, finished, declared = records.study_records(study)
+        bullet = "\n".join(sections.readme_readings_line(study, runs, finished, declared))
+        assert bullet in (ROOT / "README.md").read_text()
+        assert "paper's settings" not in bullet  # the readme_line words the equal-settings row only

@@ -22,8 +22,9 @@ and its commands. What a study's ``report:`` settings ask for is computed above 
   of, level with or behind each row by median final return, level within a declared fraction of the row's median,
   and the ``stand_still`` tasks where no run of either row moved (``task_readings``; the README's MuJoCo table shows
   them in a last column and the ``aggregate`` in two last rows, ``readme_return_table``);
-- ``readme_line`` (``lead``, ``labels``): the README bullet that begins with ``lead``, its ``readings`` in words
-  (``readme_readings_line``), so that a README sentence about a study other than the table's is the rule's too;
+- ``readme_line`` (``lead``, ``labels``, optional ``against``: the rows it words, by default all of ``readings``'):
+  the README bullet that begins with ``lead``, its ``readings`` in words (``readme_readings_line``), so that a README
+  sentence about a study other than the table's is the rule's too;
 - ``curves``: a figure of every row's learning curves, one panel per task (``figures.study_curves_figure``);
 - ``time`` (``tasks``, ``at``): each row's best return by the time the ``at`` rows' jobs ended, and a figure of return
   against wall-clock seconds on ``tasks`` (``time_to_result``);
@@ -487,8 +488,9 @@ def job_count(match: re.Match, finished: int, declared: int) -> str:
 
 def readme_readings_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
     """
-    A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels}}``'s lead, the study's
-    finished and declared jobs, then ``ours`` and per row of ``against`` the tasks of each complete reading with both
+    A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels, against}}``'s lead, the
+    study's finished and declared jobs, then ``ours`` and per row of ``against`` (the readme_line's, else the
+    readings') the tasks of each complete reading with both
     medians ("not separable" where every run of both stood still) and the tasks whose seeds are missing.
 
     :param study: a study that declares ``readings`` and ``readme_line``
@@ -500,8 +502,13 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
     settings = study.report["readme_line"]
     names = {row.name: settings.get("labels", {}).get(row.name, row.label) for row in study.rows}
     envs = [task.env for task in study.tasks]
+    readings = task_readings(study, records, envs)
+    shown = settings.get("against", list(readings))
+    if not set(shown) <= set(readings):
+        raise ValueError(f"study {study.name}: readme_line's against {shown} names rows its readings do not read against")
     parts = []
-    for theirs, by_env in task_readings(study, records, envs).items():
+    for theirs in shown:
+        by_env = readings[theirs]
         cells: dict[str, list[str]] = {kind: [] for kind in READING_KINDS}
         for env in envs:
             reading, our_median, their_median = by_env.get(env, ("not all seeds yet", 0.0, 0.0))

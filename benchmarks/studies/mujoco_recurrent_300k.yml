@@ -69,8 +69,10 @@ report:
       returns: [950, 1050]
       why: the healthy reward of 1 a step, earned by not falling and not moving
   # The README's RecurrentPPO sentence is this reading in words (the bullet that begins with `lead`).
+  # Against the equal-settings row only (the paper's-settings row's reading stays in RESULTS.md and findings.md).
   readme_line:
     lead: "RecurrentPPO, seeds 0-2 ([study](benchmarks/studies/mujoco_recurrent_300k.yml): they chose AISPPO's entries)"
+    against: [ppo_lstm_ais_settings]
     labels:
       ais_ppo: AISPPO
       ppo_lstm_ais_settings: RecurrentPPO (AISPPO's settings)

@@ -43,6 +43,12 @@ report:
       of RecurrentPPO's median above (below) it, and level otherwise; a task where every run of both rows stood still
       cannot separate them. GRU-PPO is shown beside them (the same GRU and settings, no AIS loss): whether a lead is
       the AIS loss's or the GRU's over the LSTM.
+  # The README's bullet under the RecurrentPPO one of seeds 0-2: the same reading on seeds that chose nothing.
+  readme_line:
+    lead: "Seeds 3-5, which chose nothing ([study](benchmarks/studies/mujoco_recurrent_fresh.yml))"
+    labels:
+      ais_ppo: AISPPO
+      ppo_lstm_ais_settings: RecurrentPPO
   stand_still:
     Hopper-v5:
       episode_length: 1000
