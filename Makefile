@@ -108,7 +108,7 @@ benchmark-memory-time: $(STAMP)
 # The six MuJoCo tasks on fresh seeds 3-5 (the shipped entries were chosen on seeds 0-2).
 benchmark-mujoco-fresh: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_fresh $(STUDY_ARGS)
-# RecurrentPPO with AISPPO's shipped MuJoCo settings (the six-task table's RecurrentPPO rows ran the paper's): seeds 0-2, 3-5.
+# RecurrentPPO with AISPPO's shipped MuJoCo settings, seeds 0-2 and 3-5 (the six-task table's rows ran the paper's).
 benchmark-mujoco-recurrent: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_recurrent_300k $(STUDY_ARGS)
 	$(PY) benchmarks/learning.py --study mujoco_recurrent_fresh $(STUDY_ARGS)

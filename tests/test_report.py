@@ -799,7 +799,7 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
             fake_result(results, algo, seed, 900.0, env="B-v0")  # last half's evaluations: 450, 900.5
             path = results / f"{algo}__B-v0__{seed}.json"
             path.write_text(json.dumps({**json.loads(path.read_text()), "episode_lengths": [[1000, 1000]] * 3}))
-    bad = _study(tmp_path, declaration.replace("labels:", "against: [gru_ppo], labels:"))
+    bad = _study(tmp_path, declaration.replace("labels: {ais_ppo: Ours}", "against: [gru_ppo], labels: {ais_ppo: Ours}"))
     with pytest.raises(ValueError, match="names rows its readings do not read against"):
         sections.readme_readings_line(bad, runs, finished, declared)
     still = "  stand_still: {B-v0: {episode_length: 1000, returns: [400, 1100], why: standing}}\n"

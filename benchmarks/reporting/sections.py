@@ -490,8 +490,8 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
     """
     A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels, against}}``'s lead, the
     study's finished and declared jobs, then ``ours`` and per row of ``against`` (the readme_line's, else the
-    readings') the tasks of each complete reading with both
-    medians ("not separable" where every run of both stood still) and the tasks whose seeds are missing.
+    readings') the tasks of each complete reading with both medians ("not separable" where every run of both stood
+    still) and the tasks whose seeds are missing.
 
     :param study: a study that declares ``readings`` and ``readme_line``
     :param records: its rows' finished runs
