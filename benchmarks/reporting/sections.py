@@ -502,10 +502,11 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
     settings = study.report["readme_line"]
     names = {row.name: settings.get("labels", {}).get(row.name, row.label) for row in study.rows}
     envs = [task.env for task in study.tasks]
-    readings = task_readings(study, records, envs)
-    shown = settings.get("against", list(readings))
-    if not set(shown) <= set(readings):
+    read_against = study.report["readings"]["against"]
+    shown = settings.get("against", read_against)
+    if not set(shown) <= set(read_against):
         raise ValueError(f"study {study.name}: readme_line's against {shown} names rows its readings do not read against")
+    readings = task_readings(study, records, envs)
     parts = []
     for theirs in shown:
         by_env = readings[theirs]
