@@ -812,11 +812,13 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
     ]
 
 
-def test_the_readmes_recurrentppo_bullet_is_its_studys_reading_from_the_committed_results():
+def test_the_readmes_recurrentppo_bullet_is_the_fresh_seeds_reading_from_the_committed_results():
     sections, records = _reporting("sections"), _reporting("records")
-    for name in ("mujoco_recurrent_300k", "mujoco_recurrent_fresh"):
-        study = records.STUDIES[name]
-        runs, finished, declared = records.study_records(study)
-        bullet = "\n".join(sections.readme_readings_line(study, runs, finished, declared))
-        assert bullet in (ROOT / "README.md").read_text()
-        assert "paper's settings" not in bullet  # the readme_line words the equal-settings row only
+    study = records.STUDIES["mujoco_recurrent_fresh"]
+    runs, finished, declared = records.study_records(study)
+    bullet = "\n".join(sections.readme_readings_line(study, runs, finished, declared))
+    readme = (ROOT / "README.md").read_text()
+    assert bullet in readme
+    # Seeds 0-2 chose AISPPO's entries: their RecurrentPPO reading stays out of the README.
+    assert "readme_line" not in records.STUDIES["mujoco_recurrent_300k"].report
+    assert "mujoco_recurrent_300k.yml" not in readme

@@ -68,12 +68,5 @@ report:
       episode_length: 1000
       returns: [950, 1050]
       why: the healthy reward of 1 a step, earned by not falling and not moving
-  # The README's RecurrentPPO sentence is this reading in words (the bullet that begins with `lead`).
-  # Against the equal-settings row only (the paper's-settings row's reading stays in RESULTS.md and findings.md).
-  readme_line:
-    lead: "RecurrentPPO, seeds 0-2 ([study](benchmarks/studies/mujoco_recurrent_300k.yml): they chose AISPPO's entries)"
-    against: [ppo_lstm_ais_settings]
-    labels:
-      ais_ppo: AISPPO
-      ppo_lstm_ais_settings: RecurrentPPO (AISPPO's settings)
-      ppo_lstm: RecurrentPPO (paper's settings)
+  # No README line: these seeds chose AISPPO's entries, so the README's RecurrentPPO bullet is
+  # mujoco_recurrent_fresh's (seeds 3-5, which chose nothing); this reading stays in RESULTS.md and findings.md.

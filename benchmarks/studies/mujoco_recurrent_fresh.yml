@@ -43,9 +43,9 @@ report:
       of RecurrentPPO's median above (below) it, and level otherwise; a task where every run of both rows stood still
       cannot separate them. GRU-PPO is shown beside them (the same GRU and settings, no AIS loss): whether a lead is
       the AIS loss's or the GRU's over the LSTM.
-  # The README's bullet under the RecurrentPPO one of seeds 0-2: the same reading on seeds that chose nothing.
+  # The README's RecurrentPPO bullet: the reading on seeds that chose nothing (seeds 0-2's stays in RESULTS.md).
   readme_line:
-    lead: "Seeds 3-5, which chose nothing ([study](benchmarks/studies/mujoco_recurrent_fresh.yml))"
+    lead: "RecurrentPPO on AISPPO's settings (one LSTM of 256), seeds 3-5 ([study](benchmarks/studies/mujoco_recurrent_fresh.yml))"
     labels:
       ais_ppo: AISPPO
       ppo_lstm_ais_settings: RecurrentPPO
