@@ -105,9 +105,10 @@ benchmark-memory-test: $(STAMP)
 # Time to result: two test tasks, every row, seed 10 again, all on one day (run it in one sitting, both cores).
 benchmark-memory-time: $(STAMP)
 	$(PY) benchmarks/learning.py --study memory_time_500k $(STUDY_ARGS)
-# The six MuJoCo tasks on fresh seeds 3-5 (the shipped entries were chosen on seeds 0-2).
+# The six MuJoCo tasks on fresh seeds 3-5 (the shipped entries were chosen on seeds 0-2), and the default entry there.
 benchmark-mujoco-fresh: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_fresh $(STUDY_ARGS)
+	$(PY) benchmarks/learning.py --study mujoco_default_fresh $(STUDY_ARGS)
 # RecurrentPPO with AISPPO's shipped MuJoCo settings, seeds 0-2 and 3-5 (the six-task table's rows ran the paper's).
 benchmark-mujoco-recurrent: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_recurrent_300k $(STUDY_ARGS)

@@ -793,6 +793,9 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
     assert sections.with_readme_line(readme, study) == "# T\n\n- First.\n" + "\n".join(bullet) + "\n- Last.\n"
     with pytest.raises(ValueError, match="no bullet beginning '- PPO, seeds 3-5'"):
         sections.with_readme_line("# T\n\n- Other.\n", study)
+    # A lead that the last report wrapped onto a second line is still found (and only the bullet it begins).
+    wrapped = "# T\n\n- PPO, seeds\n  3-5, old text.\n- PPO, seeds 0-2, other.\n"
+    assert sections.with_readme_line(wrapped, study) == "# T\n\n" + "\n".join(bullet) + "\n- PPO, seeds 0-2, other.\n"
     # B-v0 declared a stand-still band, every run of both rows in it for the full episode: not separable there.
     for seed in (3, 4, 5):
         for algo in ("ppo", "ais_ppo"):

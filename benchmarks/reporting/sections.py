@@ -531,7 +531,8 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
 def with_readme_line(readme: str, study: Study) -> str:
     """
     ``readme`` with the bullet that begins with ``study``'s ``readme_line`` lead replaced by ``readme_readings_line``
-    (the bullet ends at the next bullet, blank line or heading), the rest unchanged.
+    (the bullet ends at the next bullet, blank line or heading; a lead longer than a line is found across its wrap),
+    the rest unchanged.
 
     :param readme: the README's text
     :param study: a study that declares ``readings`` and ``readme_line``
@@ -540,12 +541,19 @@ def with_readme_line(readme: str, study: Study) -> str:
     """
     lead = f"- {study.report['readme_line']['lead']}"
     lines = readme.split("\n")
-    start = next((i for i, line in enumerate(lines) if line.startswith(lead)), None)
-    if start is None:
+
+    def bullet_end(start: int) -> int:
+        end = start + 1
+        while end < len(lines) and lines[end].startswith("  "):
+            end += 1
+        return end
+
+    # A bullet's words as one line: the wrap that `make report` wrote may split the lead.
+    bullets = [(i, bullet_end(i)) for i, line in enumerate(lines) if line.startswith("- ")]
+    found = [(start, end) for start, end in bullets if " ".join(line.strip() for line in lines[start:end]).startswith(lead)]
+    if not found:
         raise ValueError(f"the README has no bullet beginning {lead!r} (study {study.name}'s readme_line)")
-    end = start + 1
-    while end < len(lines) and lines[end].startswith("  "):
-        end += 1
+    start, end = found[0]
     records, finished, declared = study_records(study)
     return "\n".join([*lines[:start], *readme_readings_line(study, records, finished, declared), *lines[end:]])
 
