@@ -56,10 +56,10 @@ report:
     against: [ppo_lstm_ais_settings, ppo_lstm]
     level_within: 0.1
     why: >
-      The rule of the README's RecurrentPPO claim, the fresh MuJoCo table's: on each task, once both rows have seeds
-      0-2, AISPPO is ahead of (behind) a row if its median final return is more than 10% of that row's median above
-      (below) it, and level otherwise. AISPPO's row is a selection result on these seeds (they chose its entries),
-      which favours it; RecurrentPPO's settings were not tuned on any seed.
+      The fresh MuJoCo table's rule (the README's RecurrentPPO claim reads it on seeds 3-5: mujoco_recurrent_fresh):
+      on each task, once both rows have seeds 0-2, AISPPO is ahead of (behind) a row if its median final return is
+      more than 10% of that row's median above (below) it, and level otherwise. AISPPO's row is a selection result on
+      these seeds (they chose its entries), which favours it; RecurrentPPO's settings were not tuned on any seed.
   # Hopper-v5: AISPPO's three runs stood still (return ≈ 1000 in 1000 steps), as every tuned row did in the fresh
   # table. Declared on 2026-12-24 with 4 of the 9 jobs finished and none of Hopper-v5's RecurrentPPO jobs (the fresh
   # table's band): if RecurrentPPO stands still too, the task cannot separate the two rows.

@@ -9,6 +9,12 @@ description: >
   (benchmarks/hyperparams/ppo_lstm_ais_settings.yml, as in mujoco_recurrent_300k) on Hopper-v5, Walker2d-v5 and
   HalfCheetah-v5, seeds 3-5, 300k steps, the fresh table's evaluation, read against the fresh table's AISPPO and
   GRU-PPO runs on the same seeds. These seeds chose nothing.
+outcome: >
+  All 9 jobs ran (the last, HalfCheetah-v5 seeds 4 and 5, on 2026-12-24). By the declared reading, AISPPO against
+  RecurrentPPO on AISPPO's settings: ahead on HalfCheetah-v5 (4791 vs 3794, every seed) and Walker2d-v5 (1835 vs 899,
+  every seed); not separable on Hopper-v5 (every run of both stood still). The reading of seeds 0-2, which chose
+  AISPPO's entries (mujoco_recurrent_300k), holds on seeds that chose nothing. GRU-PPO beside them: 3618 on
+  HalfCheetah-v5, level with RecurrentPPO (so the lead there is the AIS loss's), and 2699 on Walker2d-v5, above both.
 results: benchmarks/results/mujoco_recurrent_fresh_300k
 seeds: [3, 4, 5]
 budget: 300000
