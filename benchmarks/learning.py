@@ -37,6 +37,7 @@ import numpy as np
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from code_identity import check_row_code, code_paths, fingerprint, library_versions, uncommitted_paths
 from studies import expand_policy_kwargs_overrides, load_studies, load_study
 
 HERE = Path(__file__).resolve().parent
@@ -344,7 +345,15 @@ def result_path(algo: str, env: str, seed: int, results: Path = RESULTS) -> Path
 
 
 def run_job(
-    algo: str, env: str, seed: int, budget: int, eval_freq: int, eval_episodes: int, results: Path, memory_entry: bool = False
+    algo: str,
+    env: str,
+    seed: int,
+    budget: int,
+    eval_freq: int,
+    eval_episodes: int,
+    results: Path,
+    memory_entry: bool = False,
+    code: tuple[tuple[str, ...], bool] | None = None,
 ) -> str:
     """
     Train one (algo, env, seed) job with rl-zoo and write its evaluation curve as JSON.
@@ -357,6 +366,8 @@ def run_job(
     :param eval_episodes: episodes per evaluation
     :param results: the folder the result file goes to
     :param memory_entry: train with the config file's shared memory entry (``sb3_ais.zoo train --memory-entry``)
+    :param code: for a study that declares its rows' code: (the row's code paths, whether a change of code was
+        allowed); the job records the fingerprint of those paths (``code_identity``)
     :return: a line saying how the job ended
     """
     out = result_path(algo, env, seed, results)
@@ -364,6 +375,14 @@ def run_job(
         return f"skipped {out.name}: already finished"
     # Read before the job: the checkout may move on during a job of hours.
     commit, uncommitted = _commit(), _has_uncommitted_changes()
+    code_record = {}
+    if code is not None:
+        paths, allowed = code
+        code_record = {
+            "code_paths": list(paths),
+            "code_fingerprint": fingerprint(list(paths), library_versions()),
+            "code_change_allowed": allowed,
+        }
     zoo_algo, overrides = overrides_for(algo, env, memory_entry)
     with tempfile.TemporaryDirectory(prefix=f"{algo}_{env}_{seed}_") as log_folder:
         command = [
@@ -407,6 +426,7 @@ def run_job(
         "commit": commit,
         # Edits to tracked files at the job's start: the commit alone is then not the code that ran.
         "uncommitted_changes": uncommitted,
+        **code_record,
         # The same job's wall time differs between days by up to 3.5x (docs/findings.md); the host is part of the result.
         "machine": machine_description(),
         # As a reader runs it from the repository root (the job ran the same from a snapshot of `commit`).
@@ -524,6 +544,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="run a study declared in benchmarks/studies/<STUDY>.yml (its rows, tasks, seeds, budgets, evaluation and "
         "folder; --algos/--envs/--seeds then only narrow it down)",
     )
+    parser.add_argument(
+        "--allow-code-change",
+        action="store_true",
+        help="add jobs to a study row whose recorded jobs ran other code (only once a rerun shows the same numbers)",
+    )
     parser.add_argument("--shard", type=_shard, default=(1, 1), help="K/N: run every N-th job of the study from the K-th")
     return parser
 
@@ -538,10 +563,11 @@ def _shard(value: str) -> tuple[int, int]:
     return k, n
 
 
-def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str, int, int, int, int, Path, bool]]:
+def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple]:
     """
     The unfinished jobs of ``--study``, as ``(algo, env, seed, budget, eval_freq, eval_episodes, results,
-    memory_entry)``, narrowed by whichever of --algos/--envs/--seeds were given, then sharded.
+    memory_entry, code)``, narrowed by whichever of --algos/--envs/--seeds were given, then sharded. Where the study
+    declares its rows' code, a row whose recorded jobs ran other code is refused (``code_identity``).
     """
     studies = load_studies()
     if args.study not in studies:
@@ -557,13 +583,14 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str
             task.eval_episodes,
             study.folder(row, task),
             task.memory_entry,
+            _row_code(study, row.name, args.allow_code_change),
         )
         for row, task, seed in study.jobs()
         if ("algos" not in given or row.name in args.algos)
         and ("envs" not in given or task.env in args.envs)
         and ("seeds" not in given or seed in args.seeds)
     ]
-    for algo, env, seed, budget, eval_freq, eval_episodes, results, _ in jobs:
+    for algo, env, seed, budget, eval_freq, eval_episodes, results, *_ in jobs:
         path = result_path(algo, env, seed, results)
         if is_finished(path):
             # The file name is the job's identity: a file of other settings is another job, not this one done.
@@ -574,10 +601,34 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple[str, str
                     f"{path} holds a job of budget, eval_freq, eval_episodes {recorded}; study {study.name} declares "
                     f"{(budget, eval_freq, eval_episodes)} for it: move the file or give the study another folder"
                 )
+    _check_code(study, {job[0] for job in jobs}, args.allow_code_change)
     k, n = args.shard
     return [
         job for i, job in enumerate(jobs) if i % n == k - 1 and not is_finished(result_path(job[0], job[1], job[2], job[6]))
     ]
+
+
+def _row_code(study, row: str, allowed: bool) -> tuple[tuple[str, ...], bool] | None:
+    paths = code_paths(dict(study.code), row)
+    return None if paths is None else (tuple(paths), allowed)
+
+
+def _check_code(study, rows: set[str], allowed: bool) -> None:
+    """Keep each row of a study that declares its code on one code: its recorded jobs' fingerprint, and committed."""
+    for row in sorted(rows):
+        paths = code_paths(dict(study.code), row)
+        if paths is None:
+            continue
+        if changed := uncommitted_paths(list(paths)):
+            raise SystemExit(f"row {row}: its code has uncommitted changes ({', '.join(changed)}): commit before its jobs")
+        recorded = {
+            path.name: json.loads(path.read_text()).get("code_fingerprint")
+            for cell in study.cells()
+            if cell.row.name == row and cell.runs
+            for path in cell.paths()
+            if is_finished(path)
+        }
+        check_row_code(row, list(paths), fingerprint(list(paths), library_versions()), recorded, allowed)
 
 
 def main() -> None:
@@ -585,7 +636,7 @@ def main() -> None:
     args = parser.parse_args()
     given = {a.split("=")[0].removeprefix("--") for a in sys.argv[1:] if a.startswith("--")}
     # A flag the chosen mode does not read is refused, not ignored: a study declares its own budget and folders.
-    unread = given & ({"results", "budget", "eval-freq", "eval-episodes"} if args.study else {"shard"})
+    unread = given & ({"results", "budget", "eval-freq", "eval-episodes"} if args.study else {"shard", "allow-code-change"})
     if unread:
         mode = "with --study (the study declares them)" if args.study else "without --study"
         parser.error(f"{', '.join('--' + name for name in sorted(unread))} not read {mode}")
@@ -599,11 +650,11 @@ def main() -> None:
     else:
         # Seeds outermost: a study stopped early still has complete (algo x env) sets for the first seeds.
         todo = [
-            (algo, env, seed, args.budget, args.eval_freq, args.eval_episodes, args.results, False)
+            (algo, env, seed, args.budget, args.eval_freq, args.eval_episodes, args.results, False, None)
             for seed, env, algo in itertools.product(args.seeds, args.envs, args.algos)
             if not is_finished(result_path(algo, env, seed, args.results))
         ]
-    for *_, results, _memory_entry in todo:
+    for *_, results, _memory_entry, _code in todo:
         results.mkdir(parents=True, exist_ok=True)
     print(f"{len(todo)} jobs to run ({args.jobs} in parallel); finished jobs are skipped", flush=True)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:

@@ -146,6 +146,9 @@ class Study:
     :param report: settings for the report only (benchmarks/reporting reads them; e.g. ``rounds`` of a selection)
     :param rule_check: how the rule is computed from the results (a function of ``benchmarks/reporting/rules.py`` and its
         arguments), where the declaration names one; kept as written
+    :param code: row name (or ``default``) -> the repository paths whose content decides the row's numbers (its jobs
+        record their fingerprint and the runner keeps a row on one code; ``benchmarks/code_identity.py``); empty: the
+        study declares none (the studies declared before the rule)
     """
 
     name: str
@@ -160,6 +163,7 @@ class Study:
     title: str = ""
     report: dict[str, Any] = field(default_factory=dict)
     rule_check: Any = None
+    code: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def row(self, name: str) -> Row:
         """:return: the row called ``name``"""
@@ -277,7 +281,7 @@ def load_study(path: Path) -> Study:
     missing = required - set(data)
     if missing:
         raise ValueError(f"{where}: missing {sorted(missing)}")
-    unknown = set(data) - required - {"rule", "outcome", "title", "report", "rule_check"}
+    unknown = set(data) - required - {"rule", "outcome", "title", "report", "rule_check", "code"}
     if unknown:
         raise ValueError(f"{where}: unknown fields {sorted(unknown)}")
     if data["kind"] not in KINDS:
@@ -292,6 +296,12 @@ def load_study(path: Path) -> Study:
         raise ValueError(f"{where}: unknown report settings {sorted(unknown_report)} (known: {', '.join(REPORT_KEYS)})")
     defaults = {key: data[key] for key in ("budget", "eval_freq", "eval_episodes")}
     tasks = set(data["tasks"])
+    code = data.get("code") or {}
+    if not isinstance(code, dict) or not all(isinstance(paths, list) and paths for paths in code.values()):
+        raise ValueError(f"{where}: code must map a row (or default) to a non-empty list of repository paths")
+    unknown_rows = set(code) - set(rows_data) - {DEFAULT}
+    if unknown_rows:
+        raise ValueError(f"{where}: code names rows the study does not have: {sorted(unknown_rows)}")
     return Study(
         name=path.stem,
         kind=data["kind"],
@@ -305,6 +315,7 @@ def load_study(path: Path) -> Study:
         title=_text(data.get("title")) or path.stem,
         report=dict(data.get("report") or {}),
         rule_check=data.get("rule_check"),
+        code={row: tuple(str(path) for path in paths) for row, paths in code.items()},
     )
 
 

@@ -1,0 +1,65 @@
+# The memory test table, powered and equal (issue "Is the AIS loss worth switching on?", items 3-6): the six POPGym
+# tasks of memory_test (which chose nothing), five fresh seeds, every row on one settings block, POPGym's own metric,
+# one code per row. Declared on 2026-12-24 before any of its jobs; it replaces memory_test (seeds 10-12, rows that
+# differed by more than memory, our former metric) as the README's memory table once complete.
+title: Memory test table, equal rows (POPGym tasks that chose nothing, seeds 10-14, 500k steps)
+kind: study
+description: >
+  PPO, PPO with 16 stacked frames, RecurrentPPO, GRU-PPO and AISPPO on six POPGym tasks none of them was chosen on,
+  seeds 10-14, 500k steps. One settings block for every row (the shared POPGym entry of the config files:
+  rollout 8 envs x 128 steps, minibatch 256, 10 epochs, gamma 0.99, GAE 0.95, clip 0.2, entropy 0.01 (0 on the
+  continuous-action task), Adam at 3e-4, rewards normalised, observations not; SB3's defaults for activation (tanh)
+  and initialisation (orthogonal); actor and critic heads of one layer of 64). The rows differ in memory only: GRU-PPO
+  and AISPPO read z_t = GRU(s_t, a_{t-1}, z_{t-1}) of width 128 shared by actor and critic and trained by PPO's loss
+  (AISPPO also by the AIS loss at the weight the AIS-weight study chooses; its row joins once that study has chosen);
+  RecurrentPPO reads an LSTM of 128 for the actor and one of its own for the critic (sb3-contrib's default
+  arrangement; its shared_lstm option detaches the critic's gradient, so the value loss would never train the LSTM,
+  unlike GRU-PPO's; no sb3-contrib arrangement has one LSTM trained by both losses); PPO and 16-frame PPO read s_t
+  (or the last 16 observations) through a feed-forward layer of 128 in actor and critic each, where the recurrent
+  rows have their memory. Two differences remain and are part of the memory: the GRU rows see the previous action as
+  input (the AIS's definition; on MultiarmedBandit and Concentration every row sees it, popgym_observation adds it),
+  and they truncate backpropagation through time at 32 steps with chained start states, while RecurrentPPO trains on
+  whole 128-step rollout segments (it cannot truncate). Tuning effort: none for any row on these tasks; AISPPO's and
+  GRU-PPO's shared memory entry was selected on other tasks and seeds (memory_selection to memory_selection_6),
+  the PPO and RecurrentPPO rows take the same values unselected.
+results: benchmarks/results/memory_equal_500k
+seeds: [10, 11, 12, 13, 14]
+budget: 500000
+# The evaluation: POPGym's MMER (Morad et al. 2023: the maximum over the run of the mean return of the training
+# episodes, sampled actions, that end in each 10k-step interval; the job files' training_returns), and beside it the
+# deterministic policy's mean return over the last five evaluations (10 episodes every 10k steps).
+eval_freq: 10000
+eval_episodes: 10
+tasks:
+  popgym-PositionOnlyPendulumEasy-v0:
+  popgym-NoisyPositionOnlyCartPoleEasy-v0:
+  popgym-MultiarmedBanditEasy-v0:
+  popgym-ConcentrationEasy-v0:
+  popgym-RepeatPreviousMedium-v0:
+  popgym-CountRecallMedium-v0:
+rows:
+  ppo_equal:
+    config: ppo
+    label: PPO
+    overrides: ["policy_kwargs:dict(net_arch=dict(pi=[128, 64], vf=[128, 64]))"]
+  ppo_frame_stack_16_equal:
+    config: ppo
+    label: PPO, 16 frames
+    overrides: ["frame_stack:16", "policy_kwargs:dict(net_arch=dict(pi=[128, 64], vf=[128, 64]))"]
+  ppo_lstm_equal:
+    config: ppo_lstm
+    label: RecurrentPPO
+    overrides: ["policy_kwargs:dict(lstm_hidden_size=128, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]))"]
+  gru_ppo:
+    config: gru_ppo
+    label: GRU-PPO
+# The code each row's numbers depend on (benchmarks/code_identity.py): a job records its fingerprint, and the runner
+# refuses a job of a row whose recorded jobs ran other code. The feed-forward and LSTM rows do not run the GRU code.
+code:
+  ppo_equal: &feed_forward [sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/common/wrappers.py, benchmarks/hyperparams/ppo.yml]
+  ppo_frame_stack_16_equal: *feed_forward
+  ppo_lstm_equal: [sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/common/wrappers.py, benchmarks/hyperparams/ppo_lstm.yml]
+  gru_ppo: [sb3_ais]
+report:
+  mmer: true
+  training_returns: true
