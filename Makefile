@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-memory-time benchmark-mujoco-fresh benchmark-mujoco-recurrent benchmark-mujoco-1m report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-memory-time benchmark-mujoco-fresh benchmark-mujoco-recurrent benchmark-mujoco-1m benchmark-memory-equal benchmark-ais-weight report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -116,6 +116,14 @@ benchmark-mujoco-recurrent: $(STAMP)
 # Hopper-v5 and HalfCheetah-v5 at rl-zoo's 1M steps, fresh seeds 3-5 (at 300k Hopper's tuned rows all stand still).
 benchmark-mujoco-1m: $(STAMP)
 	$(PY) benchmarks/learning.py --study mujoco_1m $(STUDY_ARGS)
+
+# The memory test table on five fresh seeds, every row on one settings block, POPGym's MMER, one code per row.
+# Its RecurrentPPO jobs are the longest (~1 h each here): run them first on one core (STUDY_ARGS="--algos ppo_lstm_equal").
+benchmark-memory-equal: $(STAMP)
+	$(PY) benchmarks/learning.py --study memory_equal_500k $(STUDY_ARGS)
+# The AIS-weight curve: the coupled mode at weights 0 (GRU-PPO) to 1 and the detached mode, on the selection tasks.
+benchmark-ais-weight: $(STAMP)
+	$(PY) benchmarks/learning.py --study ais_weight $(STUDY_ARGS)
 
 report: $(STAMP)
 	$(PY) benchmarks/report.py --readme README.md

@@ -1,0 +1,75 @@
+# The AIS-weight curve (issue "Is the AIS loss worth switching on?", item 2): how the return moves with the weight of
+# the AIS loss in the coupled update (one step of PPO's optimiser on L_PPO + ais_coef * L_AIS for the GRU; the
+# predictor heads on their own optimiser), with the detached mode (the paper's Algorithm 1) beside it. Declared on
+# 2026-12-24, with its rules, before any of its jobs and before the weighted update existed in code: its jobs run at a
+# commit that has it (code rule below), every row at one code.
+title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
+kind: selection
+description: >
+  AISPPO's return against the AIS loss's weight ais_coef in the coupled mode (0, 0.01, 0.1, 0.3, 1) and the detached
+  mode, on the tasks and seeds that chose the memory default (the six POPGym tasks of memory_selection's rounds 1-5 and
+  the two NoVel tasks on the shared memory entry, seeds 0-1) and on Ant-v5 and Humanoid-v5 (seeds 0-1; on the fresh
+  seeds AISPPO was ahead of GRU-PPO on every seed of Ant-v5 and behind on every seed of Humanoid-v5). Weight 0 is
+  GRU-PPO: AISPPO's coupled update at ais_coef 0 is GRU-PPO's update (tests/test_ais_weight.py), so the gru_ppo row
+  stands for it. Every row starts from the task's shipped entry (the memory entry; Ant-v5's and Humanoid-v5's own)
+  and changes only the mode and the weight. These seeds and tasks choose: every number here is a selection result.
+results: benchmarks/results/ais_weight
+seeds: [0, 1]
+budget: 500000
+eval_freq: 10000
+eval_episodes: 10
+tasks:
+  popgym-RepeatPreviousEasy-v0:
+  popgym-CountRecallEasy-v0:
+  popgym-AutoencodeEasy-v0:
+  popgym-PositionOnlyCartPoleEasy-v0:
+  popgym-NoisyPositionOnlyPendulumEasy-v0:
+  popgym-BattleshipEasy-v0:
+  # rl-zoo's budgets and the memory selection's evaluation, on the shared memory entry as the POPGym tasks.
+  CartPoleNoVel-v1: {budget: 100000, eval_episodes: 5, memory_entry: true}
+  PendulumNoVel-v1: {budget: 100000, eval_episodes: 5, memory_entry: true}
+  # The fresh MuJoCo table's budget and evaluation.
+  Ant-v5: {budget: 300000, eval_episodes: 5}
+  Humanoid-v5: {budget: 300000, eval_episodes: 5}
+rows:
+  gru_ppo:
+    config: gru_ppo
+    label: "ais_coef 0 (GRU-PPO)"
+  ais_coef_0.01:
+    config: ais_ppo
+    label: ais_coef 0.01
+    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:0.01"]
+  ais_coef_0.1:
+    config: ais_ppo
+    label: ais_coef 0.1
+    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:0.1"]
+  ais_coef_0.3:
+    config: ais_ppo
+    label: ais_coef 0.3
+    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:0.3"]
+  ais_coef_1:
+    config: ais_ppo
+    label: ais_coef 1
+    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:1.0"]
+  ais_detached:
+    config: ais_ppo
+    label: detached (Algorithm 1)
+    overrides: ["policy_kwargs.detach_ais:True"]
+rule: >
+  Memory default. A candidate is each of the four weights and the detached mode. On each POPGym task its score is the
+  median over seeds 0-1 of POPGym's MMER (the maximum over the run of the mean return of the training episodes that
+  end in each 10k-step interval) less GRU-PPO's; its memory score is the mean of that over the six POPGym tasks. The
+  memory default becomes the candidate with the highest memory score if that score is at least +0.02 and on each NoVel
+  task its median over seeds 0-1 of the deterministic evaluations' last-five mean is not below GRU-PPO's by more than a
+  tenth of the task's range (CartPoleNoVel-v1 50 of 0 to 500, PendulumNoVel-v1 150 of -1500 to 0). Otherwise the
+  rule picks 0: the AIS loss does not pay on these tasks; the memory default's AISPPO rows then run the candidate
+  with the highest memory score (whatever its sign), and the README says so. MuJoCo entries. On Ant-v5 and Humanoid-v5
+  a candidate's score is its median over seeds 0-1 of the last evaluation's mean return. Ant-v5's entry (detached)
+  changes to the coupled weight with the highest score only if that score is more than 10% above the detached row's;
+  Humanoid-v5's entry (coupled, under the two-optimiser update that no longer exists) takes the candidate with the
+  highest score. Either entry's note says whether its candidate is above GRU-PPO's score by more than 10%.
+code:
+  default: [sb3_ais]
+report:
+  mmer: true
+  training_returns: true
