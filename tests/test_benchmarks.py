@@ -37,7 +37,7 @@ def test_a_row_named_as_a_runner_configuration_takes_no_other_settings(monkeypat
     row = study.row("ppo_frame_stack_16")
     # As if the declaration gave the frame-stacked row overrides: the runner would run its name's configuration.
     changed = replace(study, rows=(replace(row, overrides=("n_steps:64",)),))
-    monkeypatch.setattr(learning, "load_studies", lambda: {"memory_test": changed})
+    monkeypatch.setattr(learning.variants, "load_studies", lambda: {"memory_test": changed})
     with pytest.raises(ValueError, match=r"'ppo_frame_stack_16' .* takes no overrides"):
         learning.study_rows()
 
