@@ -68,3 +68,14 @@ def test_a_study_code_declaration_names_its_rows_and_lists_paths(tmp_path):
     (tmp_path / "s.yml").write_text(_study(tmp_path, "  ppo: []\n"))
     with pytest.raises(ValueError, match="non-empty list of repository paths"):
         studies.load_study(tmp_path / "s.yml")
+
+
+def test_the_partially_observed_tables_ant_ppo_rows_are_the_fresh_tables_ppo_on_aisppos_settings():
+    # The same words in two tables must be the same configuration: pomdp_test_300k states its overrides inline (its
+    # code rule then need not name variants.py), the fresh MuJoCo table's row is the ppo_ais_settings variant.
+    variants = _load_script("variants")
+    study = variants.load_study(ROOT / "benchmarks" / "studies" / "pomdp_test_300k.yml")
+    zoo_algo, fresh = variants.VARIANTS["ppo_ais_settings"]
+    assert zoo_algo == study.row("ppo_on_ais_settings").config == "ppo"
+    assert list(study.row("ppo_on_ais_settings").overrides) == fresh["Ant-v5"]
+    assert list(study.row("ppo_on_ais_settings_frame_stack_4").overrides) == ["frame_stack:4", *fresh["Ant-v5"]]

@@ -1,0 +1,44 @@
+# What AISPPO needs on partially observed MuJoCo (issue "Partially observed continuous control", item 3): one factor at
+# a time from the base task's shipped entry, on two of the partially observed tasks, seeds 0-1. Declared on 2026-12-24
+# with its rule, before any of its jobs. The coupled row runs at the weight that ais_weight's rule gives the MuJoCo
+# entries; it is added here (its overrides only) once that study's outcome is declared, before its first job here.
+title: Partially observed MuJoCo, selection (HalfCheetah-P, Walker2d-V; seeds 0-1; 300k)
+kind: selection
+description: >
+  AISPPO on its base task's shipped entry (HalfCheetah-v5's is the MuJoCo default; Walker2d-v5's adds log-std 0; both
+  detached: the AIS loss alone trains the GRU, the paper's Algorithm 1) against one change at a time: the latent
+  next-state target (P̂ predicts the next AIS of a slowly following copy instead of the next observation), training
+  sequences of 64 steps instead of 32, and (once ais_weight has chosen) the coupled mode at its chosen weight; GRU-PPO
+  on the same entry beside them (what the AIS loss adds). These tasks and seeds choose: a selection result.
+results: benchmarks/results/pomdp_selection_300k
+seeds: [0, 1]
+budget: 300000
+eval_freq: 10000
+eval_episodes: 5
+tasks:
+  HalfCheetah-P-v5:
+  Walker2d-V-v5:
+rows:
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO (base task's entry)
+  ais_ppo_latent_target:
+    config: ais_ppo
+    label: latent next-state target
+    overrides: ["ais_next_state_target:'latent'"]
+  ais_ppo_sequence_64:
+    config: ais_ppo
+    label: sequences of 64 steps
+    overrides: ["sequence_length:64"]
+  gru_ppo:
+    config: gru_ppo
+    label: GRU-PPO (base task's entry)
+rule: >
+  A candidate is each one-change row. Its score on a task is its median over seeds 0-1 of the last evaluation's mean
+  return, as a fraction of the entry's (ais_ppo) median there. A candidate is adopted for the partially observed
+  tasks if its score is at least 1.0 on both tasks and above 1.1 on at least one; of several, the one with the higher
+  mean score; adopted candidates are not combined (each is one change). The partially observed ids then get an entry
+  of their own in ais_ppo.yml (the base entry with the adopted change), else they keep the base task's. GRU-PPO's row
+  chooses nothing: it says whether the AIS loss adds on these tasks at the selection seeds.
+code:
+  default: [sb3_ais]

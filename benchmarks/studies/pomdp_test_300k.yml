@@ -1,0 +1,86 @@
+# Partially observed continuous control, the test table (issue "Partially observed continuous control"): the paper's
+# MuJoCo tasks with only the positions (-P) or only the velocities (-V) observed (sb3_ais/envs/mujoco_pomdp.py,
+# docs/pomdp.md). Declared on 2026-12-24 before any of its jobs; its tasks and seeds chose nothing (the selection,
+# pomdp_selection_300k, runs on HalfCheetah-P-v5 and Walker2d-V-v5, seeds 0-1).
+title: Partially observed MuJoCo, test table (Hopper-P, Ant-P, HalfCheetah-V, Ant-V; seeds 3-7; 300k)
+kind: study
+description: >
+  PPO, PPO with 4 stacked frames, RecurrentPPO, GRU-PPO and AISPPO on four partially observed MuJoCo tasks, seeds 3-7,
+  300k steps, the fresh MuJoCo table's evaluation (5 deterministic episodes every 10k steps; a row's score is its
+  median over seeds of the last evaluation's mean). Every row on its best-known settings, as in the fresh MuJoCo
+  table: a partially observed id takes its base task's entry. PPO and 4-frame PPO: rl-zoo's tuned entry of the base
+  task (benchmarks/hyperparams/ppo.yml); on Ant, which rl-zoo has not tuned, PPO on AISPPO's settings (VecNormalize,
+  AISPPO's rollout and optimiser values, its 256-256 ReLU actor and critic with log-std -2). RecurrentPPO: AISPPO's
+  settings with one LSTM of 256 where AISPPO has its GRU (benchmarks/hyperparams/ppo_lstm_ais_settings.yml).
+  GRU-PPO and AISPPO: the base task's shipped entry (sb3_ais/hyperparams); AISPPO's row joins once the selection has
+  chosen what it needs on these tasks (its row is added then, before its first job). Tuning effort differs as in the
+  fresh table: PPO's entries are rl-zoo's tuned ones (not on Ant), AISPPO's and GRU-PPO's were chosen on the full
+  tasks' seeds 0-2, RecurrentPPO's and Ant's PPO take AISPPO's. Beside each row, the full task's number where the
+  fresh MuJoCo table (mujoco_fresh, seeds 3-5, commit 766e508) or mujoco_recurrent_fresh has that row: how much of
+  the full-state return the row keeps.
+results: benchmarks/results/pomdp_test_300k
+seeds: [3, 4, 5, 6, 7]
+budget: 300000
+eval_freq: 10000
+eval_episodes: 5
+tasks:
+  Hopper-P-v5:
+  Ant-P-v5:
+  HalfCheetah-V-v5:
+  Ant-V-v5:
+rows:
+  ppo_lstm_ais_settings:
+    config: ppo_lstm_ais_settings
+    label: RecurrentPPO (AISPPO's settings)
+  ppo:
+    config: ppo
+    label: PPO (rl-zoo's tuned entry)
+    tasks: [Hopper-P-v5, HalfCheetah-V-v5]
+  ppo_frame_stack_4:
+    config: ppo_frame_stack_4
+    label: PPO, 4 frames (rl-zoo's tuned entry)
+    tasks: [Hopper-P-v5, HalfCheetah-V-v5]
+  ppo_on_ais_settings:
+    config: ppo
+    label: PPO (AISPPO's settings; Ant)
+    tasks: [Ant-P-v5, Ant-V-v5]
+    overrides:
+      - "normalize:True"
+      - "n_envs:1"
+      - "n_steps:2048"
+      - "batch_size:512"
+      - "n_epochs:12"
+      - "gamma:0.99"
+      - "gae_lambda:0.95"
+      - "clip_range:0.2"
+      - "ent_coef:0.0"
+      - "learning_rate:0.00035"
+      - "policy_kwargs:dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  ppo_on_ais_settings_frame_stack_4:
+    config: ppo
+    label: PPO, 4 frames (AISPPO's settings; Ant)
+    tasks: [Ant-P-v5, Ant-V-v5]
+    overrides:
+      - "frame_stack:4"
+      - "normalize:True"
+      - "n_envs:1"
+      - "n_steps:2048"
+      - "batch_size:512"
+      - "n_epochs:12"
+      - "gamma:0.99"
+      - "gae_lambda:0.95"
+      - "clip_range:0.2"
+      - "ent_coef:0.0"
+      - "learning_rate:0.00035"
+      - "policy_kwargs:dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  gru_ppo:
+    config: gru_ppo
+    label: GRU-PPO (base task's shipped entry)
+code:
+  default: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, sb3_ais/common/wrappers.py]
+  ppo: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
+  ppo_frame_stack_4: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
+  ppo_on_ais_settings: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
+  ppo_on_ais_settings_frame_stack_4: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
+  ppo_lstm_ais_settings: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo_lstm_ais_settings.yml]
+  gru_ppo: [sb3_ais]
