@@ -309,9 +309,13 @@ def overrides_for(algo: str, env: str, memory_entry: bool = False) -> tuple[str,
     """
     zoo_algo, overrides = variant(algo)
     if isinstance(overrides, dict):
-        if env not in overrides:
+        from sb3_ais.envs.mujoco_pomdp import base_env_id
+
+        # A partially observed MuJoCo id (Ant-P-v5) takes its base task's overrides, as it takes its base task's entry.
+        overrides_env = base_env_id(env) if env not in overrides and base_env_id(env) in overrides else env
+        if overrides_env not in overrides:
             raise ValueError(f"variant {algo!r} has no overrides for {env} (only {sorted(overrides)})")
-        overrides = overrides[env]
+        overrides = overrides[overrides_env]
     if any(o.startswith("policy_kwargs.") for o in overrides):
         entry_policy_kwargs = config_entry(zoo_algo, env, memory_entry).get("policy_kwargs")
         overrides = expand_policy_kwargs_overrides(list(overrides), entry_policy_kwargs)
@@ -327,9 +331,10 @@ def config_entry(zoo_algo: str, env: str, memory_entry: bool = False) -> dict:
     :param memory_entry: the shared memory entry whatever the id (else only for POPGym ids without their own)
     :return: the entry's hyperparameters as the yaml gives them
     """
+    from sb3_ais.hyperparams.base_entries import with_base_entry
     from sb3_ais.zoo import with_memory_entry
 
-    entries = yaml.safe_load(CONFIG[zoo_algo].read_text())
+    entries = with_base_entry(yaml.safe_load(CONFIG[zoo_algo].read_text()), env)
     if env.startswith("popgym-"):
         import popgym  # noqa: F401  (registers the ids)
     if env.startswith("popgym-") or memory_entry:

@@ -569,7 +569,7 @@ def test_recurrent_ppo_on_ais_settings_takes_the_shipped_entries_values():
     recurrent = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo_lstm_ais_settings.yml").read_text())
     ppo_side = ("normalize", "n_envs", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
                 "ent_coef", "learning_rate", "max_grad_norm", "vf_coef")  # fmt: skip
-    for env in ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5"):
+    for env in ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5"):
         assert {k: shipped[env].get(k) for k in ppo_side} == {k: recurrent[env].get(k) for k in ppo_side}, env
         ours = evaluated_entry(shipped[env], [])["policy_kwargs"]
         theirs = evaluated_entry(recurrent[env], [])["policy_kwargs"]

@@ -32,3 +32,7 @@ Hopper-v5:
   ent_coef: 0.00229519
   max_grad_norm: 0.7
   vf_coef: 0.835671
+# Ant-v5: AISPPO's Ant entry is its MuJoCo default, whose settings are HalfCheetah's (the partially observed Ant
+# tasks, Ant-P-v5 and Ant-V-v5, take this entry: issue 50).
+Ant-v5:
+  <<: *ais_settings

@@ -36,6 +36,8 @@ from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
 from torch import nn
 
+from sb3_ais.hyperparams.base_entries import base_entry_name, with_base_entry
+
 HYPERPARAMS_DIR = Path(__file__).resolve().parent
 # algo name (rl-zoo's --algo) -> (module, class) of the algorithm; imported when used (no import cycle with sb3_ais)
 SHIPPED_ALGOS = {"ais_ppo": ("sb3_ais.ais_ppo", "AISPPO"), "gru_ppo": ("sb3_ais.gru_ppo", "GRUPPO")}
@@ -128,7 +130,7 @@ class ShippedHyperparameters:
     :param algo: the algorithm's name as rl-zoo's ``--algo`` (``"ais_ppo"`` or ``"gru_ppo"``)
     :param env_id: the environment id
     :param entry: the entry of the file that was used: ``env_id`` itself, ``"popgym"`` / ``"popgym_box_actions"``
-        (the shared POPGym entries) or ``"default"``
+        (the shared POPGym entries), the base task's id (``"Hopper-v5"`` for ``"Hopper-P-v5"``) or ``"default"``
     :param config_file: the config file read
     :param policy: the entry's policy (``"AISGRUPolicy"``, or a class for a dotted name)
     :param kwargs: keyword arguments of the algorithm's constructor, besides ``policy`` and ``env``
@@ -247,6 +249,8 @@ def shipped_hyperparameters(algo: str, env_id: str, config_file: str | Path | No
         )
     config_file = Path(config_file) if config_file is not None else HYPERPARAMS_DIR / f"{algo}.yml"
     entries = _config_entries(config_file)
+    base_entry = base_entry_name(entries, env_id)  # a partially observed MuJoCo id takes its base task's entry
+    entries = with_base_entry(entries, env_id)
     own_entry = env_id in entries
     if not own_entry and env_id.startswith("popgym-"):
         from sb3_ais.zoo import memory_entry_name, with_memory_entry
@@ -254,7 +258,7 @@ def shipped_hyperparameters(algo: str, env_id: str, config_file: str | Path | No
         _register(env_id)  # the shared entry depends on the action space
         entries = with_memory_entry(entries, env_id)
     if env_id in entries:
-        name = env_id if own_entry else memory_entry_name(env_id)
+        name = (base_entry or env_id) if own_entry else memory_entry_name(env_id)
         hyperparams = dict(entries[env_id])
     elif "default" in entries:
         # A misspelt id would quietly get the default entry: it must at least be an environment.

@@ -15,6 +15,7 @@ import yaml
 
 from sb3_ais.common.ipm import IPM_NAMES
 from sb3_ais.hyperparams import HYPERPARAMS_DIR, SHIPPED_ALGOS
+from sb3_ais.hyperparams.base_entries import with_base_entry
 
 ZOO_ALGOS = {algo: getattr(importlib.import_module(module), name) for algo, (module, name) in SHIPPED_ALGOS.items()}
 
@@ -164,6 +165,7 @@ def _yaml_with_memory_entry(exp_manager: Any, env_id: str) -> Iterator[None]:
             loaded = yaml.safe_load(stream)
             if not isinstance(loaded, dict):
                 return loaded
+            loaded = with_base_entry(loaded, env_id)  # Hopper-P-v5 takes Hopper-v5's entry
             return with_memory_entry(loaded, env_id, any_env=_MEMORY_ENTRY_FOR_ANY_ENV["on"])
 
     exp_manager.yaml = _Yaml()
