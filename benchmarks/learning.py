@@ -42,6 +42,7 @@ from variants import (
     FRAME_STACK_PREFIX,
     SHIPPED_VARIANTS,
     VARIANTS,
+    ZOO_NAMES,
     config_entry,
     frame_stack_size,
     overrides_for,
@@ -51,7 +52,7 @@ from variants import (
 
 # The names above are re-exported: the tests and reporting read them from the runner, as a user reads its CLI.
 __all__ = [
-    "ADOPTED_PROBES", "CONFIG", "FACTORS", "FRAME_STACK_PREFIX", "SHIPPED_VARIANTS", "VARIANTS", "_AIS_MUJOCO_DEFAULT",
+    "ADOPTED_PROBES", "CONFIG", "FACTORS", "FRAME_STACK_PREFIX", "SHIPPED_VARIANTS", "VARIANTS", "ZOO_NAMES", "_AIS_MUJOCO_DEFAULT",
     "_FORMER_MEMORY_AIS", "_POPGYM_NET", "_PPO_ROLLOUT", "config_entry", "fingerprint", "frame_stack_size",
     "is_finished", "library_versions", "load_study", "machine_description", "overrides_for", "result_path", "run_job",
     "study_rows", "training_episode_returns", "variant", "variants",
