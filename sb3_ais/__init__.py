@@ -3,6 +3,7 @@
 from sb3_ais.ais_ppo import AISPPO, AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy, NonFiniteLossError
 from sb3_ais.gru_ppo import GRUPPO
 from sb3_ais.hyperparams import ShippedHyperparameters, make_shipped, shipped_hyperparameters
+from sb3_ais.hyperparams.saving import load_shipped, save_shipped
 
 __version__ = "0.1.0"
 
@@ -15,6 +16,8 @@ __all__ = [
     "NonFiniteLossError",
     "ShippedHyperparameters",
     "__version__",
+    "load_shipped",
     "make_shipped",
+    "save_shipped",
     "shipped_hyperparameters",
 ]

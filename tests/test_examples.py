@@ -82,4 +82,4 @@ def test_readme_and_training_doc_code_runs_against_the_current_api(tmp_path, mon
             if isinstance(node, ast.ImportFrom) and node.module == "sb3_ais":
                 assert all(hasattr(sb3_ais, alias.name) for alias in node.names), name
         exec(compile(block.replace("1_000_000", "512"), name, "exec"), {})
-    assert (tmp_path / "aisppo_hopper.zip").exists()
+    assert (tmp_path / "aisppo_hopper.zip").exists() and (tmp_path / "aisppo_hopper" / "vecnormalize.pkl").exists()

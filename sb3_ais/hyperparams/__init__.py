@@ -36,6 +36,8 @@ from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
 from torch import nn
 
+from sb3_ais.hyperparams.normalization import StatisticsSource, copy_statistics
+
 HYPERPARAMS_DIR = Path(__file__).resolve().parent
 # algo name (rl-zoo's --algo) -> (module, class) of the algorithm; imported when used (no import cycle with sb3_ais)
 SHIPPED_ALGOS = {"ais_ppo": ("sb3_ais.ais_ppo", "AISPPO"), "gru_ppo": ("sb3_ais.gru_ppo", "GRUPPO")}
@@ -170,6 +172,7 @@ class ShippedHyperparameters:
         n_envs: int | None = None,
         seed: int | None = None,
         eval_env: bool = False,
+        statistics: StatisticsSource | None = None,
         **make_vec_env_kwargs: Any,
     ) -> VecEnv:
         """
@@ -179,7 +182,13 @@ class ShippedHyperparameters:
         :param n_envs: number of environments (None: the entry's ``n_envs``)
         :param seed: seed of the first environment (the others get ``seed + i``)
         :param eval_env: an evaluation environment: ``VecNormalize`` neither updates its statistics nor normalises
-            rewards (as rl-zoo's; ``EvalCallback`` copies the training statistics into it)
+            rewards (as rl-zoo's). Without ``statistics`` they are fresh (mean 0, variance 1) and stay so, which is
+            what ``EvalCallback`` wants (it copies the training statistics in before each evaluation; so no warning);
+            to evaluate a trained model pass its ``statistics``
+        :param statistics: the normalisation statistics to start from, copied (not shared: the source keeps updating
+            its own): a trained model, its env or ``VecNormalize``, or a file ``VecNormalize.save`` wrote
+            (``save_shipped``'s ``path/vecnormalize.pkl``); None: fresh. An entry that normalises needs statistics
+            in the source, one that does not refuses them
         :param make_vec_env_kwargs: further arguments of ``make_vec_env`` (``vec_env_cls``, ``monitor_dir``, ...)
         :return: the vectorised environment
         """
@@ -205,6 +214,8 @@ class ShippedHyperparameters:
             env = VecNormalize(env, **normalize_kwargs)
         if self.frame_stack is not None:
             env = VecFrameStack(env, self.frame_stack)
+        if statistics is not None:
+            copy_statistics(statistics, env, f"the {self.entry!r} entry of {self.config_file.name} ({self.env_id})")
         return env
 
     def make_model(self, env: VecEnv | None = None, seed: int | None = None, **kwargs: Any) -> Any:
@@ -316,8 +327,9 @@ def make_shipped(
     """
     ``AISPPO`` (or ``GRUPPO``) with the shipped hyperparameters of ``env_id``, on the environment they specify
     (vectorised, wrapped, ``VecNormalize`` where the entry normalises): what ``python -m sb3_ais.zoo train`` builds.
-    The environment is ``model.get_env()``; an evaluation environment is
-    ``shipped_hyperparameters(algo, env_id).make_env(eval_env=True)``.
+    The environment is ``model.get_env()``; an evaluation environment of the trained model is
+    ``shipped_hyperparameters(algo, env_id).make_env(eval_env=True, statistics=model)``; ``save_shipped`` and
+    ``load_shipped`` (``sb3_ais.hyperparams.saving``) save and load it with its ``VecNormalize`` statistics.
 
     :param algo: ``"ais_ppo"`` (AISPPO) or ``"gru_ppo"`` (the GRU-PPO baseline)
     :param env_id: a registered environment id
