@@ -10,7 +10,7 @@ Python users, read and preprocessed as ``python -m sb3_ais.zoo train`` reads the
     model.learn(1_000_000)
 
 The entry is the env id's own, else, for a POPGym id (``popgym-...``), the file's shared memory entry
-(``popgym``, or ``popgym_box_actions`` for continuous actions; ``sb3_ais.zoo.with_memory_entry``), else ``default``.
+(``popgym``, or ``popgym_box_actions`` for continuous actions; ``with_memory_entry``), else ``default``.
 Its rl-zoo keys are applied as rl-zoo applies them: ``n_envs``, ``env_wrapper``, ``vec_env_wrapper``,
 ``frame_stack``, ``env_kwargs``, ``monitor_kwargs`` and ``normalize`` (``True`` or a ``"dict(...)"`` string: the
 ``VecNormalize`` keyword arguments, with the entry's ``gamma``) build the environment; ``policy_kwargs`` strings are
@@ -31,6 +31,7 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 import yaml
+from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
@@ -117,6 +118,48 @@ def _register(env_id: str) -> None:
     if env_id not in gym.registry:
         hint = " (the NoVel ids need rl_zoo3: pip install 'sb3-ais[zoo]')" if "NoVel" in env_id else ""
         raise ValueError(f"{env_id} is not a registered environment id{hint}")
+
+
+# The shared memory entries of a config file: one for POPGym tasks with discrete actions, one for continuous actions
+# (no entropy bonus: the Pendulum tasks).
+MEMORY_ENTRY = "popgym"
+MEMORY_ENTRY_BOX_ACTIONS = "popgym_box_actions"
+
+
+def memory_entry_name(env_id: str) -> str:
+    """
+    The shared config entry a POPGym task gets when the config file has no entry of its own for it.
+
+    :param env_id: a registered id (a POPGym one, ``popgym-...``, needs POPGym imported)
+    :return: ``"popgym_box_actions"`` for a task with a ``Box`` action space, else ``"popgym"``
+    """
+    env = gym.make(env_id)
+    try:
+        return MEMORY_ENTRY_BOX_ACTIONS if isinstance(env.action_space, spaces.Box) else MEMORY_ENTRY
+    finally:
+        env.close()
+
+
+def with_memory_entry(hyperparams: dict[str, Any], env_id: str, any_env: bool = False) -> dict[str, Any]:
+    """
+    A config file's entries with ``env_id`` added as its shared memory entry, for a POPGym id that has none of its own
+    (an entry of the id's own wins, as in rl-zoo; ids of other suites and files without the shared entry are left to
+    rl-zoo's lookup).
+
+    :param hyperparams: the config file's entries (env id or ``default`` -> hyperparameters)
+    :param env_id: the id to train on
+    :param any_env: give ``env_id`` the shared memory entry whatever it is, in place of an entry of its own too
+        (``python -m sb3_ais.zoo train --memory-entry``: the memory default on a task outside POPGym)
+    :return: the entries, with ``env_id`` added where it gets the shared entry
+    """
+    if not any_env and (not env_id.startswith("popgym-") or env_id in hyperparams):
+        return hyperparams
+    entry = memory_entry_name(env_id)
+    if entry not in hyperparams:
+        if any_env:
+            raise ValueError(f"--memory-entry: the config file has no shared memory entry {entry!r}")
+        return hyperparams
+    return {**hyperparams, env_id: dict(hyperparams[entry])}
 
 
 @dataclass(frozen=True)
@@ -249,8 +292,6 @@ def shipped_hyperparameters(algo: str, env_id: str, config_file: str | Path | No
     entries = _config_entries(config_file)
     own_entry = env_id in entries
     if not own_entry and env_id.startswith("popgym-"):
-        from sb3_ais.zoo import memory_entry_name, with_memory_entry
-
         _register(env_id)  # the shared entry depends on the action space
         entries = with_memory_entry(entries, env_id)
     if env_id in entries:
@@ -341,4 +382,13 @@ def make_shipped(
     return settings.make_model(settings.make_env(n_envs=n_envs, seed=seed), seed=seed, **kwargs)
 
 
-__all__ = ["HYPERPARAMS_DIR", "ShippedHyperparameters", "make_shipped", "shipped_hyperparameters"]
+__all__ = [
+    "HYPERPARAMS_DIR",
+    "MEMORY_ENTRY",
+    "MEMORY_ENTRY_BOX_ACTIONS",
+    "ShippedHyperparameters",
+    "make_shipped",
+    "memory_entry_name",
+    "shipped_hyperparameters",
+    "with_memory_entry",
+]

@@ -14,7 +14,14 @@ from typing import Any
 import yaml
 
 from sb3_ais.common.ipm import IPM_NAMES
-from sb3_ais.hyperparams import HYPERPARAMS_DIR, SHIPPED_ALGOS
+from sb3_ais.hyperparams import (  # the shared memory entries are re-exported here, where they were before
+    HYPERPARAMS_DIR,
+    MEMORY_ENTRY,
+    MEMORY_ENTRY_BOX_ACTIONS,
+    SHIPPED_ALGOS,
+    memory_entry_name,
+    with_memory_entry,
+)
 
 ZOO_ALGOS = {algo: getattr(importlib.import_module(module), name) for algo, (module, name) in SHIPPED_ALGOS.items()}
 
@@ -90,51 +97,6 @@ def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
     """
     _suggest_common_params(trial)
     return convert_ais_ppo_params(trial.params)
-
-
-# The shared memory entries of a config file: one for POPGym tasks with discrete actions, one for continuous actions
-# (no entropy bonus: the Pendulum tasks).
-MEMORY_ENTRY = "popgym"
-MEMORY_ENTRY_BOX_ACTIONS = "popgym_box_actions"
-
-
-def memory_entry_name(env_id: str) -> str:
-    """
-    The shared config entry a POPGym task gets when the config file has no entry of its own for it.
-
-    :param env_id: a registered id (a POPGym one, ``popgym-...``, needs POPGym imported)
-    :return: ``"popgym_box_actions"`` for a task with a ``Box`` action space, else ``"popgym"``
-    """
-    import gymnasium as gym
-    from gymnasium import spaces
-
-    env = gym.make(env_id)
-    try:
-        return MEMORY_ENTRY_BOX_ACTIONS if isinstance(env.action_space, spaces.Box) else MEMORY_ENTRY
-    finally:
-        env.close()
-
-
-def with_memory_entry(hyperparams: dict[str, Any], env_id: str, any_env: bool = False) -> dict[str, Any]:
-    """
-    A config file's entries with ``env_id`` added as its shared memory entry, for a POPGym id that has none of its own
-    (an entry of the id's own wins, as in rl-zoo; ids of other suites and files without the shared entry are left to
-    rl-zoo's lookup).
-
-    :param hyperparams: the config file's entries (env id or ``default`` -> hyperparameters)
-    :param env_id: the id to train on
-    :param any_env: give ``env_id`` the shared memory entry whatever it is, in place of an entry of its own too
-        (``python -m sb3_ais.zoo train --memory-entry``: the memory default on a task outside POPGym)
-    :return: the entries, with ``env_id`` added where it gets the shared entry
-    """
-    if not any_env and (not env_id.startswith("popgym-") or env_id in hyperparams):
-        return hyperparams
-    entry = memory_entry_name(env_id)
-    if entry not in hyperparams:
-        if any_env:
-            raise ValueError(f"--memory-entry: the config file has no shared memory entry {entry!r}")
-        return hyperparams
-    return {**hyperparams, env_id: dict(hyperparams[entry])}
 
 
 # Set by ``python -m sb3_ais.zoo train --memory-entry`` (``use_memory_entry_for_any_env``).
@@ -259,3 +221,21 @@ def with_gym_packages(argv: list[str]) -> list[str]:
     if flags.gym_packages is not None:
         return list(argv)
     return [*argv, "--gym-packages", "popgym"]
+
+
+__all__ = [
+    "HYPERPARAMS_DIR",
+    "MEMORY_ENTRY",
+    "MEMORY_ENTRY_BOX_ACTIONS",
+    "ZOO_ALGOS",
+    "convert_ais_ppo_params",
+    "memory_entry_name",
+    "register_with_zoo",
+    "sample_ais_ppo_params",
+    "sample_gru_ppo_params",
+    "use_memory_entry_for_any_env",
+    "with_default_config",
+    "with_gym_packages",
+    "with_memory_entry",
+    "zoo_flags",
+]
