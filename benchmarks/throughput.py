@@ -10,12 +10,12 @@ enable_critic_lstm=False``), as the learning benchmark runs it; ``RecurrentPPO-t
 ``policy_kwargs=dict(detach_ais=False)`` (PPO's gradients into the GRU as well); ``AISPPO-state-target`` is that with
 the next-state head on the MuJoCo state entries of the observation only (Humanoid-v5's entry). ``GRU-PPO-autograd``
 and ``AISPPO-autograd`` take the GRU's gradients from autograd instead of the hand-written recurrence over a taped
-pass (``taped_gru_gradients = False``).
+pass (``taped_gru_gradients=False``).
 ``--setting memory`` measures the memory benchmark's configuration instead: the shared POPGym entry of each config
 file (8 envs x 128 steps, minibatches of 256, 10 epochs; GRU 128 for the GRU methods, RecurrentPPO with its entry's
 LSTM of 128 and critic LSTM), on a POPGym task (``--envs popgym-...``, wrapped as the entry wraps it), with four more
 AISPPO rows: ``AISPPO-two-passes`` (the memory default with autograd's two backward passes through the GRU per
-minibatch instead of one recurrence for both losses, ``AISPPO.taped_gru_gradients = False``), ``AISPPO-episode``
+minibatch instead of one recurrence for both losses, ``AISPPO(..., taped_gru_gradients=False)``), ``AISPPO-episode``
 (whole-episode sequences), ``AISPPO-detached`` (the memory entry before selection round 5: PPO's gradients stop at
 z_t, the AIS at 1e-3, raw reward targets) and ``AISPPO-latent`` (the latent next-state target).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow
@@ -44,7 +44,8 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from sb3_ais import AISPPO, GRUPPO
-from sb3_ais.ais_ppo import ais_ppo as ais_ppo_module
+from sb3_ais.ais_ppo import sequence_passes
+from sb3_ais.common import optimizer_steps
 
 ALGORITHMS = (
     "PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact", "AISPPO-undetached",
@@ -103,10 +104,9 @@ def make_memory_model(name: str, env: Any, seed: int):
     }
     if name not in changes:
         raise ValueError(f"--setting memory has no {name!r} (one of {', '.join(MEMORY_ALGORITHMS)})")
-    model = AISPPO("AISGRUPolicy", env, seed=seed, **{**kwargs, **changes[name]})
-    if name == "AISPPO-two-passes":
-        model.taped_gru_gradients = False  # autograd backpropagates the GRU once per loss
-    return model
+    # AISPPO-two-passes: autograd backpropagates the GRU once per loss.
+    taped = name != "AISPPO-two-passes"
+    return AISPPO("AISGRUPolicy", env, seed=seed, taped_gru_gradients=taped, **{**kwargs, **changes[name]})
 
 
 def make_memory_env(env_id: str, seed: int) -> Any:
@@ -131,10 +131,9 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
     if name == "RecurrentPPO-two-LSTMs":
         return RecurrentPPO("MlpLstmPolicy", env, policy_kwargs=dict(lstm_hidden_size=256), **kwargs)
     if name in ("GRU-PPO", "GRU-PPO-autograd", "AISPPO", "AISPPO-autograd"):
-        model = (GRUPPO if name.startswith("GRU") else AISPPO)("AISGRUPolicy", env, **kwargs)
         # -autograd: autograd's backward pass through the GRU instead of the hand-written recurrence over a taped pass.
-        model.taped_gru_gradients = not name.endswith("-autograd")
-        return model
+        taped = not name.endswith("-autograd")
+        return (GRUPPO if name.startswith("GRU") else AISPPO)("AISGRUPolicy", env, taped_gru_gradients=taped, **kwargs)
     if name in ("AISPPO-stored", "AISPPO-exact"):
         # The other sequence-start state strategies (AISPPO's default is "chained"): the cost of the refresh.
         return AISPPO("AISGRUPolicy", env, sequence_start_states=name.split("-")[1], **kwargs)
@@ -203,9 +202,9 @@ def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_coun
     _timed(model, "train", phases, "train_s", clock)
     # The originals, taken before any is wrapped (restoring a wrapper would nest the next model's timers in this one's).
     backward, grad = th.Tensor.backward, th.autograd.grad
-    weight_gradients = ais_ppo_module.gru_weight_gradients
+    weight_gradients, encode_sequence_batch = optimizer_steps.gru_weight_gradients, sequence_passes.encode_sequence_batch
     if isinstance(model, AISPPO):
-        _timed(model, "_encode_sequences_for_losses", phases, "gru_forward_s", clock)
+        _timed(sequence_passes, "encode_sequence_batch", phases, "gru_forward_s", clock)
         # encode_rollout runs the GRU through the same method: count its time once, as rollout_encode_s.
         encode_rollout, phases["rollout_encode_s"] = model.encode_rollout, 0.0
 
@@ -224,7 +223,7 @@ def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_coun
             _timed(model.policy.ais_optimizer, "step", phases, "ais_step_s", clock)
         _timed(th.Tensor, "backward", phases, "backward_s", clock)
         _timed(th.autograd, "grad", phases, "backward_s", clock)  # the coupled path's gradients down to the GRU
-        _timed(ais_ppo_module, "gru_weight_gradients", phases, "backward_s", clock)  # and its one GRU recurrence
+        _timed(optimizer_steps, "gru_weight_gradients", phases, "backward_s", clock)  # and its one GRU recurrence
     steps = updates * model.n_steps * model.n_envs
     start = clock()
     try:
@@ -232,7 +231,8 @@ def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_coun
     finally:
         th.Tensor.backward = backward
         th.autograd.grad = grad
-        ais_ppo_module.gru_weight_gradients = weight_gradients
+        optimizer_steps.gru_weight_gradients = weight_gradients
+        sequence_passes.encode_sequence_batch = encode_sequence_batch
     phases["total_s"] = clock() - start
     phases["steps_per_s"] = steps / phases["total_s"]
     return phases

@@ -169,13 +169,16 @@ def test_throughput_times_the_memory_defaults_one_recurrence_on_the_cpu_clock():
     import time
 
     throughput = _load_script("throughput")
-    from sb3_ais.ais_ppo import ais_ppo as ais_ppo_module
+    from sb3_ais.ais_ppo import sequence_passes
+    from sb3_ais.common import optimizer_steps
 
-    weight_gradients, grad, backward = ais_ppo_module.gru_weight_gradients, torch.autograd.grad, torch.Tensor.backward
+    weight_gradients, grad, backward = optimizer_steps.gru_weight_gradients, torch.autograd.grad, torch.Tensor.backward
+    encode = sequence_passes.encode_sequence_batch
     env = throughput.make_memory_env("popgym-RepeatPreviousEasy-v0", seed=0)
     phases = throughput.time_phases(throughput.make_memory_model("AISPPO", env, seed=0), 1, time.process_time)
     # Every timing wrapper is removed again (a wrapper left behind would add a later model's time to this one's).
-    assert ais_ppo_module.gru_weight_gradients is weight_gradients and torch.autograd.grad is grad
+    assert optimizer_steps.gru_weight_gradients is weight_gradients and torch.autograd.grad is grad
+    assert sequence_passes.encode_sequence_batch is encode
     assert torch.Tensor.backward is backward
     assert all(phases[part] > 0 for part in ("gru_forward_s", "backward_s", "ais_loss_s", "ppo_step_s"))
     assert phases["train_s"] <= phases["total_s"] and phases["steps_per_s"] == 1024 / phases["total_s"]

@@ -6,6 +6,8 @@ import torch as th
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from sb3_ais import AISPPO, GRUPPO
+from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
+from sb3_ais.common import optimizer_steps
 from sb3_ais.common.gru_gradients import gru_supports_taped_gradients, gru_weight_gradients, taped_gru_forward
 
 
@@ -50,19 +52,18 @@ FAST = dict(n_steps=64, batch_size=32, n_epochs=2, sequence_length=8, ais_learni
 
 def _trained_parameters(taped: bool, monkeypatch, algo=AISPPO, detach_ais=False, **kwargs) -> tuple[dict[str, th.Tensor], int]:
     calls = []
-    original = AISPPO._taped_gradients
+    original = optimizer_steps.gru_weight_gradients
 
-    def spy(self, *args):
+    def spy(*args):
         calls.append(1)
-        return original(self, *args)
+        return original(*args)
 
-    monkeypatch.setattr(AISPPO, "_taped_gradients", spy)
-    monkeypatch.setattr(AISPPO, "taped_gru_gradients", taped)
+    monkeypatch.setattr(optimizer_steps, "gru_weight_gradients", spy)
     policy_kwargs = {**kwargs.pop("policy_kwargs", {}), "gru_hidden_size": 16, "detach_ais": detach_ais}
     settings = {**FAST, **kwargs}
     if algo is GRUPPO:
         del settings["ais_learning_rate"]  # GRU-PPO has no AIS loss (and refuses its parameters)
-    model = algo("AISGRUPolicy", "CartPole-v1", **settings, policy_kwargs=policy_kwargs)
+    model = algo("AISGRUPolicy", "CartPole-v1", **settings, taped_gru_gradients=taped, policy_kwargs=policy_kwargs)
     model.learn(2 * FAST["n_steps"])
     return {name: p.detach().clone() for name, p in model.policy.named_parameters()}, len(calls)
 
@@ -95,7 +96,8 @@ def test_training_is_the_same_with_the_taped_gru_gradients_as_with_autograd(opti
     assert autograd.keys() == taped.keys()
     for name in autograd:
         th.testing.assert_close(taped[name], autograd[name], rtol=1e-4, atol=1e-5, msg=name)
-    assert any(not th.equal(taped[name], autograd[name]) for name in autograd if name.startswith("gru."))  # trained
+    gru_names = [name for name in autograd if name.startswith("history_encoder.gru.")]
+    assert gru_names and any(not th.equal(taped[name], autograd[name]) for name in gru_names)  # trained
 
 
 class _LinearExtractor(BaseFeaturesExtractor):
@@ -143,15 +145,25 @@ def test_a_loss_that_does_not_reach_the_gru_gives_its_weights_no_gradient():
     model.learn(FAST["n_steps"])
     model.rollout_buffer.prepare_sequences(FAST["sequence_length"])
     batch = next(model.rollout_buffer.sequence_minibatches(32, FAST["sequence_length"], np.random.default_rng(0)))
-    ais, _, taped_pass = model._encode_sequences_for_losses(batch)
+    ais, _, taped_pass = encode_sequence_batch(model.policy, batch, taped=True)
     assert taped_pass is not None
     gru_weights = list(model.policy.gru.parameters())
     actor_only = model.policy.action_net(th.randn(3, model.policy.action_net.in_features)).sum()  # reads no GRU output
     through_gru = (ais**2).sum()
     action_weights = list(model.policy.action_net.parameters())
-    gradients = model._taped_gradients([actor_only, through_gru], [[*action_weights, *gru_weights], gru_weights], taped_pass)
+    parameter_lists = [[*action_weights, *gru_weights], gru_weights]
+    gradients = optimizer_steps.own_loss_gradients([actor_only, through_gru], parameter_lists, model.policy.gru, taped_pass)
     assert all(g is not None for g in gradients[0][: len(action_weights)])
     assert all(g is None for g in gradients[0][len(action_weights) :])  # None, as autograd gives: Adam skips it
-    expected = th.autograd.grad((model._encode_sequences(batch)[0] ** 2).sum(), gru_weights)
+    expected = th.autograd.grad((encode_sequence_batch(model.policy, batch).ais ** 2).sum(), gru_weights)
     for got, want in zip(gradients[1], expected):
         th.testing.assert_close(got, want, rtol=1e-4, atol=1e-5)
+
+
+def test_taped_gru_gradients_is_a_constructor_parameter_saved_with_the_model(tmp_path):
+    model = GRUPPO("AISGRUPolicy", "CartPole-v1", taped_gru_gradients=False, n_steps=64, batch_size=32)
+    assert model.taped_gru_gradients is False and AISPPO("AISGRUPolicy", "CartPole-v1").taped_gru_gradients is True
+    model.save(tmp_path / "model.zip")
+    assert GRUPPO.load(tmp_path / "model.zip").taped_gru_gradients is False
+    with pytest.raises(ValueError, match="taped_gru_gradients must be True or False"):
+        AISPPO("AISGRUPolicy", "CartPole-v1", taped_gru_gradients="no")

@@ -7,6 +7,7 @@ from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais import AISPPO
+from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
 from tests.conftest import FAST
 from tests.helpers import SpaceEnv
 
@@ -19,19 +20,19 @@ def test_the_target_is_one_target_gru_step_from_the_online_ais():
     model = _latent()
     model.learn(FAST["n_steps"])  # online and target weights now differ
     policy = model.policy
-    assert not th.equal(policy.gru.weight_hh_l0, policy.target_gru.weight_hh_l0)
+    assert not th.equal(policy.gru.weight_hh_l0, policy.next_state_target.gru.weight_hh_l0)
     batch = next(model.rollout_buffer.sequence_minibatches(32, 8, np.random.default_rng(0)))
-    ais, _ = model._encode_sequences(batch)
+    ais, _, _ = encode_sequence_batch(model.policy, batch)
     encoded = policy.action_encoder(batch.actions)
     target = policy.next_state_target(batch.next_observations, ais, encoded)
     # By hand: nn.GRU with the target's weights, one step from z_t on [s_{t+1}, enc(a_t)] (Pendulum: features = obs).
-    gru = th.nn.GRU(policy.target_gru.input_size, policy.target_gru.hidden_size, batch_first=True)
-    gru.load_state_dict(policy.target_gru.state_dict())
+    gru = th.nn.GRU(policy.next_state_target.gru.input_size, policy.next_state_target.gru.hidden_size, batch_first=True)
+    gru.load_state_dict(policy.next_state_target.gru.state_dict())
     with th.no_grad():
         expected, _ = gru(th.cat([batch.next_observations, encoded], dim=1).unsqueeze(1), ais.detach().unsqueeze(0))
     th.testing.assert_close(target, expected.squeeze(1), rtol=1e-5, atol=1e-6)
     assert not target.requires_grad and target.shape == (ais.shape[0], 16)
-    assert policy.next_state_head[-1].out_features == 16  # P̂ predicts an AIS, not an observation
+    assert policy.ais_predictors.next_state_head[-1].out_features == 16  # P̂ predicts an AIS, not an observation
 
 
 @pytest.mark.parametrize("tau", [1.0, 0.1])
@@ -39,7 +40,7 @@ def test_the_target_follows_the_online_gru_by_polyak_averaging(tau):
     model = _latent(tau)
     policy = model.policy
     online_before = [p.detach().clone() for p in policy.gru.parameters()]
-    target_before = [p.detach().clone() for p in policy.target_gru.parameters()]
+    target_before = [p.detach().clone() for p in policy.next_state_target.gru.parameters()]
     assert all(th.equal(a, b) for a, b in zip(online_before, target_before))  # a copy at construction
     steps = []
     original = policy.update_ais_target
@@ -56,25 +57,25 @@ def test_the_target_follows_the_online_gru_by_polyak_averaging(tau):
     expected = target_before
     for online in steps:
         expected = [(1 - tau) * t + tau * o for t, o in zip(expected, online)]
-    for got, want in zip(policy.target_gru.parameters(), expected):
+    for got, want in zip(policy.next_state_target.gru.parameters(), expected):
         th.testing.assert_close(got, want, rtol=1e-5, atol=1e-6)
     if tau == 1.0:
-        assert all(th.equal(t, o) for t, o in zip(policy.target_gru.parameters(), policy.gru.parameters()))
+        assert all(th.equal(t, o) for t, o in zip(policy.next_state_target.gru.parameters(), policy.gru.parameters()))
     else:
-        assert not th.equal(policy.target_gru.weight_hh_l0, policy.gru.weight_hh_l0)
+        assert not th.equal(policy.next_state_target.gru.weight_hh_l0, policy.gru.weight_hh_l0)
 
 
 def test_latent_target_parameters_belong_to_no_optimiser_and_round_trip(tmp_path):
     model = _latent()
     model.learn(FAST["n_steps"])
     policy = model.policy
-    target = {id(p) for p in [*policy.target_gru.parameters(), *policy.target_features_extractor.parameters()]}
+    target = {id(p) for p in policy.next_state_target.parameters()}  # its GRU's and its extractor's
     optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
     assert target and target.isdisjoint(optimised)
     model.save(tmp_path / "latent.zip")
     loaded = AISPPO.load(tmp_path / "latent.zip")
     assert loaded.ais_next_state_target == "latent" and loaded.ais_target_tau == 0.05
-    for a, b in zip(policy.target_gru.parameters(), loaded.policy.target_gru.parameters()):
+    for a, b in zip(policy.next_state_target.gru.parameters(), loaded.policy.next_state_target.gru.parameters()):
         assert th.equal(a, b)
 
 
@@ -85,9 +86,9 @@ def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without
         env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
         tau = {"ais_target_tau": 0.5} if kind == "latent" else {}  # the observation target refuses a rate it ignores
         model = AISPPO("CnnAISGRUPolicy", env, seed=0, ais_next_state_target=kind, **tau, **kwargs)
-        before = [p.detach().clone() for p in model.policy.target_features_extractor.parameters()]
+        before = [p.detach().clone() for p in model.policy.next_state_target.features_extractor.parameters()]
         model.learn(FAST["n_steps"])
-        after = list(model.policy.target_features_extractor.parameters())
+        after = list(model.policy.next_state_target.features_extractor.parameters())
         assert any(not th.equal(b, a) for b, a in zip(before, after)) is moves, kind
 
 

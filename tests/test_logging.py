@@ -70,10 +70,10 @@ def _first_update_statistics(model: AISPPO, data: dict) -> dict[str, float]:
     # Pendulum's reward from s_t = (cos θ, sin θ, θ') and the executed torque: -(θ² + 0.1 θ'² + 0.001 u²).
     angle = th.atan2(obs[:, 1], obs[:, 0])
     rewards = -(angle**2 + 0.1 * obs[:, 2] ** 2 + 0.001 * executed[:, 0] ** 2)
-    reward_loss = ((policy.reward_head(predictor_input).squeeze(1) - rewards) ** 2).mean()
-    transition_loss = ((policy.next_state_head(predictor_input) - next_obs) ** 2).sum(dim=1).mean()  # ‖m - s'‖²
+    reward_loss = ((policy.ais_predictors.reward_head(predictor_input).squeeze(1) - rewards) ** 2).mean()
+    transition_loss = ((policy.ais_predictors.next_state_head(predictor_input) - next_obs) ** 2).sum(dim=1).mean()  # ‖m - s'‖²
     ais_loss = model.ais_lambda * reward_loss + (1 - model.ais_lambda) * transition_loss
-    ais_parameters = [*policy.gru.parameters(), *policy.reward_head.parameters(), *policy.next_state_head.parameters()]
+    ais_parameters = [*policy.gru.parameters(), *policy.ais_predictors.parameters()]
 
     # PPO on z_t (detached), with a Gaussian policy written out here.
     latent = ais.detach()

@@ -1,5 +1,6 @@
 """AISActorCriticPolicy as sb3-contrib's RecurrentActorCriticPolicy: its methods agree with the rollout path."""
 
+from inspect import getattr_static
 from pathlib import Path
 
 import numpy as np
@@ -92,3 +93,26 @@ def test_model_saved_before_the_recurrent_interface_loads_and_acts_the_same():
     expected = np.load(DATA / "aisppo_pendulum_d89f46d_expected.npy")
     assert np.allclose(np.concatenate([action.ravel(), state.hidden.ravel()]), expected, atol=1e-6)
     model.learn(FAST["n_steps"], reset_num_timesteps=False)  # and trains on
+
+
+def test_policy_has_the_attributes_of_sb3_contribs_policy_and_overrides_its_methods():
+    from gymnasium import spaces
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from sb3_ais.common.policies import AISActorCriticPolicy
+
+    observation_space, action_space = spaces.Box(-1, 1, (3,)), spaces.Discrete(2)
+    contrib = RecurrentActorCriticPolicy(observation_space, action_space, lambda _: 1e-3)
+    plain = ActorCriticPolicy(observation_space, action_space, lambda _: 1e-3)
+    policy = AISActorCriticPolicy(observation_space, action_space, lambda _: 1e-3, gru_hidden_size=16)
+    # Everything RecurrentActorCriticPolicy.__init__ sets beyond ActorCriticPolicy's, with this policy's meaning.
+    recurrent_attributes = (set(vars(contrib)) | set(contrib._modules)) - set(vars(plain)) - set(plain._modules)
+    assert {"lstm_actor", "lstm_hidden_state_shape", "shared_lstm"} <= recurrent_attributes
+    assert not [name for name in recurrent_attributes if not hasattr(policy, name)]
+    assert policy.lstm_output_dim == 16 and policy.lstm_hidden_state_shape == (1, 1, 16)
+    assert policy.shared_lstm and not policy.enable_critic_lstm and policy.lstm_kwargs == {}
+    assert policy.lstm_actor is None and policy.lstm_critic is None and policy.critic is None  # no LSTM
+    # No method of sb3-contrib's class runs on this policy's state but its LSTM pass, which nothing here calls.
+    methods = {name: value for name, value in vars(RecurrentActorCriticPolicy).items() if callable(value)}
+    inherited = {name for name, method in methods.items() if getattr_static(AISActorCriticPolicy, name) is method}
+    assert inherited == {"_process_sequence"}

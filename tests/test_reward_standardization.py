@@ -5,6 +5,7 @@ import pytest
 import torch as th
 
 from sb3_ais import AISPPO
+from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
 from tests.conftest import FAST
 
 
@@ -22,7 +23,7 @@ def test_the_reward_loss_is_on_rewards_standardised_over_every_rollout_so_far():
     last = buffer.ais_rewards.reshape(-1)
     assert abs(float(statistics.mean) - last.mean()) < 3 * last.std() and statistics.var > 0.1
     batch = next(buffer.sequence_minibatches(FAST["batch_size"], model.training_sequence_length, np.random.default_rng(0)))
-    ais, _ = model._encode_sequences(batch)
+    ais, _, _ = encode_sequence_batch(model.policy, batch)
     _, reward_loss, _ = model.ais_losses(ais, batch)
     predicted = model.policy.predict_reward(ais, model.policy.action_encoder(batch.actions))
     standardised = (batch.ais_rewards - float(statistics.mean)) / float(np.sqrt(statistics.var + 1e-8))
@@ -50,7 +51,7 @@ def test_without_it_the_reward_loss_is_the_papers_and_the_statistics_stay_unread
     model = _trained(False)
     assert model.ais_reward_statistics.count == pytest.approx(1e-4)  # never updated
     batch = next(model.rollout_buffer.sequence_minibatches(FAST["batch_size"], 8, np.random.default_rng(0)))
-    ais, _ = model._encode_sequences(batch)
+    ais, _, _ = encode_sequence_batch(model.policy, batch)
     encoded = model.policy.action_encoder(batch.actions)
     _, reward_loss, _ = model.ais_losses(ais, batch)
     th.testing.assert_close(reward_loss, th.mean((model.policy.predict_reward(ais, encoded) - batch.ais_rewards) ** 2))

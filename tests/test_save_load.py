@@ -195,3 +195,48 @@ def test_an_aisppo_file_is_not_loaded_as_gru_ppo(tmp_path):
     AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST).save(tmp_path / "model")
     with pytest.raises(ValueError, match=r"load it with AISPPO\.load"):
         GRUPPO.load(tmp_path / "model")
+
+
+def test_a_latent_target_model_saved_before_the_policys_parts_were_modules_loads_and_acts_the_same():
+    # Saved with commit 67e889e, when the policy named its parts flat (gru., reward_head., target_gru., ...); its
+    # deterministic action, state and latent target for an all-ones observation are stored next to it.
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data"
+    model = AISPPO.load(data / "aisppo_latent_67e889e.zip", env=make_vec_env("Pendulum-v1", n_envs=1))
+    action, state = model.predict(np.ones((1, 3), dtype=np.float32), deterministic=True)
+    encoded = th.as_tensor(action.reshape(1, 1), dtype=th.float32)
+    with th.no_grad():
+        target = model.policy.next_state_target(th.ones(1, 3), th.as_tensor(state.hidden), encoded)
+    got = np.concatenate([action.ravel(), state.hidden.ravel(), target.numpy().ravel()])
+    assert np.allclose(got, np.load(data / "aisppo_latent_67e889e_expected.npy"), atol=1e-6)
+    assert not th.equal(model.policy.next_state_target.gru.weight_hh_l0, model.policy.gru.weight_hh_l0)
+    model.learn(FAST["n_steps"], reset_num_timesteps=False)  # and trains on, its optimisers' states loaded
+
+
+def test_every_flat_state_dict_name_of_earlier_policies_loads_into_its_part():
+    from sb3_ais.common.policies import _LEGACY_KEY_PREFIXES
+
+    class _Linear(th.nn.Module):
+        def __init__(self, observation_space, features_dim: int = 4):
+            super().__init__()
+            self.features_dim, self.linear = features_dim, th.nn.Linear(observation_space.shape[0], features_dim)
+
+        def forward(self, observations):
+            return self.linear(observations)
+
+    # An extractor with weights and the latent target: every part that had a flat name has parameters.
+    kwargs = dict(gru_hidden_size=8, features_extractor_class=_Linear)
+    source = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_next_state_target="latent", **{**FAST, "policy_kwargs": kwargs})
+    fresh = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=1, ais_next_state_target="latent", **{**FAST, "policy_kwargs": kwargs})
+    state = source.policy.state_dict()
+    renamed = {new: old for old, new in _LEGACY_KEY_PREFIXES.items()}
+    flat = {}
+    for key, value in state.items():
+        new = next((prefix for prefix in renamed if key.startswith(prefix)), None)
+        flat[key if new is None else renamed[new] + key[len(new) :]] = value
+    assert {prefix for prefix in _LEGACY_KEY_PREFIXES if any(key.startswith(prefix) for key in flat)} == set(
+        _LEGACY_KEY_PREFIXES
+    )
+    fresh.policy.load_state_dict(flat)  # strict: every name found its part
+    _assert_same_state_dict(state, fresh.policy.state_dict())

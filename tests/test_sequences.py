@@ -113,7 +113,7 @@ def _fast_path(policy, starts, obs, hidden_before, previous_actions, sequence_le
     mask_t = th.as_tensor(mask)
     features = scatter_to_sequences(policy.extract_features(flat_obs[valid]), mask_t)
     prev = scatter_to_sequences(previous_actions[valid], mask_t)
-    ais = policy.encode_sequences(features, prev, hidden_before[indices[:, 0]])[mask_t]
+    ais = policy.history_encoder.sequences(features, prev, hidden_before[indices[:, 0]])[mask_t]
     result = th.empty_like(ais)
     result[th.as_tensor(valid)] = ais
     return result, layout

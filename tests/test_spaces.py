@@ -8,6 +8,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
 from sb3_ais import AISPPO, GRUPPO
+from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
 from tests.conftest import FAST
 from tests.helpers import SpaceEnv
 
@@ -52,7 +53,7 @@ def test_observation_spaces(observation_space, next_state_size):
     # MultiDiscrete observations used to crash at construction (features size a NumPy integer).
     env = make_vec_env(lambda: SpaceEnv(observation_space, spaces.Discrete(2)), n_envs=1)
     model = _learn(AISPPO("AISGRUPolicy", env, seed=0, **FAST))
-    assert model.policy.next_state_head[-1].out_features == model.policy.features_dim == next_state_size
+    assert model.policy.ais_predictors.next_state_head[-1].out_features == model.policy.features_dim == next_state_size
     action, state = model.predict(env.reset(), deterministic=True)
     assert action.shape == (1,) and state.hidden.shape == (1, 16)
 
@@ -62,7 +63,7 @@ def test_cnn_policy_predicts_next_image_features():
     env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
     kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
     model = _learn(AISPPO("CnnAISGRUPolicy", env, seed=0, **kwargs))
-    assert model.policy.next_state_head[-1].out_features == 32
+    assert model.policy.ais_predictors.next_state_head[-1].out_features == 32
 
 
 def test_image_next_state_target_cannot_collapse_with_the_extractor():
@@ -71,7 +72,7 @@ def test_image_next_state_target_cannot_collapse_with_the_extractor():
     kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
     model = AISPPO("CnnAISGRUPolicy", env, seed=0, **kwargs)
     policy = model.policy
-    frozen = {id(p) for p in policy.target_features_extractor.parameters()}
+    frozen = {id(p) for p in policy.next_state_target.features_extractor.parameters()}
     optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
     assert frozen and frozen.isdisjoint(optimised)
     # A constant feature map (all extractor weights zero) would predict its own target perfectly; the frozen one not.
@@ -117,7 +118,7 @@ def test_mujoco_env():
 
 def test_gru_ppo_baseline_has_no_ais_head_and_trains_gru_with_ppo():
     model = GRUPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
-    assert model.policy.reward_head is None and model.policy.ais_optimizer is None
+    assert model.policy.ais_predictors is None and model.policy.ais_optimizer is None
     assert not model.policy.detach_ais
     before = [p.detach().clone() for p in model.policy.gru.parameters()]
     model.learn(2 * FAST["n_steps"])
@@ -136,7 +137,7 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
         model.rollout_buffer.sequence_minibatches(model.batch_size, model.training_sequence_length, np.random.default_rng(0))
     )
     model.policy.zero_grad(set_to_none=True)
-    ais, features = model._encode_sequences(batch)
+    ais, features, _ = encode_sequence_batch(model.policy, batch)
     loss = model.ppo_losses(ais, features, batch, 0.2, None)[0]
     loss.backward()
     assert all(p.grad is None for p in model.policy.gru.parameters())
@@ -147,6 +148,6 @@ def test_ppo_gradient_does_not_reach_gru_by_default():
     )
     undetached.learn(FAST["n_steps"])
     undetached.policy.zero_grad(set_to_none=True)
-    ais, features = undetached._encode_sequences(batch)
+    ais, features, _ = encode_sequence_batch(undetached.policy, batch)
     undetached.ppo_losses(ais, features, batch, 0.2, None)[0].backward()
     assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in undetached.policy.gru.parameters())

@@ -267,7 +267,7 @@ def test_callback_stopping_the_rollout_keeps_the_state_in_step_with_the_last_obs
 
 
 def test_encode_rollout_runs_the_extractor_in_chunks_with_the_same_result(monkeypatch):
-    from sb3_ais.ais_ppo import ais_ppo as module
+    from sb3_ais.ais_ppo import sequence_passes as module
 
     # "stored" leaves the start states as they are, so that the two passes start from the same ones.
     model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, sequence_start_states="stored", **FAST)

@@ -5,6 +5,7 @@ import pytest
 import torch as th
 
 from sb3_ais import AISPPO, GRUPPO
+from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
 
 # One minibatch holds the whole rollout (one PPO step per epoch); plain SGD, so that a step is -rate x (clipped)
 # gradient and the rates and clipping can be read off it. Both clips are tight enough to act.
@@ -36,7 +37,7 @@ def _ais_only_step(model, before: dict[str, th.Tensor]) -> dict[str, th.Tensor]:
     policy = model.policy
     policy.load_state_dict({**policy.state_dict(), **before})
     batch = next(model.rollout_buffer.sequence_minibatches(model.batch_size, 8, np.random.default_rng(0)))
-    ais, _ = model._encode_sequences(batch)
+    ais, _, _ = encode_sequence_batch(model.policy, batch)
     loss = model.ais_losses(ais, batch)[0]
     names = [name for name, p in policy.named_parameters() if any(p is q for q in policy.ais_parameters())]
     grads = th.autograd.grad(loss, [dict(policy.named_parameters())[name] for name in names], allow_unused=True)
@@ -63,12 +64,13 @@ def test_ppo_steps_the_gru_as_gru_ppo_does_and_the_ais_loss_adds_its_own_step():
     both_steps = {name: p - before[name] for name, p in _parameters(undetached).items()}
     ais_step = _ais_only_step(undetached, before)
 
-    assert {name for name in ais_step if name.startswith("gru.")} == {n for n in before if n.startswith("gru.")}
+    gru_names = {name for name in before if name.startswith("history_encoder.gru.")}
+    assert gru_names and {name for name in ais_step if name in gru_names} == gru_names
     for name, step in both_steps.items():
         expected = ppo_step.get(name, th.zeros_like(step)) + ais_step.get(name, th.zeros_like(step))
         th.testing.assert_close(step, expected, rtol=1e-4, atol=1e-7, msg=name)
     # Both parts are there and differ: PPO's GRU step is not the AIS's, nor zero.
-    gru = "gru.weight_hh_l0"
+    gru = "history_encoder.gru.weight_hh_l0"
     assert ppo_step[gru].abs().sum() > 0 and ais_step[gru].abs().sum() > 0
     assert not th.allclose(both_steps[gru], ais_step[gru]) and not th.allclose(both_steps[gru], ppo_step[gru])
 
@@ -88,7 +90,7 @@ def test_the_ais_goes_on_after_target_kl_stops_ppo():
     model.learn(64)
     policy = model.policy
     actor_step = policy.optimizer.state[policy.action_net.weight]["step"]
-    predictor_step = policy.ais_optimizer.state[next(policy.reward_head.parameters())]["step"]
+    predictor_step = policy.ais_optimizer.state[next(policy.ais_predictors.reward_head.parameters())]["step"]
     n_minibatches = len(list(model.rollout_buffer.sequence_minibatches(16, 8, np.random.default_rng(0))))
     # PPO stopped within its first epoch (the first minibatch's KL is 0, the second's is not); the AIS ran all three.
     assert 1 <= int(actor_step) < n_minibatches
@@ -130,7 +132,7 @@ def test_target_kl_stops_ppo_for_the_rest_of_the_update(detach_ais, monkeypatch)
     model.learn(64)
     # The first minibatch's KL is 0, the second's is not: PPO stops there and does not come back in later epochs.
     assert len(epochs_with_ppo) == 2 and len(set(epochs_with_ppo)) == 1
-    predictor_steps = model.policy.ais_optimizer.state[next(model.policy.reward_head.parameters())]["step"]
+    predictor_steps = model.policy.ais_optimizer.state[next(model.policy.ais_predictors.reward_head.parameters())]["step"]
     assert int(predictor_steps) >= 6  # the AIS ran all its epochs
 
 
@@ -143,7 +145,7 @@ def test_detach_critic_keeps_the_value_loss_out_of_the_gru_and_the_policy_loss_i
         )
     )  # fmt: skip
     batch = next(model.rollout_buffer.sequence_minibatches(model.batch_size, 8, np.random.default_rng(0)))
-    ais, _ = model._encode_sequences(batch)
+    ais, _, _ = encode_sequence_batch(model.policy, batch)
     values, log_prob, _ = model.policy.evaluate_actions_on_ais(ais.reshape(-1, ais.shape[-1]), batch.actions)
     gru = list(model.policy.gru.parameters())
     value_grads = th.autograd.grad(values.sum(), gru, retain_graph=True, allow_unused=True)

@@ -4,15 +4,21 @@ AISPPO's argument checks, run by the constructor and again on ``load`` (``AISPPO
 """
 
 import numbers
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
+from gymnasium import spaces
 from stable_baselines3.common.type_aliases import Schedule
 
 from sb3_ais.common.ipm import IPM_NAMES
-from sb3_ais.common.policies import NEXT_STATE_TARGETS
+from sb3_ais.common.next_state_targets import NEXT_STATE_TARGETS
+from sb3_ais.common.policies import AISMultiInputActorCriticPolicy
+from sb3_ais.common.sequences import WHOLE_EPISODES, resolve_sequence_length
+from sb3_ais.common.wrappers import discrete_sizes
 
 SEQUENCE_START_STATES = ("chained", "exact", "stored")
+# Policy keyword arguments that AISPPO derives from its own parameters.
+ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components", "next_state_target")
 
 # The AIS parameters that only some IPMs read, and which: a value given for another IPM would have no effect.
 IPM_SPECIFIC_PARAMETERS = {
@@ -162,3 +168,106 @@ def check_minibatch_parameters(
             "with detach_ais=False both losses share one GRU pass per minibatch: ais_batch_size and ais_n_epochs "
             "must be left at batch_size and n_epochs"
         )
+
+
+class CheckedArguments(NamedTuple):
+    """
+    The constructor's arguments that ``check_constructor_arguments`` changes.
+
+    :param learning_rate: as given, a Python float where it was a number
+    :param ais_learning_rate: as given, a Python float where it was a number
+    :param clip_range: as given, a Python float where it was a number
+    :param clip_range_vf: as given, a Python float where it was a number
+    :param sequence_length: as given, or its default for None
+    :param policy_kwargs: a copy (an empty dict for None)
+    """
+
+    learning_rate: float | Schedule
+    ais_learning_rate: float | Schedule
+    clip_range: float | Schedule
+    clip_range_vf: float | Schedule | None
+    sequence_length: int | str
+    policy_kwargs: dict[str, Any]
+
+
+def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[str, Any]) -> CheckedArguments:
+    """
+    AISPPO's checks that need no environment, run before any env is built.
+
+    :param arguments: the constructor's arguments by name (its ``locals()``)
+    :param ais_defaults: the defaults of the AIS loss's parameters (``AIS_LOSS_PARAMETERS``)
+    :return: the arguments it changes (numbers as Python floats, the default sequence length)
+    :raises ValueError: naming the first parameter that is wrong or has no effect
+    """
+    a = arguments
+    given = {name: a[name] for name in AIS_LOSS_PARAMETERS if a[name] != ais_defaults[name]}
+    check_parameters_are_read(given, a["use_ais_loss"], a["ais_ipm"], a["ais_next_state_target"])
+    check_counts(a["batch_size"], a["n_epochs"], a["ais_batch_size"], a["ais_n_epochs"])
+    check_positive_rate("learning_rate", a["learning_rate"])
+    check_positive_rate("ais_learning_rate", a["ais_learning_rate"])
+    # SB3's schedules take Python floats only: a numpy number (a sweep's grid value) becomes one.
+    learning_rate, ais_learning_rate, clip_range, clip_range_vf = (
+        float(a[name]) if is_real(a[name]) else a[name]
+        for name in ("learning_rate", "ais_learning_rate", "clip_range", "clip_range_vf")
+    )
+    check_ais_parameters(
+        a["ais_lambda"], a["ais_ipm"], a["ais_kernel_bandwidth"], a["ais_max_grad_norm"], a["ais_mmd_samples"],
+        a["ais_mixture_components"], a["ais_next_state_target"], a["ais_target_tau"],
+    )  # fmt: skip
+    for name in ("ais_standardize_rewards", "taped_gru_gradients"):
+        if not isinstance(a[name], bool):
+            raise ValueError(f"{name} must be True or False, got {a[name]!r}")
+    policy_kwargs = dict(a["policy_kwargs"] or {})
+    # The update mode the policy will have: AISPPO._setup_model gives it detach_ais=False without the AIS loss, and
+    # the policy's own default is True.
+    detach_ais = policy_kwargs.get("detach_ais", a["use_ais_loss"])
+    batch_size, ais_batch_size, sequence_length = a["batch_size"], a["ais_batch_size"], a["sequence_length"]
+    if sequence_length is None:
+        sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
+    # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
+    # is longer): there is no length for the minibatch sizes to hold.
+    checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, a["n_steps"])
+    check_minibatch_parameters(
+        batch_size, a["n_epochs"], ais_batch_size, a["ais_n_epochs"], checked_length, a["sequence_start_states"],
+        a["use_ais_loss"], detach_ais,
+    )  # fmt: skip
+    owned = [key for key in ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
+    if owned and a["_init_setup_model"]:
+        raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
+    return CheckedArguments(learning_rate, ais_learning_rate, clip_range, clip_range_vf, sequence_length, policy_kwargs)
+
+
+def check_observation_space(
+    observation_space: spaces.Space, policy_class: type, given_space: spaces.Space, algorithm: str = "AISPPO"
+) -> None:
+    """
+    :param observation_space: the (wrapped) env's observation space
+    :param policy_class: the policy class
+    :param given_space: the env's own space (a Tuple before it became MultiDiscrete), as the user knows it
+    :param algorithm: the algorithm's name, for the error
+    :raises ValueError: if the policy does not take the space, or the space is not one the AIS policies take
+    """
+    is_dict = isinstance(observation_space, spaces.Dict)
+    wants_dict = issubclass(policy_class, AISMultiInputActorCriticPolicy)
+    if is_dict and not wants_dict:
+        raise ValueError("Dict observation spaces need policy 'MultiInputAISGRUPolicy'")
+    if wants_dict and not is_dict:
+        raise ValueError(f"'MultiInputAISGRUPolicy' needs a Dict observation space, got {given_space}")
+    if isinstance(observation_space, (spaces.Discrete, spaces.MultiDiscrete)):
+        discrete_sizes(observation_space, "observation_space")  # SB3's one-hot needs values from 0, one axis
+    supported = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
+    if not isinstance(observation_space, supported):
+        raise ValueError(
+            f"observation_space {observation_space} is not supported by {algorithm}: it takes Box, "
+            "Discrete, MultiDiscrete, MultiBinary, Dict (policy 'MultiInputAISGRUPolicy') and Tuples of discrete "
+            "spaces; wrap the env in gymnasium.wrappers.FlattenObservation to give it one Box"
+        )
+
+
+def check_minibatches_fit(batch_size: int, ais_batch_size: int, n_steps: int, n_envs: int) -> None:
+    """
+    :raises ValueError: if a minibatch size exceeds the rollout (``n_steps * n_envs`` steps)
+    """
+    for name, size in (("batch_size", batch_size), ("ais_batch_size", ais_batch_size)):
+        if size > n_steps * n_envs:
+            raise ValueError(f"{name} ({size}) must be <= n_steps * n_envs ({n_steps} * {n_envs})")

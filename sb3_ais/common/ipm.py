@@ -4,9 +4,9 @@ Transition losses d(P̂, s_{t+1})² for the AIS loss, one small pure function pe
 Every loss function (``energy_mmd_surrogate``, ``energy_mmd_squared``, ``kernel_mmd_squared``, ``gaussian_nll``,
 ``gaussian_mixture_nll``) takes the parameters of the predicted next-state distribution P̂(· | z_t, a_t) (or samples
 of it) and the observed next state x = s_{t+1} (one sample of the true P(· | s_t, a_t)) and returns one loss value
-per step (shape ``(batch,)``); the caller averages. The kernels (``gaussian_kernel``, ``laplace_kernel``),
-``median_heuristic_bandwidth`` and ``kernel_bandwidth`` are helpers of the kernel MMD that take points instead.
-Notation follows the paper's "Algorithmic Details" section.
+per step (shape ``(batch,)``); the caller averages. ``transition_loss`` picks the one of an IPM's name. The kernels
+(``gaussian_kernel``, ``laplace_kernel``), ``median_heuristic_bandwidth`` and ``kernel_bandwidth`` are helpers of the
+kernel MMD that take points instead. Notation follows the paper's "Algorithmic Details" section.
 """
 
 from collections.abc import Callable
@@ -189,3 +189,38 @@ def gaussian_mixture_nll(logits: th.Tensor, means: th.Tensor, log_stds: th.Tenso
     """
     component_log_prob = th.distributions.Normal(means, log_stds.exp()).log_prob(next_state.unsqueeze(1)).sum(dim=-1)
     return -th.logsumexp(th.log_softmax(logits, dim=-1) + component_log_prob, dim=-1)
+
+
+def transition_loss(
+    distribution: dict[str, th.Tensor],
+    next_state: th.Tensor,
+    ipm: str,
+    bandwidth: float = 1.0,
+    n_mmd_samples: int = 8,
+) -> th.Tensor:
+    """
+    Per-step d(P̂, s_{t+1})² (or its surrogate) of the named IPM, the transition term of the AIS loss:
+    ``‖m - x‖²`` (``mmd_energy``: the paper's surrogate ``(m - 2x)ᵀ m`` plus ``‖x‖²``), the kernel MMD² estimate
+    from ``n_mmd_samples`` reparameterised samples ``w = m + σ ε`` of P̂ (``mmd_gaussian``, ``mmd_laplace``), or
+    ``-log P̂(x)`` (``kl_gaussian``, ``kl_mixture``).
+
+    :param distribution: P̂'s parameters: ``{"mean"}`` (energy MMD), ``{"mean", "log_std"}`` (kernel MMD and
+        ``kl_gaussian``) or ``{"logits", "means", "log_stds"}`` (``kl_mixture``)
+    :param next_state: the observed next-state targets x, shape ``(batch, dim)``
+    :param ipm: one of ``IPM_NAMES``
+    :param bandwidth: σ of the Gaussian and Laplace kernels
+    :param n_mmd_samples: samples of P̂ per step for the kernel MMD estimate
+    :return: per-step loss, shape ``(batch,)``
+    """
+    if ipm == "mmd_energy":
+        return energy_mmd_squared(distribution["mean"], next_state)
+    if ipm in KERNELS:
+        mean, std = distribution["mean"], distribution["log_std"].exp()
+        noise = th.randn(mean.shape[0], n_mmd_samples, mean.shape[1], device=mean.device)
+        samples = mean.unsqueeze(1) + std.unsqueeze(1) * noise
+        return kernel_mmd_squared(samples, next_state, KERNELS[ipm], bandwidth)
+    if ipm == "kl_gaussian":
+        return gaussian_nll(distribution["mean"], distribution["log_std"], next_state)
+    if ipm == "kl_mixture":
+        return gaussian_mixture_nll(distribution["logits"], distribution["means"], distribution["log_stds"], next_state)
+    raise ValueError(f"Unknown ipm {ipm!r}")

@@ -1,114 +1,69 @@
 """
-Recurrent actor-critic policy with an approximate-information-state (AIS) head.
+Recurrent actor-critic policies on an approximate information state (AIS).
 
 Data flow at step t (paper, Section "Reinforcement learning with history-based feature abstraction")::
 
     x_t = [features(s_t), enc(a_{t-1})]          (a_{-1} = 0 and h_{-1} = 0 at an episode start)
-    z_t = h_t = GRU(x_t, h_{t-1})                the AIS
+    z_t = h_t = GRU(x_t, h_{t-1})                the AIS (``history_encoder``)
     actor π(a_t | z_t), critic V(z_t)            on z_t, detached by default (Algorithm 1)
-    r̂(z_t, a_t), P̂(s_{t+1} | z_t, a_t)          the AIS predictors, trained by the AIS loss
+    r̂(z_t, a_t), P̂(s_{t+1} | z_t, a_t)          the AIS predictors (``ais_predictors``), trained by the AIS loss
+    what P̂ predicts                              ``next_state_target``: s_{t+1}'s features, or the next AIS of a
+                                                 slowly following copy (``sb3_ais.common.next_state_targets``)
 
-The next-state head predicts a feature vector of s_{t+1}: for vector observations the features extractor is
-``FlattenExtractor`` (no parameters) so this is the observation itself; for images and Dict observations with a
-trainable extractor it is the output of a *frozen copy* of the extractor taken at construction. The extractor itself
-is trained by the AIS loss, so a target read from it could collapse with it (a constant feature map predicts
-itself perfectly); the frozen copy is a fixed projection of the next observation that cannot.
+The policy builds these parts (``sb3_ais.common.history_encoder``, ``sb3_ais.common.ais_predictors``,
+``sb3_ais.common.next_state_targets``), holds their two optimisers and runs the actor and critic on the AIS;
+``sb3_ais.common.recurrent_interface`` puts sb3-contrib's recurrent interface on it.
 """
 
-import copy
+from typing import Any
 
-from typing import Any, NamedTuple
-
-import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
-from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.torch_layers import (
     BaseFeaturesExtractor,
     CombinedExtractor,
     FlattenExtractor,
     MlpExtractor,
     NatureCNN,
-    create_mlp,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
-from stable_baselines3.common.utils import polyak_update
-from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from torch import nn
 
 from sb3_ais.common.actions import ActionEncoder
-from sb3_ais.common.gru_gradients import TapedGRUPass, gru_supports_taped_gradients, taped_gru_forward
-from sb3_ais.common.ipm import (
-    KERNELS,
-    energy_mmd_squared,
-    gaussian_mixture_nll,
-    gaussian_nll,
-    kernel_mmd_squared,
+from sb3_ais.common.ais_predictors import TRANSITION_HEADS, AISPredictors
+from sb3_ais.common.history_encoder import GRUState, HistoryEncoder, reset_at_episode_starts
+from sb3_ais.common.next_state_targets import (
+    NEXT_STATE_TARGETS,
+    LatentTarget,
+    ObservationTarget,
+    check_next_state_indices,
+    next_state_dim,
 )
+from sb3_ais.common.recurrent_interface import RecurrentPolicyInterface
 
-TRANSITION_HEADS = ("mean", "gaussian", "mixture")
-# What P̂ predicts: the next observation (its features; the paper's AIS) or the next AIS itself as a slowly moving
-# target network computes it (a self-predictive AIS: Subramanian et al., JMLR 2022; Ni et al., ICLR 2024).
-NEXT_STATE_TARGETS = ("observation", "latent")
 # What the actor and critic read: the AIS alone (the paper's "replacing" the feature layers) or the AIS next to the
 # current observation's features (the paper's "augmenting").
 ACTOR_CRITIC_INPUTS = ("ais", "ais_and_features")
-# Keeps predicted standard deviations in a range where the NLL and reparameterised samples stay finite.
-LOG_STD_MIN, LOG_STD_MAX = -10.0, 2.0
+# State-dict keys of the parts before they were modules of their own (models saved before: they load as they are).
+_LEGACY_KEY_PREFIXES = {
+    "gru.": "history_encoder.gru.",
+    "reward_head.": "ais_predictors.reward_head.",
+    "next_state_head.": "ais_predictors.next_state_head.",
+    "target_features_extractor.": "next_state_target.features_extractor.",
+    "target_gru.": "next_state_target.gru.",
+}
 
 
-def reset_at_episode_starts(
-    hidden: th.Tensor, previous_action: th.Tensor, episode_starts: th.Tensor
-) -> tuple[th.Tensor, th.Tensor]:
-    """
-    The recurrent state with h_{t-1} and a_{t-1} set to zero where s_t starts an episode.
-
-    :param hidden: h_{t-1}, shape ``(n, gru_hidden_size)``
-    :param previous_action: encoded a_{t-1}, shape ``(n, action_dim)``
-    :param episode_starts: 1 (or True) where s_t starts an episode, shape ``(n,)``
-    :return: ``(hidden, previous_action)`` after the reset
-    """
-    keep = (1.0 - episode_starts.float()).unsqueeze(-1)
-    return hidden * keep, previous_action * keep
-
-
-class GRUState(NamedTuple):
-    """
-    Recurrent state of the policy for n environments, as returned by ``predict``.
-
-    :param hidden: GRU hidden state h_{t}, shape ``(n_envs, gru_hidden_size)``
-    :param previous_action: encoded last action a_t, fed to the GRU at the next step, shape ``(n_envs, action_dim)``
-    """
-
-    hidden: np.ndarray
-    previous_action: np.ndarray
-
-
-class AISActorCriticPolicy(RecurrentActorCriticPolicy):
+class AISActorCriticPolicy(RecurrentPolicyInterface):
     """
     Actor-critic policy on a GRU history compressor trained as an approximate information state.
 
-    A subclass of sb3-contrib's ``RecurrentActorCriticPolicy`` for ``isinstance`` checks and the shape of its
-    recurrent interface only: ``__init__`` calls ``ActorCriticPolicy.__init__``, not
-    ``RecurrentActorCriticPolicy.__init__``, so no LSTM is built and that class's attributes (``lstm_actor``,
-    ``lstm_critic``, ``lstm_hidden_state_shape``, ``shared_lstm``, ...) do not exist (sb3-contrib's ``RecurrentPPO``
-    reads them, so it cannot train this policy).
-
-    The recurrent methods keep sb3-contrib's names and argument order, with the policy's own state
-    ``GRUState(hidden, previous_action)`` (tensors here, arrays in ``predict``) where sb3-contrib passes LSTM states:
-    ``forward(obs, state, episode_starts)`` and ``predict`` return the next ``GRUState``; ``predict_values`` and
-    ``evaluate_actions(obs, actions, state, episode_starts)`` take the state before s_t (before each sequence);
-    ``get_distribution`` returns ``(distribution, z_t)``, not sb3-contrib's ``(distribution, new_states)``, because
-    the next state also holds the encoded action, which is not drawn yet. These run the GRU one step at a time, with
-    resets at episode starts, as acting does (``AISPPO.collect_rollouts`` calls ``forward``).
-
-    ``AISPPO.train`` calls none of them: it runs the GRU over whole sequences in one pass (the rollout's or a
-    minibatch's) and reads the actor and critic with ``evaluate_actions_on_ais``. By default
-    (``AISPPO.taped_gru_gradients``) the losses' pass is ``encode_sequences_taped``; ``encode_sequences`` runs the
-    no-grad pass over the whole rollout (``AISPPO.encode_rollout``) and the autograd fallback (a features extractor
-    with weights, a GRU the taped pass does not cover, or ``taped_gru_gradients=False``).
+    The parts are ``history_encoder`` (action encoder and GRU), ``ais_predictors`` (reward and next-state heads) and
+    ``next_state_target`` (what P̂ predicts); ``AISPPO.train`` runs the GRU over whole sequences in one pass
+    (``sb3_ais.ais_ppo.sequence_passes``) and reads the actor and critic with ``evaluate_actions_on_ais``.
+    sb3-contrib's recurrent interface (``forward``, ``predict``, ...) is ``RecurrentPolicyInterface``'s.
 
     :param observation_space: Observation space
     :param action_space: Action space
@@ -244,6 +199,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             optimizer_class=optimizer_class,
             optimizer_kwargs=optimizer_kwargs,
         )
+        self.set_recurrent_attributes(gru_hidden_size)
 
     # ----------------------------------------------------------------------------------------------------------------
     # Construction
@@ -256,30 +212,30 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         )
 
     def _build(self, lr_schedule: Schedule) -> None:
-        # SB3's extractors give a NumPy integer for MultiDiscrete observations; nn.GRU wants a Python int.
-        self.features_dim = int(self.features_dim)
-        self._check_next_state_indices()
-        self.action_encoder = ActionEncoder(self.action_space, clamp_box=not self.squash_output)
-        self.gru = nn.GRU(self.features_dim + self.action_encoder.dim, self.gru_hidden_size, batch_first=True)
-        predictor_input = self.gru_hidden_size + self.action_encoder.dim
-        self.reward_head: nn.Module | None = None
-        self.next_state_head: nn.Module | None = None
+        # The parts before SB3's actor and critic, the targets after its initialisation: the order of construction is
+        # the order of the random initialisation, and the target copies the initialised extractor.
+        self.features_dim = int(self.features_dim)  # SB3 gives a NumPy integer for MultiDiscrete; nn.GRU wants an int
+        check_next_state_indices(self.next_state_indices, self.features_dim)
+        self.history_encoder = HistoryEncoder(
+            self.features_dim, self.action_space, self.gru_hidden_size, clamp_box_actions=not self.squash_output
+        )
+        self.ais_predictors: AISPredictors | None = None
         if self.use_ais_loss:
-            self.reward_head = nn.Sequential(*create_mlp(predictor_input, 1, self.predictor_net_arch, self.activation_fn))
-            self.next_state_head = nn.Sequential(
-                *create_mlp(predictor_input, self._next_state_head_size(), self.predictor_net_arch, self.activation_fn)
+            self.ais_predictors = AISPredictors(
+                self.gru_hidden_size + self.action_encoder.dim,
+                self.next_state_dim,
+                self.predictor_net_arch,
+                self.activation_fn,
+                self.transition_head,
+                self.n_mixture_components,
             )
         super()._build(lr_schedule)
-        # The next-state target for trainable extractors (images, Dict): a frozen copy (after SB3's initialisation),
-        # so that it cannot collapse with the extractor the AIS loss trains. For the latent target, a copy of the
-        # extractor and the GRU that follows the online ones slowly (update_ais_target).
-        self.target_features_extractor: nn.Module | None = None
-        self.target_gru: nn.GRU | None = None
-        latent = self.use_ais_loss and self.next_state_target_kind == "latent"
-        if latent or (self.use_ais_loss and any(True for _ in self.features_extractor.parameters())):
-            self.target_features_extractor = copy.deepcopy(self.features_extractor).requires_grad_(False)
-        if latent:
-            self.target_gru = copy.deepcopy(self.gru).requires_grad_(False)
+        self.next_state_target: ObservationTarget | LatentTarget | None = None
+        extractor, space, normalize = self.features_extractor, self.observation_space, self.normalize_images
+        if self.use_ais_loss and self.next_state_target_kind == "latent":
+            self.next_state_target = LatentTarget(extractor, self.gru, space, normalize)
+        elif self.use_ais_loss:
+            self.next_state_target = ObservationTarget(extractor, space, normalize, self.next_state_indices)
         # Two optimisers (paper: the AIS generator runs on a faster time scale); with detach_ais=False they share the
         # extractor and GRU, each stepping its own loss's gradient of them.
         self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
@@ -288,41 +244,10 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
             # Built at the PPO rate; the algorithm sets it from its ais_learning_rate schedule right after construction.
             self.ais_optimizer = self.optimizer_class(self.ais_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
 
-    def _check_next_state_indices(self) -> None:
-        indices = self.next_state_indices
-        if indices is None:
-            return
-        if len(indices) == 0:
-            raise ValueError("next_state_indices must name at least one entry of the next-state target (None: all)")
-        if len(set(indices)) != len(indices):
-            raise ValueError(f"next_state_indices has repeated entries: {indices}")
-        out_of_range = [index for index in indices if not 0 <= index < self.features_dim]
-        if out_of_range:
-            raise ValueError(
-                f"next_state_indices {out_of_range} are outside the next-state target of size {self.features_dim} "
-                f"(valid: 0 to {self.features_dim - 1})"
-            )
-
     @property
     def next_state_dim(self) -> int:
-        """
-        Size of the next-state target: the AIS's for the latent target, else ``len(next_state_indices)``, or the
-        features' size when all are predicted.
-        """
-        if self.next_state_target_kind == "latent":
-            return self.gru_hidden_size
-        return self.features_dim if self.next_state_indices is None else len(self.next_state_indices)
-
-    def _next_state_head_size(self) -> int:
-        dim = self.next_state_dim
-        if self.transition_head == "mean":
-            return dim
-        if self.transition_head == "gaussian":
-            return 2 * dim
-        return self.n_mixture_components * (1 + 2 * dim)
-
-    def _history_compressor_modules(self) -> list[nn.Module]:
-        return [self.features_extractor, self.gru]
+        """Size of the next-state target (``sb3_ais.common.next_state_targets.next_state_dim``)."""
+        return next_state_dim(self.next_state_target_kind, self.features_dim, self.gru_hidden_size, self.next_state_indices)
 
     def ais_parameters(self) -> list[nn.Parameter]:
         """
@@ -331,10 +256,10 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
 
         :return: list of parameters
         """
-        if not self.use_ais_loss:
+        if self.ais_predictors is None:
             return []
-        modules = [*self._history_compressor_modules(), self.reward_head, self.next_state_head]
-        return [p for module in modules for p in module.parameters() if p.requires_grad]  # type: ignore[union-attr]
+        modules = [self.features_extractor, self.history_encoder, self.ais_predictors]
+        return [p for module in modules for p in module.parameters() if p.requires_grad]
 
     def ppo_parameters(self) -> list[nn.Parameter]:
         """
@@ -345,11 +270,12 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         """
         ais_ids = {id(p) for p in self.ais_parameters()}
         if not self.detach_ais:
-            # Shared with the AIS optimiser: each steps its own loss's gradient of the GRU (AISPPO._coupled_epoch).
-            ais_ids -= {id(p) for module in self._history_compressor_modules() for p in module.parameters()}
+            # Shared with the AIS optimiser: each steps its own loss's gradient of the GRU (sb3_ais.ais_ppo.update).
+            ais_ids -= {id(p) for module in (self.features_extractor, self.history_encoder) for p in module.parameters()}
         return [p for p in self.parameters() if id(p) not in ais_ids and p.requires_grad]  # not the frozen target
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
+        # SB3's, and this policy's own, so that a saved model rebuilds the same policy.
         data = super()._get_constructor_parameters()
         data.update(
             dict(
@@ -367,6 +293,23 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         )
         return data
 
+    def _load_from_state_dict(self, state_dict: dict[str, Any], prefix: str, *args: Any, **kwargs: Any) -> None:
+        # Models saved before the parts were modules of their own name them flat: renamed first, as PyTorch's own
+        # modules rename the keys of their older versions.
+        _rename_legacy_keys(state_dict, prefix)
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
+    # The history encoder's parts by the names the policy had for them before it was a module of its own.
+    @property
+    def gru(self) -> nn.GRU:
+        """The GRU of the history encoder."""
+        return self.history_encoder.gru
+
+    @property
+    def action_encoder(self) -> ActionEncoder:
+        """How actions enter the GRU and the predictors (``sb3_ais.common.actions.ActionEncoder``)."""
+        return self.history_encoder.action_encoder
+
     # ----------------------------------------------------------------------------------------------------------------
     # History compression
     # ----------------------------------------------------------------------------------------------------------------
@@ -377,36 +320,10 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         :param n_envs: number of environments
         :return: ``(hidden, previous_action)`` tensors
         """
-        return (
-            th.zeros(n_envs, self.gru_hidden_size, device=self.device),
-            th.zeros(n_envs, self.action_encoder.dim, device=self.device),
-        )
-
-    def gru_step(
-        self,
-        obs: PyTorchObs,
-        hidden: th.Tensor,
-        previous_action: th.Tensor,
-        episode_starts: th.Tensor | None = None,
-    ) -> th.Tensor:
-        """
-        One step of the history compressor for a batch of environments (used while acting).
-
-        :param obs: observations s_t
-        :param hidden: h_{t-1}, shape ``(n_envs, gru_hidden_size)``
-        :param previous_action: encoded a_{t-1}, shape ``(n_envs, action_dim)``
-        :param episode_starts: 1 where s_t starts an episode: state and previous action are reset to zero there
-            (None: no env starts an episode)
-        :return: the AIS z_t = h_t, shape ``(n_envs, gru_hidden_size)``
-        """
-        return self.gru_step_with_features(obs, hidden, previous_action, episode_starts)[0]
+        return self.history_encoder.initial_state(n_envs, self.device)
 
     def gru_step_with_features(
-        self,
-        obs: PyTorchObs,
-        hidden: th.Tensor,
-        previous_action: th.Tensor,
-        episode_starts: th.Tensor | None = None,
+        self, obs: PyTorchObs, hidden: th.Tensor, previous_action: th.Tensor, episode_starts: th.Tensor | None = None
     ) -> tuple[th.Tensor, th.Tensor]:
         """
         ``gru_step`` that also returns the features of s_t (what ``actor_critic_input="ais_and_features"`` reads).
@@ -414,24 +331,13 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         :param obs: observations s_t
         :param hidden: h_{t-1}, shape ``(n_envs, gru_hidden_size)``
         :param previous_action: encoded a_{t-1}, shape ``(n_envs, action_dim)``
-        :param episode_starts: 1 where s_t starts an episode: state and previous action are reset to zero there
-            (None: no env starts an episode)
-        :return: ``(ais, features)``: z_t = h_t, shape ``(n_envs, gru_hidden_size)``, and the extracted features of
-            s_t, shape ``(n_envs, features_dim)``
+        :param episode_starts: 1 where s_t starts an episode (None: none does)
+        :return: ``(ais, features)``, shapes ``(n_envs, gru_hidden_size)`` and ``(n_envs, features_dim)``
         """
         if episode_starts is not None:
             hidden, previous_action = reset_at_episode_starts(hidden, previous_action, episode_starts)
         features = self.extract_features(obs)
-        return self._gru_cell(features, hidden, previous_action), features
-
-    def _gru_cell(
-        self, features: th.Tensor, hidden: th.Tensor, previous_action: th.Tensor, gru: nn.GRU | None = None
-    ) -> th.Tensor:
-        # The fused cell with nn.GRU's own weights (the online GRU's, or the latent target's): half the per-call
-        # overhead of nn.GRU on a length-1 sequence.
-        gru = self.gru if gru is None else gru
-        gru_input = th.cat([features, previous_action], dim=1)
-        return th.gru_cell(gru_input, hidden, gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
+        return self.history_encoder.step(features, hidden, previous_action), features
 
     def encode_history(
         self,
@@ -439,81 +345,20 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         state: tuple[th.Tensor, th.Tensor],
         episode_starts: th.Tensor | None,
         actions: th.Tensor | None = None,
-    ) -> tuple[th.Tensor, th.Tensor, "GRUState"]:
+    ) -> tuple[th.Tensor, th.Tensor, GRUState]:
         """
         Run the GRU step by step over n sequences of L steps (sb3-contrib's layout: the n * L observations flattened
-        sequence-major), resetting the state at episode starts.
+        sequence-major), resetting the state at episode starts (``HistoryEncoder.step_by_step``).
 
         :param obs: observations, n * L of them (L = 1: one step of n environments)
-        :param state: ``(hidden, previous_action)`` before each sequence, shapes ``(n, gru_hidden_size)`` and
-            ``(n, action_dim)``
+        :param state: ``(hidden, previous_action)`` before each sequence
         :param episode_starts: 1 where an observation starts an episode, shape ``(n * L,)`` (None: none does)
-        :param actions: the actions taken at the n * L steps; needed for L > 1 (a_{t-1} inside a sequence) and to
-            return the next state's previous action
-        :return: ``(ais, features, state after the last step)``; without ``actions`` the returned state keeps the
-            previous action it was given (the next one is the action taken at the last step)
+        :param actions: the actions taken at the n * L steps (needed for L > 1)
+        :return: ``(ais, features, state after the last step)``
         """
-        hidden, previous_action = state
-        n_sequences = hidden.shape[0]
         features = self.extract_features(obs)
-        length, remainder = divmod(features.shape[0], n_sequences)
-        if remainder or length == 0:
-            raise ValueError(f"{features.shape[0]} observations are not a whole number of steps of {n_sequences} sequences")
-        if length > 1 and actions is None:
-            raise ValueError("more than one step per sequence needs the actions (they are the GRU's previous actions)")
-        starts = th.zeros(features.shape[0], device=features.device) if episode_starts is None else episode_starts
-        starts = starts.float().reshape(n_sequences, length)
-        step_features = features.reshape(n_sequences, length, -1)
-        encoded = None if actions is None else self.action_encoder(actions).reshape(n_sequences, length, -1)
-        outputs = []
-        for t in range(length):
-            hidden, previous_action = reset_at_episode_starts(hidden, previous_action, starts[:, t])
-            hidden = self._gru_cell(step_features[:, t], hidden, previous_action)
-            outputs.append(hidden)
-            if encoded is not None:
-                previous_action = encoded[:, t]
-        return th.stack(outputs, dim=1).reshape(features.shape[0], -1), features, GRUState(hidden, previous_action)  # type: ignore[arg-type]
-
-    def encode_sequences(self, features: th.Tensor, previous_actions: th.Tensor, initial_hidden: th.Tensor) -> th.Tensor:
-        """
-        The GRU over a batch of sequences in a single ``nn.GRU`` call, with autograd's graph (unless called under
-        ``no_grad``).
-
-        AISPPO calls it for the no-grad pass over the whole rollout (``AISPPO.encode_rollout``) and, for the losses,
-        only where the taped pass (``encode_sequences_taped``, the default) does not apply: a features extractor with
-        weights, a GRU other than one plain layer, or ``AISPPO.taped_gru_gradients=False``.
-
-        Sequences contain no episode start after their first step (see ``sb3_ais.common.sequences``), so no reset
-        is needed inside; padding sits at the end and does not affect the valid outputs.
-
-        :param features: extracted observation features, shape ``(n_sequences, length, features_dim)``
-        :param previous_actions: encoded a_{t-1} (zero at episode starts), shape ``(n_sequences, length, action_dim)``
-        :param initial_hidden: h before each sequence's first step, shape ``(n_sequences, gru_hidden_size)``
-        :return: AIS z_t for every step, shape ``(n_sequences, length, gru_hidden_size)``
-        """
-        output, _ = self.gru(th.cat([features, previous_actions], dim=-1), initial_hidden.unsqueeze(0).contiguous())
-        return output
-
-    def encode_sequences_taped(
-        self, features: th.Tensor, previous_actions: th.Tensor, initial_hidden: th.Tensor
-    ) -> TapedGRUPass | None:
-        """
-        ``encode_sequences``'s pass without an autograd graph through the GRU, keeping its tape, so that several losses'
-        gradients of the GRU come from one backward recurrence (``sb3_ais.common.gru_gradients``). None where it does
-        not apply: a GRU other than one plain layer, or inputs that carry a gradient (a features extractor with
-        weights), which autograd must then take back through the extractor.
-
-        :param features: extracted observation features, shape ``(n_sequences, length, features_dim)``
-        :param previous_actions: encoded a_{t-1} (zero at episode starts), shape ``(n_sequences, length, action_dim)``
-        :param initial_hidden: h before each sequence's first step, shape ``(n_sequences, gru_hidden_size)``
-        :return: the pass (``outputs``, ``tape``) or None; outputs (as ``encode_sequences``'s) are a leaf that requires
-            grad, so a loss's gradient with respect to them is the cotangent the recurrence takes
-        """
-        inputs = th.cat([features, previous_actions], dim=-1)
-        if inputs.requires_grad or not gru_supports_taped_gradients(self.gru):
-            return None
-        outputs, tape = taped_gru_forward(self.gru, inputs, initial_hidden)
-        return TapedGRUPass(outputs.detach().requires_grad_(True), tape)
+        ais, next_state = self.history_encoder.step_by_step(features, state, episode_starts, actions)
+        return ais, features, next_state
 
     # ----------------------------------------------------------------------------------------------------------------
     # Actor and critic on the AIS
@@ -532,8 +377,7 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         The actor's distribution on already computed AIS.
 
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
-        :param features: features of s_t, shape ``(batch, features_dim)`` (needed when
-            ``actor_critic_input="ais_and_features"``)
+        :param features: features of s_t (needed when ``actor_critic_input="ais_and_features"``)
         :return: the action distribution π(· | z_t)
         """
         actor_input = self._actor_critic_input(ais, features, self.detach_ais)
@@ -550,95 +394,6 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         critic_input = self._actor_critic_input(ais, features, self.detach_ais or self.detach_critic)
         return self.value_net(self.mlp_extractor.forward_critic(critic_input))
 
-    def forward(  # type: ignore[override]
-        self,
-        obs: PyTorchObs,
-        state: tuple[th.Tensor, th.Tensor],
-        episode_starts: th.Tensor | None = None,
-        deterministic: bool = False,
-    ) -> tuple[th.Tensor, th.Tensor, th.Tensor, "GRUState"]:
-        """
-        Act for one step in n environments (sb3-contrib's ``forward``).
-
-        :param obs: observations s_t
-        :param state: ``(hidden, previous_action)``: h_{t-1} and encoded a_{t-1}
-        :param episode_starts: 1 where s_t starts an episode (None: none does)
-        :param deterministic: take the mode of the action distribution
-        :return: ``(actions, values, log_probs, next state)``; the next state is ``GRUState(z_t, encoded a_t)``
-        """
-        shaped, actions, distribution, features, next_state = self._act(obs, state, episode_starts, deterministic)
-        return shaped, self.value(next_state.hidden, features), distribution.log_prob(actions), next_state  # type: ignore[arg-type]
-
-    def _act(
-        self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None, deterministic: bool
-    ) -> tuple[th.Tensor, th.Tensor, Distribution, th.Tensor, "GRUState"]:
-        """One step of ``forward`` and ``_predict``: ``(actions shaped, actions flat, distribution, features, next state)``."""
-        ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
-        distribution = self.action_distribution(ais, features)
-        actions = distribution.get_actions(deterministic=deterministic)
-        # As SB3's ActorCriticPolicy: actions in the shape of the action space (distributions work on flat ones).
-        shaped = actions.reshape((-1, *self.action_space.shape))  # type: ignore[misc]
-        return shaped, actions, distribution, features, GRUState(ais, self.action_encoder(actions))  # type: ignore[arg-type]
-
-    def get_distribution(  # type: ignore[override]
-        self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None = None
-    ) -> tuple[Distribution, th.Tensor]:
-        """
-        The action distribution π(· | z_t) for one step of n environments (sb3-contrib's ``get_distribution``, with a
-        different second return value: see ``:return:``).
-
-        :param obs: observations s_t
-        :param state: ``(hidden, previous_action)`` before s_t
-        :param episode_starts: 1 where s_t starts an episode
-        :return: ``(distribution, z_t)``: unlike sb3-contrib's ``get_distribution``, which returns
-            ``(distribution, new_states)``, the second element is the AIS tensor z_t, not a state tuple; the state for
-            the next step is ``GRUState(z_t, policy.action_encoder(action taken))``, since it holds the encoded action
-            drawn from the distribution
-        """
-        ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
-        return self.action_distribution(ais, features), ais
-
-    def predict_values(  # type: ignore[override]
-        self, obs: PyTorchObs, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor | None = None
-    ) -> th.Tensor:
-        """
-        V(z_t) for one step of n environments.
-
-        :param obs: observations s_t
-        :param state: ``(hidden, previous_action)`` before s_t
-        :param episode_starts: 1 where s_t starts an episode
-        :return: values, shape ``(n, 1)``
-        """
-        ais, features = self.gru_step_with_features(obs, state[0], state[1], episode_starts)
-        return self.value(ais, features)
-
-    def evaluate_actions(  # type: ignore[override]
-        self, obs: PyTorchObs, actions: th.Tensor, state: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor
-    ) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
-        """
-        Values, log-likelihoods and entropy of the actions taken along n sequences of L steps (sb3-contrib's
-        ``evaluate_actions``: inputs flattened sequence-major, ``state`` the state before each sequence).
-
-        :param obs: observations, n * L
-        :param actions: actions taken, n * L (also the GRU's previous actions inside a sequence)
-        :param state: ``(hidden, previous_action)`` before each sequence
-        :param episode_starts: 1 where an observation starts an episode, shape ``(n * L,)``
-        :return: ``(values, log_prob, entropy)``
-        """
-        ais, features, _ = self.encode_history(obs, state, episode_starts, actions)
-        return self.evaluate_actions_on_ais(ais, actions, features)
-
-    def _predict(  # type: ignore[override]
-        self,
-        observation: PyTorchObs,
-        state: tuple[th.Tensor, th.Tensor],
-        episode_starts: th.Tensor | None = None,
-        deterministic: bool = False,
-    ) -> tuple[th.Tensor, "GRUState"]:
-        # forward() without the critic: acting needs no value.
-        shaped, _, _, _, next_state = self._act(observation, state, episode_starts, deterministic)
-        return shaped, next_state
-
     def evaluate_actions_on_ais(
         self, ais: th.Tensor, actions: th.Tensor, features: th.Tensor | None = None
     ) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
@@ -654,52 +409,8 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         return self.value(ais, features), distribution.log_prob(actions), distribution.entropy()
 
     # ----------------------------------------------------------------------------------------------------------------
-    # AIS predictors and losses
+    # AIS predictors and target
     # ----------------------------------------------------------------------------------------------------------------
-    def next_state_target(
-        self, next_obs: PyTorchObs, ais: th.Tensor | None = None, encoded_actions: th.Tensor | None = None
-    ) -> th.Tensor:
-        """
-        What the next-state head predicts. ``next_state_target="observation"``: for vector observations the
-        flattened s_{t+1} itself; with a trainable features extractor (images, Dict) the output of its frozen copy on
-        s_{t+1}; in both cases only the entries ``next_state_indices`` names, if given. ``"latent"``: the next AIS
-        as the target extractor and GRU compute it, ``z̄_{t+1} = GRU_target([features_target(s_{t+1}), enc(a_t)], z_t)``
-        (one step from the online z_t, without gradient).
-
-        :param next_obs: next observations s_{t+1}
-        :param ais: z_t (needed for the latent target)
-        :param encoded_actions: enc(a_t) (needed for the latent target)
-        :return: targets, shape ``(batch, next_state_dim)``
-        """
-        with th.no_grad():
-            if self.target_gru is not None:
-                if ais is None or encoded_actions is None:
-                    raise ValueError("the latent next-state target needs z_t and enc(a_t)")
-                assert self.target_features_extractor is not None
-                preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
-                features = self.target_features_extractor(preprocessed)
-                return self._gru_cell(features, ais.detach(), encoded_actions, self.target_gru)
-            if self.target_features_extractor is None:
-                target = self.extract_features(next_obs)
-            else:
-                preprocessed = preprocess_obs(next_obs, self.observation_space, normalize_images=self.normalize_images)
-                target = self.target_features_extractor(preprocessed)
-            return target if self.next_state_indices is None else target[:, self.next_state_indices]
-
-    def update_ais_target(self, tau: float) -> None:
-        """
-        Move the latent target's extractor and GRU towards the online ones (Polyak averaging), after an AIS step;
-        nothing for the observation target (its image copy stays frozen).
-
-        :param tau: the fraction of the way to move (1: copy)
-        """
-        if self.target_gru is None:
-            return
-        assert self.target_features_extractor is not None
-        online = [*self.features_extractor.parameters(), *self.gru.parameters()]
-        target = [*self.target_features_extractor.parameters(), *self.target_gru.parameters()]
-        polyak_update(online, target, tau)
-
     def predict_reward(self, ais: th.Tensor, encoded_actions: th.Tensor) -> th.Tensor:
         """
         The reward head's output (in standardised units when AISPPO's ``ais_standardize_rewards`` is on).
@@ -708,134 +419,45 @@ class AISActorCriticPolicy(RecurrentActorCriticPolicy):
         :param encoded_actions: encoded a_t, shape ``(batch, action_dim)``
         :return: r̂(z_t, a_t), shape ``(batch,)``
         """
-        assert self.reward_head is not None, "built without AIS predictors (use_ais_loss=False)"
-        return self.reward_head(th.cat([ais, encoded_actions], dim=1)).squeeze(-1)
+        assert self.ais_predictors is not None, "built without AIS predictors (use_ais_loss=False)"
+        return self.ais_predictors.reward(ais, encoded_actions)
 
     def next_state_distribution(self, ais: th.Tensor, encoded_actions: th.Tensor) -> dict[str, th.Tensor]:
         """
-        Parameters of P̂(s_{t+1} | z_t, a_t).
+        Parameters of P̂(s_{t+1} | z_t, a_t) (``AISPredictors.next_state_distribution``).
 
         :param ais: AIS z_t, shape ``(batch, gru_hidden_size)``
         :param encoded_actions: encoded a_t, shape ``(batch, action_dim)``
-        :return: ``{"mean"}``; ``{"mean", "log_std"}`` for a Gaussian; ``{"logits", "means", "log_stds"}`` for a
-            mixture (shapes ``(batch, K)`` and ``(batch, K, dim)``)
+        :return: ``{"mean"}``, ``{"mean", "log_std"}`` or ``{"logits", "means", "log_stds"}``
         """
-        assert self.next_state_head is not None, "built without AIS predictors (use_ais_loss=False)"
-        out = self.next_state_head(th.cat([ais, encoded_actions], dim=1))
-        dim = self.next_state_dim
-        if self.transition_head == "mean":
-            return {"mean": out}
-        if self.transition_head == "gaussian":
-            mean, log_std = out.split(dim, dim=1)
-            return {"mean": mean, "log_std": log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)}
-        k = self.n_mixture_components
-        logits, rest = out.split([k, 2 * k * dim], dim=1)
-        means, log_stds = rest.reshape(-1, k, 2 * dim).split(dim, dim=2)
-        return {"logits": logits, "means": means, "log_stds": log_stds.clamp(LOG_STD_MIN, LOG_STD_MAX)}
+        assert self.ais_predictors is not None, "built without AIS predictors (use_ais_loss=False)"
+        return self.ais_predictors.next_state_distribution(ais, encoded_actions)
 
-    def transition_loss(
-        self,
-        distribution: dict[str, th.Tensor],
-        next_state: th.Tensor,
-        ipm: str,
-        kernel_bandwidth: float = 1.0,
-        n_mmd_samples: int = 8,
-    ) -> th.Tensor:
+    def update_ais_target(self, tau: float) -> None:
         """
-        Per-step d(P̂, s_{t+1})² (or its surrogate) for the chosen IPM (see ``sb3_ais.common.ipm``); for
-        ``mmd_energy`` the squared distance ``‖m - s_{t+1}‖²`` (the paper's surrogate plus a constant).
+        Move the latent target's extractor and GRU towards the online ones (Polyak averaging), after an AIS step;
+        nothing for the observation target (its copy stays frozen).
 
-        :param distribution: output of ``next_state_distribution``
-        :param next_state: targets from ``next_state_target``
-        :param ipm: one of ``sb3_ais.common.ipm.IPM_NAMES``
-        :param kernel_bandwidth: bandwidth of the Gaussian/Laplace kernels
-        :param n_mmd_samples: samples of P̂ for the kernel MMD estimate
-        :return: per-step loss, shape ``(batch,)``
+        :param tau: the fraction of the way to move (1: copy)
         """
-        if ipm == "mmd_energy":
-            return energy_mmd_squared(distribution["mean"], next_state)
-        if ipm in KERNELS:
-            mean, std = distribution["mean"], distribution["log_std"].exp()
-            noise = th.randn(mean.shape[0], n_mmd_samples, mean.shape[1], device=mean.device)
-            samples = mean.unsqueeze(1) + std.unsqueeze(1) * noise
-            return kernel_mmd_squared(samples, next_state, KERNELS[ipm], kernel_bandwidth)
-        if ipm == "kl_gaussian":
-            return gaussian_nll(distribution["mean"], distribution["log_std"], next_state)
-        if ipm == "kl_mixture":
-            return gaussian_mixture_nll(distribution["logits"], distribution["means"], distribution["log_stds"], next_state)
-        raise ValueError(f"Unknown ipm {ipm!r}")
+        if self.next_state_target is not None:
+            self.next_state_target.update(self.features_extractor, self.gru, tau)
 
-    # ----------------------------------------------------------------------------------------------------------------
-    # Acting from numpy (predict / evaluate_policy)
-    # ----------------------------------------------------------------------------------------------------------------
-    def env_actions(self, actions: np.ndarray) -> np.ndarray:
-        """
-        The actions the environment executes, as SB3 does: squashed gSDE actions are rescaled to the bounds, other
-        Box actions (Gaussian samples) are clipped to them; other spaces are unchanged.
 
-        :param actions: policy actions in the shape of the action space, with a batch dimension
-        :return: environment actions
-        """
-        if not isinstance(self.action_space, spaces.Box):
-            return actions
-        if self.squash_output:
-            return self.unscale_action(actions)
-        return np.clip(actions, self.action_space.low, self.action_space.high)
+def _rename_legacy_keys(state_dict: dict[str, Any], prefix: str) -> None:
+    """
+    Rename, in place, the keys of a policy state dict saved before the policy's parts were modules of their own.
 
-    def predict(  # type: ignore[override]
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: GRUState | tuple[np.ndarray, np.ndarray] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, GRUState]:
-        """
-        Action and next recurrent state from an observation, like sb3-contrib's recurrent policies.
-
-        :param observation: the input observation (one env, or a batch from a VecEnv)
-        :param state: the state returned by the previous call, ``None`` at the start
-        :param episode_start: 1 where the observation starts a new episode (state reset)
-        :param deterministic: take the mode of the action distribution
-        :return: the actions and the next state
-        """
-        self.set_training_mode(False)
-        if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
-            raise ValueError("predict() got an (obs, info) tuple: pass only the observation (SB3 VecEnv API)")
-        obs_tensor, vectorized_env = self.obs_to_tensor(observation)
-        n_envs = (next(iter(obs_tensor.values())) if isinstance(obs_tensor, dict) else obs_tensor).shape[0]
-        if state is None:
-            hidden, previous_action = self.initial_state(n_envs)
-        else:
-            if not isinstance(state, (tuple, list)) or len(state) != 2:
-                raise ValueError(
-                    "state must be the GRUState(hidden, previous_action) pair returned by predict(), got "
-                    f"{type(state).__name__}" + (f" of {len(state)} items" if isinstance(state, (tuple, list)) else "")
-                )
-            given_hidden, given_previous_action = np.asarray(state[0]), np.asarray(state[1])
-            # Checked as given (before any reshape), so the error shows the shapes the caller passed.
-            if (
-                given_hidden.size != n_envs * self.gru_hidden_size
-                or given_previous_action.size != n_envs * self.action_encoder.dim
-            ):
-                raise ValueError(
-                    f"state has shapes {given_hidden.shape} and {given_previous_action.shape}, expected "
-                    f"({n_envs}, {self.gru_hidden_size}) and ({n_envs}, {self.action_encoder.dim}) for {n_envs} observation(s)"
-                )
-            hidden = th.as_tensor(given_hidden, dtype=th.float32, device=self.device).reshape(n_envs, -1)
-            previous_action = th.as_tensor(given_previous_action, dtype=th.float32, device=self.device).reshape(n_envs, -1)
-        starts = np.zeros(n_envs) if episode_start is None else np.asarray(episode_start, dtype=np.float32)
-        if starts.size != n_envs:
-            raise ValueError(f"episode_start has {starts.size} entries for {n_envs} observation(s): one per observation")
-        starts = starts.reshape(n_envs)
-        with th.no_grad():
-            actions, next_state = self._predict(
-                obs_tensor, (hidden, previous_action), th.as_tensor(starts, device=self.device), deterministic
-            )
-            new_state = GRUState(next_state.hidden.cpu().numpy(), next_state.previous_action.cpu().numpy())
-        actions_np = self.env_actions(actions.cpu().numpy())  # _predict gives them in the action space's shape
-        if not vectorized_env:
-            actions_np = actions_np.squeeze(axis=0)
-        return actions_np, new_state
+    :param state_dict: the state dict being loaded
+    :param prefix: the policy's prefix in it
+    """
+    for key in list(state_dict):
+        if not key.startswith(prefix):
+            continue
+        local = key[len(prefix) :]
+        old = next((old for old in _LEGACY_KEY_PREFIXES if local.startswith(old)), None)
+        if old is not None:
+            state_dict[prefix + _LEGACY_KEY_PREFIXES[old] + local[len(old) :]] = state_dict.pop(key)
 
 
 class AISActorCriticCnnPolicy(AISActorCriticPolicy):

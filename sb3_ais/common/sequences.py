@@ -13,6 +13,25 @@ from dataclasses import dataclass
 import numpy as np
 import torch as th
 
+# sequence_length="episode": sequences are cut only at episode starts and at the rollout's ends (whole episode
+# segments, as sb3-contrib's RecurrentPPO trains its LSTM), so the gradient reaches a cue anywhere before a step.
+WHOLE_EPISODES = "episode"
+
+
+def resolve_sequence_length(sequence_length: int | str, n_steps: int) -> int:
+    """
+    The longest training sequence in steps.
+
+    :param sequence_length: an int >= 1, or ``"episode"`` (whole episode segments of the rollout)
+    :param n_steps: steps per environment per rollout
+    :return: ``sequence_length``, or ``n_steps`` for ``"episode"``
+    """
+    if sequence_length == WHOLE_EPISODES:
+        return n_steps
+    if isinstance(sequence_length, bool) or not isinstance(sequence_length, (int, np.integer)):
+        raise ValueError(f"sequence_length must be an int >= 1 or {WHOLE_EPISODES!r}, got {sequence_length!r}")
+    return int(sequence_length)
+
 
 @dataclass(frozen=True)
 class SequenceLayout:

@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_ais.ais_ppo.ais_ppo import AISPPO
 from sb3_ais.common.buffers import next_observations_from_step
-from sb3_ais.common.ipm import KERNELS, kernel_bandwidth
+from sb3_ais.common.ipm import KERNELS, kernel_bandwidth, transition_loss
 from sb3_ais.common.wrappers import VecMultiDiscreteObservation
 from sb3_ais.theory.bounds import ais_bound
 
@@ -95,23 +95,21 @@ def estimate_ais_constants(
     # Transition errors once over the whole rollout, so that a "median" kernel bandwidth is that of all its targets.
     distribution = {key: th.cat([d[key] for d in distributions]) for key in distributions[0]}
     with th.no_grad():
-        transition_errors = _transition_error(policy, distribution, th.cat(targets), model.ais_ipm, model, n_mmd_samples)
+        transition_errors = _transition_error(distribution, th.cat(targets), model.ais_ipm, model, n_mmd_samples)
     name = "transition_nll" if model.ais_ipm.startswith("kl") else "delta"
     _summarise(result, name, transition_errors, quantiles)
     return result
 
 
-def _transition_error(
-    policy: Any, distribution: dict, target: th.Tensor, ipm: str, model: AISPPO, n_samples: int
-) -> np.ndarray:
+def _transition_error(distribution: dict, target: th.Tensor, ipm: str, model: AISPPO, n_samples: int) -> np.ndarray:
     if ipm == "mmd_energy":
         return th.linalg.vector_norm(distribution["mean"] - target, dim=1).cpu().numpy()
     if ipm in KERNELS:
         # The training loss's MMD² estimate, with the bandwidth chosen as in training.
         bandwidth = kernel_bandwidth(model.ais_kernel_bandwidth, target)
-        squared = policy.transition_loss(distribution, target, ipm, bandwidth, n_samples)
+        squared = transition_loss(distribution, target, ipm, bandwidth, n_samples)
         return squared.clamp(min=0).sqrt().cpu().numpy()
-    return policy.transition_loss(distribution, target, ipm).cpu().numpy()
+    return transition_loss(distribution, target, ipm).cpu().numpy()
 
 
 def _summarise(result: dict[str, float], name: str, values: np.ndarray, quantiles: tuple[float, ...]) -> None:
