@@ -10,13 +10,14 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.type_aliases import Schedule
 
+from sb3_ais.ais_ppo.sequence_passes import START_STATE_MODES
 from sb3_ais.common.ipm import IPM_NAMES
 from sb3_ais.common.next_state_targets import NEXT_STATE_TARGETS
 from sb3_ais.common.policies import AISMultiInputActorCriticPolicy
 from sb3_ais.common.sequences import WHOLE_EPISODES, resolve_sequence_length
 from sb3_ais.common.wrappers import discrete_sizes
 
-SEQUENCE_START_STATES = ("chained", "exact", "stored")
+SEQUENCE_START_STATES = tuple(START_STATE_MODES)  # "chained", "exact", "stored"
 # Policy keyword arguments that AISPPO derives from its own parameters.
 ALGORITHM_OWNED_POLICY_KWARGS = ("use_ais_loss", "transition_head", "n_mixture_components", "next_state_target")
 

@@ -32,20 +32,12 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
 from sb3_ais.common.actions import ActionEncoder
-from sb3_ais.common.ais_predictors import TRANSITION_HEADS, AISPredictors
+from sb3_ais.common.ais_predictors import AISPredictors
 from sb3_ais.common.history_encoder import GRUState, HistoryEncoder, reset_at_episode_starts
-from sb3_ais.common.next_state_targets import (
-    NEXT_STATE_TARGETS,
-    LatentTarget,
-    ObservationTarget,
-    check_next_state_indices,
-    next_state_dim,
-)
+from sb3_ais.common.next_state_targets import LatentTarget, ObservationTarget, check_next_state_indices, next_state_dim
+from sb3_ais.common.policy_checks import check_policy_arguments
 from sb3_ais.common.recurrent_interface import RecurrentPolicyInterface
 
-# What the actor and critic read: the AIS alone (the paper's "replacing" the feature layers) or the AIS next to the
-# current observation's features (the paper's "augmenting").
-ACTOR_CRITIC_INPUTS = ("ais", "ais_and_features")
 # State-dict keys of the parts before they were modules of their own (models saved before: they load as they are).
 _LEGACY_KEY_PREFIXES = {
     "gru.": "history_encoder.gru.",
@@ -139,31 +131,10 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
         next_state_indices: list[int] | None = None,
         next_state_target: str = "observation",
     ):
-        if actor_critic_input not in ACTOR_CRITIC_INPUTS:
-            raise ValueError(f"actor_critic_input must be one of {ACTOR_CRITIC_INPUTS}, got {actor_critic_input!r}")
-        if gru_hidden_size < 1:
-            raise ValueError(f"gru_hidden_size must be >= 1, got {gru_hidden_size}")
-        if transition_head not in TRANSITION_HEADS:
-            raise ValueError(f"transition_head must be one of {TRANSITION_HEADS}, got {transition_head!r}")
-        if n_mixture_components < 1:
-            raise ValueError(f"n_mixture_components must be >= 1, got {n_mixture_components}")
-        if next_state_target not in NEXT_STATE_TARGETS:
-            raise ValueError(f"next_state_target must be one of {NEXT_STATE_TARGETS}, got {next_state_target!r}")
-        if detach_critic and detach_ais:
-            raise ValueError(
-                "detach_critic=True stops the value loss at the GRU, which detach_ais=True already does: set detach_ais=False"
-            )
-        if next_state_target == "latent" and next_state_indices is not None:
-            raise ValueError(
-                "next_state_indices selects entries of the observation: it has no meaning for next_state_target='latent'"
-            )
-        if not share_features_extractor:
-            raise ValueError("share_features_extractor=False is not supported: actor and critic share the GRU (the AIS)")
-        if not use_ais_loss and detach_ais:
-            raise ValueError(
-                "detach_ais=True with use_ais_loss=False would leave the GRU untrained: "
-                "for the GRU-PPO baseline pass detach_ais=False"
-            )
+        check_policy_arguments(
+            gru_hidden_size, detach_ais, detach_critic, use_ais_loss, transition_head, n_mixture_components,
+            actor_critic_input, next_state_indices, next_state_target, share_features_extractor,
+        )  # fmt: skip
         if optimizer_kwargs is None and optimizer_class is th.optim.Adam:
             # SB3's default eps, plus the multi-tensor Adam (on CPU PyTorch otherwise steps one tensor at a time).
             optimizer_kwargs = {"eps": 1e-5, "foreach": True}
