@@ -18,13 +18,10 @@ from stable_baselines3.common.vec_env import unwrap_vec_wrapper
 from sb3_ais.ais_ppo import losses
 from sb3_ais.ais_ppo.checks import (
     AIS_LOSS_PARAMETERS,
-    check_ais_parameters,
     check_constructor_arguments,
-    check_counts,
     check_minibatches_fit,
+    check_model_settings,
     check_observation_space,
-    check_positive_rate,
-    check_sequence_start_states,
 )
 from sb3_ais.ais_ppo.policies import AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy
 from sb3_ais.ais_ppo.recurrent_rollouts import RecurrentRolloutPPO
@@ -279,22 +276,10 @@ class AISPPO(RecurrentRolloutPPO):
             )
         return self.policy_aliases[policy_name]
 
-    def _check_settings(self) -> None:
-        # Again when the model is built: SB3's load() sets its keyword arguments (and custom_objects) on the model
-        # without the constructor, and a value that is wrong there must fail as it does in the constructor.
-        check_positive_rate("ais_learning_rate", self.ais_learning_rate)
-        check_ais_parameters(
-            self.ais_lambda, self.ais_ipm, self.ais_kernel_bandwidth, self.ais_max_grad_norm, self.ais_mmd_samples,
-            self.ais_mixture_components, self.ais_next_state_target, self.ais_target_tau,
-        )  # fmt: skip
-        check_counts(self.batch_size, self.n_epochs, self.ais_batch_size, self.ais_n_epochs)  # type: ignore[arg-type]
-        check_sequence_start_states(self.sequence_start_states)
-        for name in ("ais_standardize_rewards", "use_ais_loss", "taped_gru_gradients"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
-
     def _setup_model(self) -> None:
-        self._check_settings()
+        # Checked again here: SB3's load() sets its keyword arguments (and custom_objects) on the model without the
+        # constructor, and a value that is wrong there must fail as it does in the constructor.
+        check_model_settings(vars(self))
         # The policy's predictor shapes and the buffer's extra fields follow from the algorithm's parameters.
         self.policy_kwargs = {
             **self.policy_kwargs,

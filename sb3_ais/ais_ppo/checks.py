@@ -1,5 +1,5 @@
 """
-AISPPO's argument checks, run by the constructor and again on ``load`` (``AISPPO._check_settings``): each raises a
+AISPPO's argument checks, run by the constructor and again on ``load`` (``check_model_settings``): each raises a
 ``ValueError`` naming the parameter and the value given, before anything is built.
 """
 
@@ -236,6 +236,26 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
     if owned and a["_init_setup_model"]:
         raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
     return CheckedArguments(learning_rate, ais_learning_rate, clip_range, clip_range_vf, sequence_length, policy_kwargs)
+
+
+def check_model_settings(settings: dict[str, Any]) -> None:
+    """
+    The settings of a built or loaded model (its attributes) checked as the constructor checks its arguments.
+
+    :param settings: the model's attributes (``vars(model)``)
+    :raises ValueError: naming the first setting that is wrong
+    """
+    s = settings
+    check_positive_rate("ais_learning_rate", s["ais_learning_rate"])
+    check_ais_parameters(
+        s["ais_lambda"], s["ais_ipm"], s["ais_kernel_bandwidth"], s["ais_max_grad_norm"], s["ais_mmd_samples"],
+        s["ais_mixture_components"], s["ais_next_state_target"], s["ais_target_tau"],
+    )  # fmt: skip
+    check_counts(s["batch_size"], s["n_epochs"], s["ais_batch_size"], s["ais_n_epochs"])
+    check_sequence_start_states(s["sequence_start_states"])
+    for name in ("ais_standardize_rewards", "use_ais_loss", "taped_gru_gradients"):
+        if not isinstance(s[name], bool):
+            raise ValueError(f"{name} must be True or False, got {s[name]!r}")
 
 
 def check_observation_space(
