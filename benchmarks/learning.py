@@ -53,9 +53,9 @@ from variants import (
 # The names above are re-exported: the tests and reporting read them from the runner, as a user reads its CLI.
 __all__ = [
     "ADOPTED_PROBES", "CONFIG", "FACTORS", "FRAME_STACK_PREFIX", "SHIPPED_VARIANTS", "VARIANTS", "ZOO_NAMES",
-    "_AIS_MUJOCO_DEFAULT", "_FORMER_MEMORY_AIS", "_POPGYM_NET", "_PPO_ROLLOUT", "config_entry", "fingerprint", "frame_stack_size",
-    "is_finished", "library_versions", "load_study", "machine_description", "overrides_for", "result_path", "run_job",
-    "study_rows", "training_episode_returns", "variant", "variants",
+    "_AIS_MUJOCO_DEFAULT", "_FORMER_MEMORY_AIS", "_POPGYM_NET", "_PPO_ROLLOUT", "config_entry", "fingerprint",
+    "frame_stack_size", "is_finished", "library_versions", "load_study", "machine_description", "overrides_for",
+    "result_path", "run_job", "study_rows", "training_episode_returns", "variant", "variants",
 ]  # fmt: skip
 
 
