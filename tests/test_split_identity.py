@@ -2,7 +2,9 @@
 The split of ``ais_ppo.py`` and ``policies.py`` into modules (issue 51) changes no number: every case of
 ``tests/data/make_identity_fixture.py`` (detached and coupled updates, the latent target, whole-episode sequences,
 GRU-PPO, each sequence-start mode, the IPMs, target_kl, autograd's GRU gradients, an extractor with weights, Dict
-observations) trains to the parameters recorded by the code before the split.
+observations) trains to the parameters recorded by the code before the split. The coupled cases with the AIS loss
+were rewritten when that mode became one weighted gradient (issue 49; the fixture's ``regenerated`` says so per
+case): from then on they pin that update's numbers, and the other 13 cases still pin the code before the split.
 
 Here they are compared to within 1e-6 (relative above 1), since a CPU of another kind (CI's) may round differently
 from the one the fixture was made on. On the machine that made the fixture, every case was also bit-identical

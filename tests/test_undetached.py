@@ -1,10 +1,10 @@
-"""detach_ais=False with the AIS loss: PPO's gradient into the GRU is stepped as GRU-PPO steps it, the AIS loss's adds."""
+"""detach_ais=False with the AIS loss: one clipped step of PPO's optimiser on L_PPO + ais_coef * L_AIS, the predictors' own."""
 
 import numpy as np
 import pytest
 import torch as th
 
-from sb3_ais import AISPPO, GRUPPO
+from sb3_ais import AISPPO
 from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
 
 # One minibatch holds the whole rollout (one PPO step per epoch); plain SGD, so that a step is -rate x (clipped)
@@ -32,50 +32,52 @@ def _parameters(model) -> dict[str, th.Tensor]:
     return {name: p.detach().clone() for name, p in model.policy.named_parameters()}
 
 
-def _ais_only_step(model, before: dict[str, th.Tensor]) -> dict[str, th.Tensor]:
-    """-ais_learning_rate x the AIS loss's gradient (clipped at ais_max_grad_norm over the AIS parameters)."""
-    policy = model.policy
-    policy.load_state_dict({**policy.state_dict(), **before})
-    batch = next(model.rollout_buffer.sequence_minibatches(model.batch_size, 8, np.random.default_rng(0)))
-    ais, _, _ = encode_sequence_batch(model.policy, batch)
-    loss = model.ais_losses(ais, batch)[0]
-    names = [name for name, p in policy.named_parameters() if any(p is q for q in policy.ais_parameters())]
-    grads = th.autograd.grad(loss, [dict(policy.named_parameters())[name] for name in names], allow_unused=True)
-    grads = [th.zeros_like(before[name]) if g is None else g for name, g in zip(names, grads)]
+def _clipped_sgd_step(loss: th.Tensor, names: list[str], model, rate: float, max_norm: float) -> dict[str, th.Tensor]:
+    """-rate x the loss's gradient of the named parameters, clipped at max_norm over them as one group."""
+    parameters = dict(model.policy.named_parameters())
+    grads = th.autograd.grad(loss, [parameters[name] for name in names], retain_graph=True, allow_unused=True)
+    grads = [th.zeros_like(parameters[name]) if g is None else g for name, g in zip(names, grads)]
     norm = th.sqrt(sum((g**2).sum() for g in grads))
-    scale = min(1.0, AIS_SETTINGS["ais_max_grad_norm"] / (float(norm) + 1e-6))
-    assert scale < 1.0, "the AIS clip should act in this test"
-    return {name: -AIS_SETTINGS["ais_learning_rate"] * scale * g for name, g in zip(names, grads)}
+    scale = min(1.0, max_norm / (float(norm) + 1e-6))
+    assert scale < 1.0, "the clip should act in this test"
+    return {name: -rate * scale * g for name, g in zip(names, grads)}
 
 
-def test_ppo_steps_the_gru_as_gru_ppo_does_and_the_ais_loss_adds_its_own_step():
-    env_id = "Pendulum-v1"
-    undetached = _filled(
-        AISPPO("AISGRUPolicy", env_id, **SETTINGS, **AIS_SETTINGS, policy_kwargs=dict(POLICY, detach_ais=False))
-    )
-    gru_ppo = _filled(GRUPPO("AISGRUPolicy", env_id, **SETTINGS, policy_kwargs=POLICY))
-    gru_ppo.policy.load_state_dict(undetached.policy.state_dict(), strict=False)  # GRU-PPO has no AIS predictors
-    gru_ppo.rollout_buffer = undetached.rollout_buffer  # the same minibatch
-    before = _parameters(undetached)
-
-    gru_ppo.train()
-    undetached.train()
-    ppo_step = {name: p - before[name] for name, p in _parameters(gru_ppo).items()}
-    both_steps = {name: p - before[name] for name, p in _parameters(undetached).items()}
-    ais_step = _ais_only_step(undetached, before)
-
-    gru_names = {name for name in before if name.startswith("history_encoder.gru.")}
-    assert gru_names and {name for name in ais_step if name in gru_names} == gru_names
-    for name, step in both_steps.items():
-        expected = ppo_step.get(name, th.zeros_like(step)) + ais_step.get(name, th.zeros_like(step))
-        th.testing.assert_close(step, expected, rtol=1e-4, atol=1e-7, msg=name)
-    # Both parts are there and differ: PPO's GRU step is not the AIS's, nor zero.
+def test_the_coupled_step_is_one_clipped_gradient_of_the_weighted_loss_and_the_predictors_step_their_own():
+    ais_coef = 0.7
+    model = _filled(
+        AISPPO(
+            "AISGRUPolicy", "Pendulum-v1", **SETTINGS, **AIS_SETTINGS, ais_coef=ais_coef,
+            policy_kwargs=dict(POLICY, detach_ais=False),
+        )
+    )  # fmt: skip
+    policy = model.policy
+    before = _parameters(model)
+    # The expected steps, from the losses of the update's one minibatch (the whole rollout) at the start weights.
+    batch = next(model.rollout_buffer.sequence_minibatches(model.batch_size, 8, np.random.default_rng(0)))
+    ais, features, _ = encode_sequence_batch(policy, batch)
+    ppo_loss = model.ppo_losses(ais, features, batch, model.clip_range(1.0), None)[0]
+    ais_loss = model.ais_losses(ais, batch)[0]
+    names = {id(p): name for name, p in policy.named_parameters()}
+    ppo_names = [names[id(p)] for group in policy.optimizer.param_groups for p in group["params"]]
+    predictor_names = [names[id(p)] for p in policy.ais_predictors.parameters()]
+    rate, max_norm = SETTINGS["learning_rate"], SETTINGS["max_grad_norm"]
+    expected = {
+        **_clipped_sgd_step(ppo_loss + ais_coef * ais_loss, ppo_names, model, rate, max_norm),
+        **_clipped_sgd_step(
+            ais_loss, predictor_names, model, AIS_SETTINGS["ais_learning_rate"], AIS_SETTINGS["ais_max_grad_norm"]
+        ),
+    }
+    ppo_only = _clipped_sgd_step(ppo_loss, ppo_names, model, rate, max_norm)
+    model.train()
+    for name, p in _parameters(model).items():
+        th.testing.assert_close(p - before[name], expected.get(name, th.zeros_like(p)), rtol=1e-4, atol=1e-7, msg=name)
+    # The AIS loss's part of the GRU's step is there: the weighted loss's GRU step is not the PPO loss's alone.
     gru = "history_encoder.gru.weight_hh_l0"
-    assert ppo_step[gru].abs().sum() > 0 and ais_step[gru].abs().sum() > 0
-    assert not th.allclose(both_steps[gru], ais_step[gru]) and not th.allclose(both_steps[gru], ppo_step[gru])
+    assert not th.allclose(expected[gru], ppo_only[gru])
 
 
-def test_the_ais_goes_on_after_target_kl_stops_ppo():
+def test_target_kl_ends_the_coupled_update_predictors_included():
     model = AISPPO(
         "AISGRUPolicy",
         "Pendulum-v1",
@@ -92,19 +94,20 @@ def test_the_ais_goes_on_after_target_kl_stops_ppo():
     actor_step = policy.optimizer.state[policy.action_net.weight]["step"]
     predictor_step = policy.ais_optimizer.state[next(policy.ais_predictors.reward_head.parameters())]["step"]
     n_minibatches = len(list(model.rollout_buffer.sequence_minibatches(16, 8, np.random.default_rng(0))))
-    # PPO stopped within its first epoch (the first minibatch's KL is 0, the second's is not); the AIS ran all three.
+    # PPO stopped within its first epoch (the first minibatch's KL is 0, the second's is not), and the update with it:
+    # the GRU's step is PPO's step, so nothing of the weighted update goes on alone.
     assert 1 <= int(actor_step) < n_minibatches
-    assert int(predictor_step) == 3 * n_minibatches
+    assert int(predictor_step) == int(actor_step)
 
 
 @pytest.mark.parametrize("detach_ais", [True, False])
-def test_ppo_and_ais_optimisers_hold_the_gru_as_their_losses_reach_it(detach_ais):
+def test_one_optimiser_holds_the_gru_in_each_mode(detach_ais):
     model = AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=32, policy_kwargs=dict(detach_ais=detach_ais))
     gru = {id(p) for p in model.policy.gru.parameters()}
     ppo = {id(p) for group in model.policy.optimizer.param_groups for p in group["params"]}
     ais = {id(p) for group in model.policy.ais_optimizer.param_groups for p in group["params"]}
-    assert gru <= ais
-    assert (gru <= ppo) is (not detach_ais) and gru.isdisjoint(ppo) is detach_ais
+    # Detached: the AIS optimiser alone trains the GRU. Coupled: PPO's, on L_PPO + ais_coef * L_AIS.
+    assert gru <= (ais if detach_ais else ppo) and gru.isdisjoint(ppo if detach_ais else ais)
 
 
 @pytest.mark.parametrize("detach_ais", [True, False])
@@ -133,7 +136,8 @@ def test_target_kl_stops_ppo_for_the_rest_of_the_update(detach_ais, monkeypatch)
     # The first minibatch's KL is 0, the second's is not: PPO stops there and does not come back in later epochs.
     assert len(epochs_with_ppo) == 2 and len(set(epochs_with_ppo)) == 1
     predictor_steps = model.policy.ais_optimizer.state[next(model.policy.ais_predictors.reward_head.parameters())]["step"]
-    assert int(predictor_steps) >= 6  # the AIS ran all its epochs
+    # Detached, the AIS runs all its epochs; coupled, the update ends with PPO's (one step, before the second's KL).
+    assert int(predictor_steps) >= 6 if detach_ais else int(predictor_steps) == 1
 
 
 @pytest.mark.parametrize("detach_critic", [True, False])

@@ -2,11 +2,14 @@
 # the AIS loss in the coupled update (one step of PPO's optimiser on L_PPO + ais_coef * L_AIS for the GRU; the
 # predictor heads on their own optimiser), with the detached mode (the paper's Algorithm 1) beside it. Declared on
 # 2026-12-24, with its rules, before any of its jobs and before the weighted update existed in code: its jobs run at a
-# commit that has it (code rule below), every row at one code.
+# commit that has it (code rule below), every row at one code. The grid (declared 0.01 to 1 at first, before any job)
+# was set by a probe of the weighted update's reach on the memory entry (RepeatPreviousEasy, seed 0, three updates from
+# the same start): the GRU's deviation from GRU-PPO's GRU is 0.35% of GRU-PPO's step at 0.01, 3.6% at 0.1, 35% at 1,
+# 59% at 3 and 87% at 10, so 0.01 is GRU-PPO in all but name and the grid spans 0.1 to 3 instead.
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
 kind: selection
 description: >
-  AISPPO's return against the AIS loss's weight ais_coef in the coupled mode (0, 0.01, 0.1, 0.3, 1) and the detached
+  AISPPO's return against the AIS loss's weight ais_coef in the coupled mode (0, 0.1, 0.3, 1, 3) and the detached
   mode, on the tasks and seeds that chose the memory default (the six POPGym tasks of memory_selection's rounds 1-5 and
   the two NoVel tasks on the shared memory entry, seeds 0-1) and on Ant-v5 and Humanoid-v5 (seeds 0-1; on the fresh
   seeds AISPPO was ahead of GRU-PPO on every seed of Ant-v5 and behind on every seed of Humanoid-v5). Weight 0 is
@@ -35,10 +38,6 @@ rows:
   gru_ppo:
     config: gru_ppo
     label: "ais_coef 0 (GRU-PPO)"
-  ais_coef_0.01:
-    config: ais_ppo
-    label: ais_coef 0.01
-    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:0.01"]
   ais_coef_0.1:
     config: ais_ppo
     label: ais_coef 0.1
@@ -51,6 +50,10 @@ rows:
     config: ais_ppo
     label: ais_coef 1
     overrides: ["policy_kwargs.detach_ais:False", "ais_coef:1.0"]
+  ais_coef_3:
+    config: ais_ppo
+    label: ais_coef 3
+    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:3.0"]
   ais_detached:
     config: ais_ppo
     label: detached (Algorithm 1)

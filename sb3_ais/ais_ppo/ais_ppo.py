@@ -59,8 +59,9 @@ class AISPPO(RecurrentRolloutPPO):
     no-grad GRU pass over the rollout, on minibatches of single steps; the AIS loss trains the GRU on its own
     minibatches of whole sequences. ``detach_ais=False`` (GRU-PPO; with the AIS loss, both losses reach the GRU): one
     GRU pass per minibatch of whole sequences feeds both losses, and the PPO optimiser steps the features extractor and
-    GRU too. The rollout's sequences, their passes and start states are ``sb3_ais.ais_ppo.sequence_passes``'s; the
-    losses ``sb3_ais.ais_ppo.losses``'s.
+    GRU on one gradient, of ``L_PPO + ais_coef * L_AIS`` (the AIS optimiser then steps the predictors only). The
+    rollout's sequences, their passes and start states are ``sb3_ais.ais_ppo.sequence_passes``'s; the losses
+    ``sb3_ais.ais_ppo.losses``'s.
 
     :param policy: The policy model (``"AISGRUPolicy"``, ``"CnnAISGRUPolicy"``, ``"MultiInputAISGRUPolicy"``)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -87,8 +88,12 @@ class AISPPO(RecurrentRolloutPPO):
     :param use_sde: Use generalised State Dependent Exploration
     :param sde_sample_freq: gSDE noise resampling frequency (-1: only at rollout start)
     :param target_kl: Stop the update epochs early when the approximate KL exceeds 1.5 x target_kl
-    :param ais_learning_rate: Learning rate of the AIS optimiser (features extractor, GRU and predictors), float or
-        schedule
+    :param ais_learning_rate: Learning rate of the AIS optimiser, float or schedule: of the features extractor, GRU
+        and predictors with the AIS detached; of the predictors alone with ``detach_ais=False``
+    :param ais_coef: With ``detach_ais=False``, the AIS loss's weight in the one gradient the PPO optimiser steps for
+        the features extractor and GRU, ``L_PPO + ais_coef * L_AIS`` (clipped with PPO's parameters at
+        ``max_grad_norm``; None: 1.0; 0: GRU-PPO's update exactly). Refused with the AIS detached, where the AIS
+        optimiser alone trains the GRU
     :param ais_max_grad_norm: Gradient clipping norm of the AIS optimiser's parameters (None: no clipping, as the
         paper)
     :param ais_batch_size: Steps per AIS minibatch (whole sequences; None: ``batch_size``). With the AIS detached
@@ -173,6 +178,7 @@ class AISPPO(RecurrentRolloutPPO):
         sde_sample_freq: int = -1,
         target_kl: float | None = None,
         ais_learning_rate: float | Schedule = 1.5e-3,
+        ais_coef: float | None = None,
         ais_max_grad_norm: float | None = None,
         ais_batch_size: int | None = None,
         ais_n_epochs: int | None = None,
@@ -207,6 +213,7 @@ class AISPPO(RecurrentRolloutPPO):
             check_action_space(env.action_space)
 
         self.ais_learning_rate = ais_learning_rate
+        self.ais_coef = None if ais_coef is None else float(ais_coef)
         self.ais_max_grad_norm = ais_max_grad_norm
         self.ais_batch_size = batch_size if ais_batch_size is None else ais_batch_size
         self.ais_n_epochs = n_epochs if ais_n_epochs is None else ais_n_epochs
@@ -311,9 +318,10 @@ class AISPPO(RecurrentRolloutPPO):
         device: th.device | str = "auto",
     ) -> None:
         """
-        Load parameters (as SB3's ``set_parameters``). A PPO optimiser state saved before the PPO optimiser held the
-        GRU (``detach_ais=False`` models of sb3-ais before the undetached mode stepped PPO's gradient of the GRU with
-        PPO's optimiser) does not fit the current optimiser: it is left fresh, with a warning, and the rest is loaded.
+        Load parameters (as SB3's ``set_parameters``). An optimiser state saved by an earlier coupled mode
+        (``detach_ais=False``: before PPO's optimiser held the GRU, or by the two-optimiser update before ``ais_coef``)
+        does not fit the current optimisers: it is left fresh, with a warning that says what changed, and the rest is
+        loaded.
 
         :param load_path_or_dict: a saved model's path, or the dictionary of its parameters' state dicts
         :param exact_match: whether every parameter object must be given
@@ -322,16 +330,27 @@ class AISPPO(RecurrentRolloutPPO):
         params = load_path_or_dict
         if not isinstance(params, dict):
             _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
-        saved = params.get("policy.optimizer") if params else None
-        if saved is not None:
-            current = self.policy.optimizer.state_dict()["param_groups"]
+        # What a saved optimiser state of an earlier coupled mode (detach_ais=False) no longer fits, and why.
+        changes = {
+            "policy.optimizer": "a detach_ais=False model saved before the PPO optimiser held the GRU",
+            "policy.ais_optimizer": (
+                "a detach_ais=False model saved by the two-optimiser coupled update, whose AIS optimiser stepped the "
+                "GRU as well; the GRU now takes one step of PPO's optimiser on L_PPO + ais_coef * L_AIS (ais_coef "
+                "None: 1.0) and the AIS optimiser holds the predictors only"
+            ),
+        }
+        for name, why in changes.items():
+            saved = params.get(name) if params else None
+            optimizer = getattr(self.policy, name.removeprefix("policy."))
+            if saved is None or optimizer is None:
+                continue
+            current = optimizer.state_dict()["param_groups"]
             if [len(group["params"]) for group in saved["param_groups"]] != [len(group["params"]) for group in current]:
                 warnings.warn(
-                    "the saved PPO optimiser state does not fit this model's PPO optimiser (a detach_ais=False model "
-                    "saved before the PPO optimiser held the GRU): it starts afresh; the networks are loaded",
+                    f"the saved {name} state does not fit this model's ({why}): it starts afresh; the networks are loaded",
                     stacklevel=2,
                 )
-                params = {**params, "policy.optimizer": self.policy.optimizer.state_dict()}
+                params = {**params, name: optimizer.state_dict()}
         super().set_parameters(params, exact_match=exact_match, device=device)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:

@@ -4,6 +4,7 @@ AISPPO's argument checks, run by the constructor and again on ``load`` (``check_
 """
 
 import numbers
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -29,7 +30,7 @@ IPM_SPECIFIC_PARAMETERS = {
 }
 # The parameters that only the AIS loss reads (without it, use_ais_loss=False, they have no effect).
 AIS_LOSS_PARAMETERS = (
-    *("ais_learning_rate", "ais_max_grad_norm", "ais_batch_size", "ais_n_epochs", "ais_lambda", "ais_ipm"),
+    *("ais_learning_rate", "ais_max_grad_norm", "ais_batch_size", "ais_n_epochs", "ais_lambda", "ais_ipm", "ais_coef"),
     *IPM_SPECIFIC_PARAMETERS,
     *("ais_next_state_target", "ais_target_tau", "ais_standardize_rewards"),
 )
@@ -232,10 +233,32 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
         batch_size, a["n_epochs"], ais_batch_size, a["ais_n_epochs"], checked_length, a["sequence_start_states"],
         a["use_ais_loss"], detach_ais,
     )  # fmt: skip
+    check_ais_coef(a["ais_coef"], detach_ais)
     owned = [key for key in ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
     if owned and a["_init_setup_model"]:
         raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
     return CheckedArguments(learning_rate, ais_learning_rate, clip_range, clip_range_vf, sequence_length, policy_kwargs)
+
+
+def check_ais_coef(ais_coef: Any, detach_ais: bool) -> None:
+    """
+    The AIS loss's weight in the coupled update, where the GRU takes one step on ``L_PPO + ais_coef * L_AIS``.
+
+    :param ais_coef: the weight (None: 1.0 in the coupled mode, unset in the detached one)
+    :param detach_ais: the policy's update mode
+    :raises ValueError: if it is given with the AIS detached (the AIS optimiser alone trains the GRU there, so no
+        weight would be read), or is not a finite number >= 0
+    """
+    if ais_coef is None:
+        return
+    if detach_ais:
+        raise ValueError(
+            f"ais_coef={ais_coef!r} weighs the AIS loss in the coupled update (policy_kwargs detach_ais=False: the GRU "
+            "takes one step of PPO's optimiser on L_PPO + ais_coef * L_AIS); with the AIS detached its own optimiser "
+            "alone trains the GRU at ais_learning_rate: leave ais_coef unset, or set detach_ais=False"
+        )
+    if not is_real(ais_coef) or not math.isfinite(ais_coef) or ais_coef < 0:
+        raise ValueError(f"ais_coef must be a finite number >= 0 (0: GRU-PPO's update), got {ais_coef!r}")
 
 
 def check_model_settings(settings: dict[str, Any]) -> None:
@@ -253,6 +276,8 @@ def check_model_settings(settings: dict[str, Any]) -> None:
     )  # fmt: skip
     check_counts(s["batch_size"], s["n_epochs"], s["ais_batch_size"], s["ais_n_epochs"])
     check_sequence_start_states(s["sequence_start_states"])
+    # A model saved before ais_coef existed has none (its coupled mode then runs at the weight 1).
+    check_ais_coef(s.get("ais_coef"), s["policy_kwargs"].get("detach_ais", s["use_ais_loss"]))
     for name in ("ais_standardize_rewards", "use_ais_loss", "taped_gru_gradients"):
         if not isinstance(s[name], bool):
             raise ValueError(f"{name} must be True or False, got {s[name]!r}")

@@ -6,9 +6,10 @@ The two ways an epoch of AISPPO's update trains the GRU, chosen once per update 
   z_t from one no-grad GRU pass over the rollout; the AIS loss steps the features extractor, GRU and predictors on its
   own minibatches of whole sequences with its own optimiser.
 * ``CoupledUpdate`` (``detach_ais=False``; GRU-PPO without the AIS loss): one GRU pass per minibatch of whole sequences
-  feeds both losses, and ``CoupledUpdate.step`` steps each optimiser on its own loss's gradient: PPO's (actor, critic,
-  features extractor and GRU) at PPO's rate and clipping, as GRU-PPO; the AIS loss's (features extractor, GRU and
-  predictors) at the AIS's. Once target_kl stops PPO, the AIS goes on alone, as it does when detached.
+  feeds both losses, and ``CoupledUpdate.step`` takes one step of PPO's optimiser (actor, critic, features extractor
+  and GRU; PPO's rate, its parameters clipped as one group) on the gradient of ``L_PPO + ais_coef * L_AIS``, and one of
+  the AIS optimiser (the predictors, which only the AIS loss trains) on ``L_AIS`` at the AIS's rate. ``ais_coef`` 0 is
+  GRU-PPO's update exactly. Once target_kl stops PPO the update ends, as GRU-PPO's does.
 """
 
 from typing import Protocol
@@ -39,6 +40,7 @@ class UpdateHost(Protocol):
     ais_target_tau: float
     taped_gru_gradients: bool
     use_ais_loss: bool
+    ais_coef: float | None
     verbose: int
 
     @property
@@ -196,62 +198,61 @@ class CoupledUpdate(UpdateMode):
         train_ais: bool,
     ) -> bool:
         """
-        Each minibatch of whole sequences: one GRU pass, PPO's loss (until target_kl stops it) and the AIS loss on it,
-        and ``step``. The AIS trains every epoch (its epochs are PPO's). Parameters as ``UpdateMode.run_epoch``.
+        Each minibatch of whole sequences: one GRU pass, PPO's loss and the AIS loss on it, and ``step``; the epochs
+        are PPO's, and target_kl's stop ends them (the GRU's step is PPO's step). Parameters as ``UpdateMode.run_epoch``.
         """
         if epoch > 0 and model.sequence_start_mode.refreshes:
             model.encode_rollout()  # only to refresh the start states: PPO reads z_t from each minibatch's own pass
-        ppo_running = train_ppo
         buffer, length = model.rollout_buffer, model.training_sequence_length
         for batch in buffer.sequence_minibatches(model.batch_size, length, rng):
             # Through the module, so that benchmarks/throughput.py can time the passes.
             ais, features, taped_pass = sequence_passes.encode_sequence_batch(
                 model.policy, batch, taped=model.taped_gru_gradients
             )
-            ppo_loss = None
-            if ppo_running:
-                ppo_loss, stop = losses.ppo(ais, features, batch)
-                if stop:
-                    ppo_running, ppo_loss = False, None
-                    if not model.use_ais_loss:
-                        return False
+            if not train_ppo:
+                return False
+            ppo_loss, stop = losses.ppo(ais, features, batch)
+            if stop:
+                return False
             ais_loss = losses.ais(ais, batch) if model.use_ais_loss else None
             self.step(model, losses.statistics, ppo_loss, ais_loss, taped_pass)
-        return ppo_running
+        return True
 
     @staticmethod
     def step(
         model: UpdateHost,
         statistics: TrainStatistics,
-        ppo_loss: th.Tensor | None,
+        ppo_loss: th.Tensor,
         ais_loss: th.Tensor | None,
         taped_pass: TapedGRUPass | None,
     ) -> None:
         """
-        Where the coupled mode's gradients reach the GRU: each optimiser steps the gradient of its own loss, both taken
-        at the same parameters (the GRU and features extractor, shared, get both steps, so PPO's step is GRU-PPO's
-        and the AIS's adds to it); with a taped pass one backward recurrence gives both losses' GRU gradients.
+        Where the coupled mode's gradients reach the GRU: PPO's optimiser steps its parameters (actor, critic, features
+        extractor, GRU) on one gradient, of ``L_PPO + ais_coef * L_AIS``, clipped as one group at ``max_grad_norm``;
+        the AIS optimiser steps the predictors on ``L_AIS``. Both gradients are taken before either step; with a taped
+        pass one backward recurrence gives the GRU's.
 
         :param model: the algorithm
         :param statistics: the update's statistics (the gradient norms, PPO's last loss)
-        :param ppo_loss: the minibatch's PPO loss (None: no PPO step)
-        :param ais_loss: the minibatch's AIS loss (None: no AIS step)
+        :param ppo_loss: the minibatch's PPO loss
+        :param ais_loss: the minibatch's AIS loss (None: GRU-PPO, no AIS loss)
         :param taped_pass: the minibatch's GRU pass if it was taped
         """
         policy = model.policy
-        steps, names = [], []
-        if ppo_loss is not None:
-            steps.append(OptimizerStep(ppo_loss, policy.optimizer, model.max_grad_norm))
-            names.append("grad_norm")
-        if ais_loss is not None and policy.ais_optimizer is not None:
-            steps.append(OptimizerStep(ais_loss, policy.ais_optimizer, model.ais_max_grad_norm))
-            names.append("ais_grad_norm")
+        if ais_loss is None or policy.ais_optimizer is None:
+            steps, names = [OptimizerStep(ppo_loss, policy.optimizer, model.max_grad_norm)], ["grad_norm"]
+        else:
+            ais_coef = 1.0 if model.ais_coef is None else model.ais_coef
+            steps = [
+                OptimizerStep(ppo_loss + ais_coef * ais_loss, policy.optimizer, model.max_grad_norm),
+                OptimizerStep(ais_loss, policy.ais_optimizer, model.ais_max_grad_norm),
+            ]
+            names = ["grad_norm", "ais_grad_norm"]
         for name, norm in zip(names, step_on_own_losses(steps, policy.gru, taped_pass)):
             statistics.add(name, norm)
         if ais_loss is not None:
             policy.update_ais_target(model.ais_target_tau)
-        if ppo_loss is not None:
-            statistics.last_loss = ppo_loss.detach()
+        statistics.last_loss = ppo_loss.detach()
 
 
 def update_mode(detach_ais: bool) -> UpdateMode:

@@ -84,9 +84,11 @@ def own_loss_gradients(
     head_gradients, output_gradients = [], []
     for i, (loss, parameters) in enumerate(zip(losses, parameter_lists)):
         heads = [p for p in parameters if not any(p is w for w in gru_weights)]
-        *grads, output_grad = th.autograd.grad(
-            loss, [*heads, taped_pass.outputs], retain_graph=i + 1 < len(losses), allow_unused=True
-        )
+        # A loss whose parameters hold no GRU weight (the coupled mode's predictors) needs no backward recurrence.
+        reaches_gru = len(heads) < len(parameters)
+        wanted = [*heads, taped_pass.outputs] if reaches_gru else heads
+        grads = list(th.autograd.grad(loss, wanted, retain_graph=i + 1 < len(losses), allow_unused=True))
+        output_grad = grads.pop() if reaches_gru else None
         head_gradients.append(dict(zip(map(id, heads), grads)))
         output_gradients.append(output_grad)
     reached = [grad for grad in output_gradients if grad is not None]

@@ -207,8 +207,8 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
             self.next_state_target = LatentTarget(extractor, self.gru, space, normalize)
         elif self.use_ais_loss:
             self.next_state_target = ObservationTarget(extractor, space, normalize, self.next_state_indices)
-        # Two optimisers (paper: the AIS generator runs on a faster time scale); with detach_ais=False they share the
-        # extractor and GRU, each stepping its own loss's gradient of them.
+        # Two optimisers (paper: the AIS generator runs on a faster time scale). With detach_ais=False the extractor
+        # and GRU are PPO's optimiser's alone, stepped on L_PPO + ais_coef * L_AIS; the AIS's holds the predictors.
         self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
         self.ais_optimizer: th.optim.Optimizer | None = None
         if self.use_ais_loss:
@@ -222,15 +222,16 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
 
     def ais_parameters(self) -> list[nn.Parameter]:
         """
-        Parameters stepped by the AIS optimiser: features extractor, GRU and predictors (empty without the AIS loss),
-        without those frozen by the user (``requires_grad=False``, e.g. a pretrained extractor's layers), as PPO's.
+        Parameters stepped by the AIS optimiser: the predictors, and with the AIS detached the features extractor and
+        GRU too (empty without the AIS loss), without those frozen by the user (``requires_grad=False``, e.g. a
+        pretrained extractor's layers), as PPO's.
 
         :return: list of parameters
         """
         if self.ais_predictors is None:
             return []
-        modules = [self.features_extractor, self.history_encoder, self.ais_predictors]
-        return [p for module in modules for p in module.parameters() if p.requires_grad]
+        modules = [self.features_extractor, self.history_encoder] if self.detach_ais else []
+        return [p for module in [*modules, self.ais_predictors] for p in module.parameters() if p.requires_grad]
 
     def ppo_parameters(self) -> list[nn.Parameter]:
         """
@@ -239,10 +240,8 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
 
         :return: list of parameters
         """
+        # With detach_ais=False the extractor and GRU are not the AIS optimiser's: PPO's steps them on one gradient.
         ais_ids = {id(p) for p in self.ais_parameters()}
-        if not self.detach_ais:
-            # Shared with the AIS optimiser: each steps its own loss's gradient of the GRU (sb3_ais.ais_ppo.update).
-            ais_ids -= {id(p) for module in (self.features_extractor, self.history_encoder) for p in module.parameters()}
         return [p for p in self.parameters() if id(p) not in ais_ids and p.requires_grad]  # not the frozen target
 
     def _get_constructor_parameters(self) -> dict[str, Any]:

@@ -54,8 +54,9 @@ Swimmer-v5:
   ais_n_epochs: 12
   policy_kwargs: "dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
-# Humanoid-v5: the default with PPO's gradients reaching the GRU as well as the AIS loss (detach_ais=False; with the
-# GRU trained by the AIS loss alone AISPPO was behind GRU-PPO on every seed), and the next-state head predicting the
+# Humanoid-v5: the default with PPO's gradients reaching the GRU as well as the AIS loss (detach_ais=False; chosen under
+# the two-optimiser update, since issue 49 one step on L_PPO + ais_coef * L_AIS at ais_coef 1 until ais_weight.yml
+# chooses; with the GRU trained by the AIS loss alone AISPPO was behind GRU-PPO on every seed), and the next-state head predicting the
 # 45 state entries of the observation (qpos[2:], qvel), not the 303 quantities computed from them. Each passed the
 # rule fixed before its runs (benchmarks/RESULTS.md; benchmarks/learning.py ais_ppo_undetached_mujoco, then
 # ais_ppo_state_target).
@@ -150,7 +151,9 @@ MountainCarContinuousNoVel-v0:
 # rule written before its jobs): PPO's gradients into the GRU as well, the AIS at PPO's rate (round 3: POPGym score
 # 0.209 against 0.144), and the reward head's targets standardised (round 4: 0.203 alone; POPGym's rewards are
 # ±1/episode length, so the reward term was 0.3% of the AIS loss); together (round 5) 0.254, CountRecallEasy −0.30
-# against −0.83. GRU-PPO's entry is this one without the AIS keys.
+# against −0.83. GRU-PPO's entry is this one without the AIS keys. Those rounds ran the two-optimiser coupled update;
+# since issue 49 the coupled mode is one step on L_PPO + ais_coef * L_AIS, here at ais_coef 1 (the default) until the
+# AIS-weight study (benchmarks/studies/ais_weight.yml) chooses the weight by its declared rule.
 # Every POPGym id without an entry of its own gets this one (sb3_ais.zoo; popgym_box_actions for continuous actions,
 # without the entropy bonus). Discrete observations are given to every row as one-hot vectors
 # (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO

@@ -6,6 +6,7 @@ split of ``ais_ppo.py`` and ``policies.py`` into modules (issue 51), so that ``t
 that the split changed no number.
 
     python tests/data/make_identity_fixture.py            # (re)write the fixture from the code as it is
+    python tests/data/make_identity_fixture.py coupled --why "..."   # rewrite one case, after a change of method
     python tests/data/make_identity_fixture.py --check    # retrain and say, per case, whether it is bit-identical
 
 Every case trains two rollouts of 128 steps with 2 epochs of 2 or more minibatches on one torch thread, CPU.
@@ -160,19 +161,30 @@ def _dumps(fixture: dict[str, Any]) -> str:
         + "\n  }"
         for name, params in fixture["cases"].items()
     )
-    return f'{{\n "torch": {json.dumps(fixture["torch"])},\n "cases": {{\n{cases}\n }}\n}}\n'
+    regenerated = json.dumps(fixture.get("regenerated", {}), indent=2).replace("\n", "\n ")
+    return f'{{\n "torch": {json.dumps(fixture["torch"])},\n "regenerated": {regenerated},\n "cases": {{\n{cases}\n }}\n}}\n'
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--check", action="store_true", help="retrain and compare with the fixture instead of writing it")
     parser.add_argument("cases", nargs="*", help="cases to run (default: all)")
+    parser.add_argument(
+        "--why", help="with cases named: rewrite only those, recording why their numbers changed (a change of method)"
+    )
     args = parser.parse_args()
     names = args.cases or list(CASES)
     if not args.check:
-        fixture = {name: {key: digest(value) for key, value in trained_parameters(name).items()} for name in names}
-        FIXTURE.write_text(_dumps({"torch": th.__version__, "cases": fixture}))
-        print(f"wrote {FIXTURE} ({len(fixture)} cases)")
+        if args.cases and not args.why:
+            parser.error("rewriting some cases changes what the fixture pins: say why with --why")
+        fixture = json.loads(FIXTURE.read_text()) if args.cases else {"cases": {}, "regenerated": {}}
+        for name in names:
+            fixture["cases"][name] = {key: digest(value) for key, value in trained_parameters(name).items()}
+            if args.why:
+                fixture.setdefault("regenerated", {})[name] = args.why
+        fixture["torch"] = th.__version__
+        FIXTURE.write_text(_dumps(fixture))
+        print(f"wrote {FIXTURE} ({len(names)} cases)")
         return
     expected = json.loads(FIXTURE.read_text())["cases"]
     all_identical = True
