@@ -3,7 +3,8 @@
 # predictor heads on their own optimiser), with the detached mode (the paper's Algorithm 1) beside it. Declared on
 # 2026-12-24, with its rules, before any of its jobs and before the weighted update existed in code: its jobs run at a
 # commit that has it (code rule below), every row at one code. The grid (declared 0.01 to 1 at first, before any job)
-# was set by a probe of the weighted update's reach on the memory entry (RepeatPreviousEasy, seed 0, three updates from
+# was set by a probe of the weighted update's reach on the memory entry (benchmarks/ais_weight_reach.py on
+# RepeatPreviousEasy, seed 0, three updates from
 # the same start): the GRU's deviation from GRU-PPO's GRU is 0.35% of GRU-PPO's step at 0.01, 3.6% at 0.1, 35% at 1,
 # 59% at 3 and 87% at 10, so 0.01 is GRU-PPO in all but name and the grid spans 0.1 to 3 instead.
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
