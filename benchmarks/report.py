@@ -12,6 +12,7 @@ in ``benchmarks/studies/`` (its rule and outcome, its rows on its tasks), the va
 The code is in ``benchmarks/reporting/``, one module per part.
 
     python benchmarks/report.py
+    python benchmarks/report.py --readme README.md   # make report: also the README's parts between their markers
 """
 
 import sys

@@ -32,236 +32,33 @@ import json
 import multiprocessing
 import platform
 import statistics
-import time
-from collections.abc import Callable
+import sys
 from pathlib import Path
 from typing import Any
 
 import torch as th
-from sb3_contrib import RecurrentPPO
-from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-from sb3_ais import AISPPO, GRUPPO
-from sb3_ais.ais_ppo import ais_ppo as ais_ppo_module
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # its two modules beside it, however it is loaded
+from throughput_models import (
+    ALGORITHMS,
+    COMMON,
+    MEMORY_ALGORITHMS,
+    MEMORY_ONLY,
+    make_memory_env,
+    make_memory_model,
+    make_model,
+    memory_entry,
+    mujoco_state_size,
+)
+from throughput_timing import CLOCKS, UPDATE_PARTS, peak_rss_of_one_update, time_phases
 
-ALGORITHMS = (
-    "PPO", "RecurrentPPO", "RecurrentPPO-two-LSTMs", "GRU-PPO", "AISPPO", "AISPPO-stored", "AISPPO-exact", "AISPPO-undetached",
-    "AISPPO-state-target", "AISPPO-episode", "AISPPO-detached", "AISPPO-latent", "AISPPO-two-passes", "AISPPO-autograd",
-    "GRU-PPO-autograd",
-)  # fmt: skip
-COMMON = dict(n_steps=2048, batch_size=512, n_epochs=12, gamma=0.99, ent_coef=0.0, clip_range=0.2)
-MEMORY_ALGORITHMS = (
-    "PPO", "RecurrentPPO", "GRU-PPO", "AISPPO", "AISPPO-two-passes", "AISPPO-episode", "AISPPO-detached", "AISPPO-latent",
-)  # fmt: skip
-MEMORY_ONLY = ("AISPPO-two-passes", "AISPPO-episode", "AISPPO-detached", "AISPPO-latent")
-# rl-zoo-only keys of a config entry (the rest are constructor arguments).
-_ZOO_KEYS = ("policy", "n_timesteps", "normalize", "n_envs", "env_wrapper", "frame_stack")
-
-
-def memory_entry(config: str) -> dict[str, Any]:
-    """
-    The constructor arguments of a config file's shared POPGym entry (``popgym``), policy_kwargs evaluated.
-
-    :param config: ``ppo``, ``ppo_lstm``, ``gru_ppo`` or ``ais_ppo``
-    :return: keyword arguments for the algorithm
-    """
-    import yaml
-    from torch import nn
-
-    folder = (
-        Path(__file__).parent / "hyperparams"
-        if config.startswith("ppo")
-        else Path(__file__).parents[1] / "sb3_ais" / "hyperparams"
-    )
-    entry = dict(yaml.safe_load((folder / f"{config}.yml").read_text())["popgym"])
-    if isinstance(entry.get("policy_kwargs"), str):
-        entry["policy_kwargs"] = eval(entry["policy_kwargs"], {"dict": dict, "nn": nn})
-    return {key: value for key, value in entry.items() if key not in _ZOO_KEYS}
-
-
-def make_memory_model(name: str, env: Any, seed: int):
-    """A model of the memory benchmark's configuration (the shared POPGym entries), for ``--setting memory``."""
-    if name == "PPO":
-        return PPO("MlpPolicy", env, seed=seed, **memory_entry("ppo"))
-    if name == "RecurrentPPO":
-        return RecurrentPPO("MlpLstmPolicy", env, seed=seed, **memory_entry("ppo_lstm"))
-    if name == "GRU-PPO":
-        return GRUPPO("AISGRUPolicy", env, seed=seed, **memory_entry("gru_ppo"))
-    kwargs = memory_entry("ais_ppo")
-    changes = {
-        "AISPPO": {},
-        "AISPPO-two-passes": {},
-        "AISPPO-episode": {"sequence_length": "episode"},
-        "AISPPO-detached": {
-            "policy_kwargs": {**kwargs["policy_kwargs"], "detach_ais": True},
-            "ais_learning_rate": 1e-3,
-            "ais_standardize_rewards": False,
-        },
-        "AISPPO-latent": {"ais_next_state_target": "latent"},
-    }
-    if name not in changes:
-        raise ValueError(f"--setting memory has no {name!r} (one of {', '.join(MEMORY_ALGORITHMS)})")
-    model = AISPPO("AISGRUPolicy", env, seed=seed, **{**kwargs, **changes[name]})
-    if name == "AISPPO-two-passes":
-        model.taped_gru_gradients = False  # autograd backpropagates the GRU once per loss
-    return model
-
-
-def make_memory_env(env_id: str, seed: int) -> Any:
-    """The POPGym task as the shared entry makes it: 8 envs, its observation encoding."""
-    import popgym  # noqa: F401  (registers the ids)
-
-    from sb3_ais.common.wrappers import popgym_observation
-
-    return make_vec_env(env_id, n_envs=8, seed=seed, wrapper_class=popgym_observation)
-
-
-def make_model(name: str, env: Any, n_envs: int, seed: int):
-    if name in MEMORY_ONLY:
-        raise ValueError(f"{name} is a --setting memory row")
-    n_steps = max(COMMON["n_steps"] // n_envs, 64)
-    kwargs = {**COMMON, "n_steps": n_steps, "seed": seed}
-    if name == "PPO":
-        return PPO("MlpPolicy", env, **kwargs)
-    if name == "RecurrentPPO":
-        lstm = dict(lstm_hidden_size=256, shared_lstm=True, enable_critic_lstm=False)
-        return RecurrentPPO("MlpLstmPolicy", env, policy_kwargs=lstm, **kwargs)
-    if name == "RecurrentPPO-two-LSTMs":
-        return RecurrentPPO("MlpLstmPolicy", env, policy_kwargs=dict(lstm_hidden_size=256), **kwargs)
-    if name in ("GRU-PPO", "GRU-PPO-autograd", "AISPPO", "AISPPO-autograd"):
-        model = (GRUPPO if name.startswith("GRU") else AISPPO)("AISGRUPolicy", env, **kwargs)
-        # -autograd: autograd's backward pass through the GRU instead of the hand-written recurrence over a taped pass.
-        model.taped_gru_gradients = not name.endswith("-autograd")
-        return model
-    if name in ("AISPPO-stored", "AISPPO-exact"):
-        # The other sequence-start state strategies (AISPPO's default is "chained"): the cost of the refresh.
-        return AISPPO("AISGRUPolicy", env, sequence_start_states=name.split("-")[1], **kwargs)
-    if name == "AISPPO-undetached":
-        # PPO's gradients into the GRU as well (Humanoid-v5's entry, the setting for recall tasks): one shared pass.
-        return AISPPO("AISGRUPolicy", env, policy_kwargs=dict(detach_ais=False), **kwargs)
-    if name == "AISPPO-state-target":
-        # Humanoid-v5's entry: undetached, the next-state head on the simulator's state entries only.
-        indices = list(range(mujoco_state_size(env)))
-        return AISPPO("AISGRUPolicy", env, policy_kwargs=dict(detach_ais=False, next_state_indices=indices), **kwargs)
-    raise ValueError(f"unknown algorithm {name!r}")
-
-
-def mujoco_state_size(env: Any) -> int:
-    """
-    How many leading entries of a MuJoCo env's observation are its state (qpos without the excluded root position,
-    then qvel), checked on the observation after a reset.
-
-    :param env: a VecEnv of a gymnasium MuJoCo env
-    :return: the number of state entries
-    """
-    if not env.has_attr("data"):
-        raise ValueError("the env has no MuJoCo `data` attribute: not a gymnasium MuJoCo env")
-    observation = env.reset()[0]
-    data = env.get_attr("data")[0]
-    for excluded in (0, 1, 2):
-        state = [*data.qpos[excluded:], *data.qvel]
-        if len(state) <= len(observation) and all(abs(a - b) < 1e-9 for a, b in zip(observation, state)):
-            return len(state)
-    raise ValueError("the observation does not start with qpos (less up to 2 root coordinates) and qvel")
-
-
-CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.process_time}
-
-
-def _timed(owner: Any, attribute: str, phases: dict[str, float], key: str, clock: Callable[[], float]) -> None:
-    """Replace ``owner.attribute`` (a callable) by a wrapper that adds its run time to ``phases[key]``."""
-    function = getattr(owner, attribute)
-    phases.setdefault(key, 0.0)
-
-    def timed(*args, **kwargs):
-        start = clock()
-        result = function(*args, **kwargs)
-        phases[key] += clock() - start
-        return result
-
-    setattr(owner, attribute, timed)
-
-
-# Parts of the GRU methods' update, timed inside train(): rollout_encode is AISPPO's no-grad GRU pass over the whole
-# rollout at each epoch (z_t for PPO's minibatches, fresh sequence-start states); gru_forward the GRU passes with
-# gradient over the training sequences (GRU-PPO: feeding both losses).
-UPDATE_PARTS = ("rollout_encode_s", "gru_forward_s", "ais_loss_s", "ppo_loss_s", "backward_s", "ais_step_s", "ppo_step_s")
-
-
-def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_counter) -> dict[str, float]:
-    """
-    Train for ``updates`` cycles and return the seconds spent collecting, updating, and in all; for the GRU methods
-    also the parts of the update (``UPDATE_PARTS``).
-
-    :param clock: ``time.perf_counter`` (wall seconds) or ``time.process_time`` (this process's CPU seconds, which
-        other processes on the machine do not enter; with one torch thread and in-process envs, the same work)
-    """
-    phases = {"collect_s": 0.0, "train_s": 0.0}
-    _timed(model, "collect_rollouts", phases, "collect_s", clock)
-    _timed(model, "train", phases, "train_s", clock)
-    # The originals, taken before any is wrapped (restoring a wrapper would nest the next model's timers in this one's).
-    backward, grad = th.Tensor.backward, th.autograd.grad
-    weight_gradients = ais_ppo_module.gru_weight_gradients
-    if isinstance(model, AISPPO):
-        _timed(model, "_encode_sequences_for_losses", phases, "gru_forward_s", clock)
-        # encode_rollout runs the GRU through the same method: count its time once, as rollout_encode_s.
-        encode_rollout, phases["rollout_encode_s"] = model.encode_rollout, 0.0
-
-        def timed_encode_rollout():
-            start, inner = clock(), phases["gru_forward_s"]
-            result = encode_rollout()
-            phases["gru_forward_s"] = inner
-            phases["rollout_encode_s"] += clock() - start
-            return result
-
-        model.encode_rollout = timed_encode_rollout
-        _timed(model, "ais_losses", phases, "ais_loss_s", clock)
-        _timed(model, "ppo_losses", phases, "ppo_loss_s", clock)
-        _timed(model.policy.optimizer, "step", phases, "ppo_step_s", clock)
-        if model.policy.ais_optimizer is not None:
-            _timed(model.policy.ais_optimizer, "step", phases, "ais_step_s", clock)
-        _timed(th.Tensor, "backward", phases, "backward_s", clock)
-        _timed(th.autograd, "grad", phases, "backward_s", clock)  # the coupled path's gradients down to the GRU
-        _timed(ais_ppo_module, "gru_weight_gradients", phases, "backward_s", clock)  # and its one GRU recurrence
-    steps = updates * model.n_steps * model.n_envs
-    start = clock()
-    try:
-        model.learn(steps)
-    finally:
-        th.Tensor.backward = backward
-        th.autograd.grad = grad
-        ais_ppo_module.gru_weight_gradients = weight_gradients
-    phases["total_s"] = clock() - start
-    phases["steps_per_s"] = steps / phases["total_s"]
-    return phases
-
-
-def _status_mib(field: str) -> float:
-    """A memory field (``VmRSS``, ``VmHWM``) of this process from /proc/self/status, in MiB."""
-    for line in Path("/proc/self/status").read_text().splitlines():
-        if line.startswith(field + ":"):
-            return int(line.split()[1]) / 1024
-    raise RuntimeError(f"{field} not in /proc/self/status")
-
-
-def peak_rss_of_one_update(name: str, env_id: str, threads: int) -> tuple[float, float]:
-    """
-    Peak resident memory (MiB) of a process that builds the model and runs one rollout+update.
-
-    The high-water mark is reset after the imports (Linux ``clear_refs``), so the peak is that of model building,
-    rollout and update, not of importing the libraries.
-
-    :return: ``(peak RSS, peak RSS minus the RSS after the imports)``
-    """
-    th.set_num_threads(threads)
-    Path("/proc/self/clear_refs").write_text("5")  # resets VmHWM to the current RSS
-    baseline = _status_mib("VmRSS")
-    model = make_model(name, make_vec_env(env_id, n_envs=1), 1, seed=0)
-    model.learn(model.n_steps)
-    peak = _status_mib("VmHWM")
-    return peak, peak - baseline
+# What the tests and docs/performance.md name as throughput.py's (the models and timers live in the two modules).
+__all__ = [
+    "ALGORITHMS", "CLOCKS", "COMMON", "MEMORY_ALGORITHMS", "MEMORY_ONLY", "UPDATE_PARTS", "main", "make_memory_env",
+    "make_memory_model", "make_model", "mujoco_state_size", "time_phases",
+]  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -517,9 +517,9 @@ def test_concentration_reference_without_memory_repeats_its_first_mismatch():
 
 
 def test_the_report_reads_references_only_for_the_evaluation_they_assume():
-    memory = reporting_module("memory")
+    popgym = reporting_module("popgym")
     reference = _load_script("reference_policies")
-    assert (memory.REFERENCE_EVALUATIONS, memory.REFERENCE_EPISODES) == (reference.EVALUATIONS, reference.EVALUATION_EPISODES)
+    assert (popgym.REFERENCE_EVALUATIONS, popgym.REFERENCE_EPISODES) == (reference.EVALUATIONS, reference.EVALUATION_EPISODES)
 
 
 def test_reference_policies_reject_bad_arguments():

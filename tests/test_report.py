@@ -129,7 +129,7 @@ rule: No rule but the row's own.
 
 
 def test_study_section_shows_the_studys_rows_beside_its_references(tmp_path):
-    sections = _reporting("sections")
+    sections = _reporting("study_section")
     memory, probes = tmp_path / "memory", tmp_path / "probes"
     for seed in range(3):  # the memory study's third seed is not this study's
         fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.1)
@@ -173,7 +173,8 @@ report:
 
 
 def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_path):
-    sections = _reporting("sections")
+    readme = _reporting("readme")
+    sections = _reporting("study_section")
     results = tmp_path / "results"
     for seed in (10, 11, 12):
         fake_result(results, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
@@ -187,19 +188,19 @@ def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_pat
     assert "| A | 0.50 (12s) | 0.80 (12s) |" in text and "| B | 0.23 (11s, 1 seed) | 0.20 (12s) |" in text
     assert "| **normalised mean** | — (seeds missing) | 0.50 (24s) |" in text
     # The README's version: MMER only, a star where seeds are missing.
-    readme = sections.popgym_readme_table(_study(tmp_path, MEMORY_TEST.format(results=results)))
-    assert readme[2:] == ["| A | 0.50 | 0.80 |", "| B | 0.23* | 0.20 |", "| **normalised mean** | — | 0.50 |"]
-    # make report puts that table, and the study's job count, into the README's memory section; the rest stays.
-    old = "# Title\n\n## Results: memory tasks\n\nDone: 1 of its 2 jobs so far.\n\n| task | old |\n|---|---|\n\nAfter.\n"
-    new = sections.with_readme_memory_table(old, _study(tmp_path, MEMORY_TEST.format(results=results)))
-    assert new == old.replace("1 of its 2", "10 of its 12").replace("| task | old |\n|---|---|", "\n".join(readme))
-    with pytest.raises(ValueError, match="no table under"):
-        sections.with_readme_memory_table("# Title\n", _study(tmp_path, MEMORY_TEST.format(results=results)))
+    study = _study(tmp_path, MEMORY_TEST.format(results=results) + "  readme_table: {}\n", name="memory")
+    table = readme.popgym_readme_table(study)
+    assert table[2:] == ["| A | 0.50 | 0.80 |", "| B | 0.23* | 0.20 |", "| **normalised mean** | — | 0.50 |"]
+    # make report writes that table, and the study's job count, between the README's markers for them.
+    assert readme.readme_parts({"memory": study}) == {
+        "memory table": "\n".join(table),
+        "memory job count": "**Incomplete**: 10 of its 12 jobs so far.",
+    }
     assert "- vs The LSTM row: wins 1 (A-v0 0.800 vs 0.500), ties 0, losses 0" in text
 
 
 def test_study_section_counts_its_own_jobs_and_skips_another_budget(tmp_path):
-    sections = _reporting("sections")
+    sections = _reporting("study_section")
     probes = tmp_path / "probes"
     fake_result(probes, "popgym_undetached", 0, -0.4, env="popgym-A-v0")
     other = json.loads((probes / "popgym_undetached__popgym-A-v0__0.json").read_text()) | {"budget": 9000, "seed": 1}
@@ -231,7 +232,7 @@ rule: Ahead if both medians are above.
 
 
 def test_pair_reading_joins_the_other_studys_seeds_and_reads_only_the_full_set(tmp_path):
-    sections = _reporting("sections")
+    sections = _reporting("study_section")
     study_folder, extra = tmp_path / "study", tmp_path / "extra"
 
     def write(folder, seeds, ais=(30.0, 0.0), gru=(20.0, 41.0)):  # (final, best) of each row's fake runs
@@ -290,7 +291,8 @@ outcome: λ 0.7.
 
 
 def test_selection_scores_the_last_evaluations_and_chooses_by_its_rounds(tmp_path):
-    sections, aggregates = _reporting("sections"), _reporting("aggregates")
+    aggregates = _reporting("aggregates")
+    sections = _reporting("study_section")
     # Evaluation means of a fake run: best, final / 2, final + 0.5; with last=2 the score is the mean of the last two.
     for seed in range(2):
         fake_result(tmp_path, "ais_ppo", seed, 0.2, env="popgym-A-v0")
@@ -339,14 +341,6 @@ def test_labels_and_colours_come_from_the_declarations_in_their_order():
     assert records.MAIN_FOLDERS == [ROOT / "benchmarks/results/learning", ROOT / "benchmarks/results/learning_300k"]
 
 
-def test_readme_mujoco_table_is_the_fresh_studys_from_the_committed_results():
-    """The README's MuJoCo table is the fresh-seed study's, as report.py makes it from the job files, line for line."""
-    sections, records = _reporting("sections"), _reporting("records")
-    expected = sections.readme_return_table(records.STUDIES["mujoco_fresh"])
-    assert len(expected) == 2 + 6 + 2, expected  # header, rule, the six tasks, the aggregate's two rows
-    assert "\n".join(expected) in (ROOT / "README.md").read_text()
-
-
 MUJOCO_FRESH = """
 kind: study
 title: Fresh seeds
@@ -368,7 +362,9 @@ report:
 
 
 def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_every_seed(tmp_path):
-    sections, records_module = _reporting("sections"), _reporting("records")
+    records_module = _reporting("records")
+    readings = _reporting("readings")
+    readme = _reporting("readme")
     results = tmp_path / "results"
     for seed in (3, 4, 5):
         fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
@@ -376,11 +372,11 @@ def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_e
         fake_result(results, "ppo", seed, 100.0, env="B-v0")
     for seed in (3, 4):
         fake_result(results, "ais_ppo", seed, 300.0, env="B-v0")
-    readings = "  readings: {{ours: ais_ppo, against: [ppo], level_within: 0.1, why: The rule.}}\n"
-    declaration = MUJOCO_FRESH.format(results=results).replace("tasks: [A-v0]", "tasks: [A-v0, B-v0]") + readings.format()
+    rule = "  readings: {{ours: ais_ppo, against: [ppo], level_within: 0.1, why: The rule.}}\n"
+    declaration = MUJOCO_FRESH.format(results=results).replace("tasks: [A-v0]", "tasks: [A-v0, B-v0]") + rule.format()
     study = _study(tmp_path, declaration)
     runs, _, _ = records_module.study_records(study)
-    lines = sections.reading_lines(study, runs, ["A-v0", "B-v0"])
+    lines = readings.reading_lines(study, runs, ["A-v0", "B-v0"])
     assert lines == [
         "The rule.",
         "",
@@ -388,11 +384,11 @@ def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_e
     ]
     fake_result(results, "ais_ppo", 5, 90.0, env="B-v0")  # median 300.5 with every seed: ahead
     runs, _, _ = records_module.study_records(study)
-    assert sections.reading_lines(study, runs, ["A-v0", "B-v0"])[-1] == (
+    assert readings.reading_lines(study, runs, ["A-v0", "B-v0"])[-1] == (
         "- `ais_ppo` vs `ppo`: ahead on 1 (B-v0 300 vs 100); level on 1 (A-v0 110 vs 100)"
     )
     # The README's table carries the same readings in a last column, named after the rule.
-    assert sections.readme_return_table(study, runs) == [
+    assert readme.readme_return_table(study, runs) == [
         "| task | PPO | AISPPO | AISPPO's reading (level: ±10%) |",
         "|---|---|---|---|",
         "| A-v0 | 100 | 110 | level with PPO |",
@@ -401,7 +397,8 @@ def test_the_declared_reading_is_ahead_level_or_behind_by_a_band_and_waits_for_e
 
 
 def test_readme_mujoco_table_ends_with_the_declared_aggregate_over_the_complete_tasks(tmp_path):
-    sections, records_module = _reporting("sections"), _reporting("records")
+    records_module = _reporting("records")
+    readme = _reporting("readme")
     results = tmp_path / "results"
     for seed in (3, 4, 5):
         fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
@@ -410,72 +407,79 @@ def test_readme_mujoco_table_ends_with_the_declared_aggregate_over_the_complete_
     study = _study(tmp_path, declaration)
     runs, _, _ = records_module.study_records(study)
     # A-v0 is complete, B-v0 (PPO's only) is not: the IQM of PPO-normalised finals, AISPPO's 1.30, 1.40, 1.50.
-    assert sections.readme_return_table(study, runs)[-2:] == [
+    assert readme.readme_return_table(study, runs)[-2:] == [
         "| **IQM** (1 of 2 tasks) | 1.00 [1.00, 1.00] | 1.40 [1.30, 1.50] |",
         "| **P(AISPPO ends above)** | 1.00 |  |",
     ]
-    assert sections.readme_aggregate_rows(study, {}, {"ppo": "PPO", "ais_ppo": "AISPPO"}, 0) == []  # nothing complete
+    assert readme.readme_aggregate_rows(study, {}, {"ppo": "PPO", "ais_ppo": "AISPPO"}, 0) == []  # nothing complete
 
 
 def test_the_readme_reading_cell_groups_rows_by_reading_and_waits_for_complete_ones():
-    sections = _reporting("sections")
+    readme = _reporting("readme")
     names = {"ppo": "PPO", "gru_ppo": "GRU-PPO", "other": "Other"}
     readings = {
         "ppo": {"A-v0": ("ahead", 2.0, 1.0), "B-v0": ("not all seeds yet", 2.0, 1.0)},
         "gru_ppo": {"A-v0": ("level", 2.0, 1.9), "B-v0": ("cannot separate", 1.0, 1.0)},
         "other": {"A-v0": ("ahead", 2.0, 1.0)},
     }
-    assert sections.readme_reading_cell(readings, "A-v0", names) == "ahead of PPO, Other; level with GRU-PPO"
-    assert sections.readme_reading_cell(readings, "B-v0", names) == "not separable from GRU-PPO"
-    assert sections.readme_reading_cell({"ppo": {"B-v0": ("not all seeds yet", 2.0, 1.0)}}, "B-v0", names) == ("seeds missing")
-    assert sections.readme_reading_cell(readings, "C-v0", names) == "seeds missing"  # no row started there
+    assert readme.readme_reading_cell(readings, "A-v0", names) == "ahead of PPO, Other; level with GRU-PPO"
+    assert readme.readme_reading_cell(readings, "B-v0", names) == "not separable from GRU-PPO"
+    assert readme.readme_reading_cell({"ppo": {"B-v0": ("not all seeds yet", 2.0, 1.0)}}, "B-v0", names) == ("seeds missing")
+    assert readme.readme_reading_cell(readings, "C-v0", names) == "seeds missing"  # no row started there
 
 
 def test_readme_mujoco_table_marks_missing_seeds_jobs_and_tasks(tmp_path):
-    sections = _reporting("sections")
+    readme = _reporting("readme")
     results = tmp_path / "results"
     for seed in (3, 4, 5):
         fake_result(results, "ppo", seed, 100.0 * seed, env="A-v0")  # final returns 300.5, 400.5, 500.5
     fake_result(results, "ais_ppo", 3, 1000.0, env="A-v0")
-    study = _study(tmp_path, MUJOCO_FRESH.format(results=results))
+    study = _study(tmp_path, MUJOCO_FRESH.format(results=results), name="fresh")
     # The declared short name where there is one, else the row's label; "*": seeds missing; "—": not the row's task.
-    assert sections.readme_return_table(study) == [
+    assert readme.readme_return_table(study) == [
         "| task | PPO | AISPPO |",
         "|---|---|---|",
         "| A-v0 | 400 | 1000* |",
         "| B-v0 | not run | — |",
     ]
-    old = "# T\n\n## Results: MuJoCo (300k)\n\nDone: 0 of its 9 jobs.\n\n| task | old |\n|---|---|\n\n- After.\n"
-    new = sections.with_readme_mujoco_table(old, study)
-    table = "\n".join(sections.readme_return_table(study))
-    assert new == old.replace("0 of its 9", "4 of its 9").replace("| task | old |\n|---|---|", table)
-    wrapped = old.replace("0 of its 9", "0 of its\n9")  # the README wraps its lines at 120 characters
-    assert sections.with_readme_mujoco_table(wrapped, study) == new.replace("4 of its 9", "4 of its\n9")
-    # A status word before the count says whether every job has finished, in either direction.
-    flagged = old.replace("Done: 0 of its 9 jobs.", "Complete: 9 of its\n9 jobs.")
-    assert "**Incomplete**: 4 of its\n9 jobs so far." in sections.with_readme_mujoco_table(flagged, study)
-    with pytest.raises(ValueError, match="no table under"):
-        sections.with_readme_mujoco_table("# T\n\n## Results: memory tasks\n\n| task |\n", study)
+    # The README's table and count of the study, between their markers; the text around them stays.
+    text = (
+        "# T\n\nDone: <!-- begin: fresh job count -->0 of 9.<!-- end: fresh job count --> Then.\n\n"
+        "<!-- begin: fresh table -->\n| task | old |\n|---|---|\n<!-- end: fresh table -->\n\n- After.\n"
+    )
+    table = "\n".join(readme.readme_return_table(study))
+    assert readme.write_readme(text, {study.name: study}) == (
+        "# T\n\nDone: <!-- begin: fresh job count -->**Incomplete**: 4 of its 9 jobs so far.<!-- end: fresh job count -->"
+        f" Then.\n\n<!-- begin: fresh table -->\n{table}\n<!-- end: fresh table -->\n\n- After.\n"
+    )
+    with pytest.raises(ValueError, match="'<!-- begin: fresh table -->' is missing"):
+        readme.write_readme("# T\n\n| task | old |\n", {study.name: study})
 
 
 def test_job_count_says_complete_only_when_every_job_has_finished():
-    sections = _reporting("sections")
-    text = "A. **Incomplete**: 3 of its 9 jobs so far. B: 3 of its\n9 jobs so far."
-    done = sections.COUNT.sub(lambda match: sections.job_count(match, 9, 9), text)
-    assert done == "A. Complete: 9 of its 9 jobs. B: 9 of its\n9 jobs so far."  # no status word: the count only
-    assert sections.COUNT.sub(lambda match: sections.job_count(match, 3, 9), done) == text
+    readme = _reporting("readme")
+    assert readme.job_count(9, 9) == "Complete: 9 of its 9 jobs."
+    assert readme.job_count(3, 9) == "**Incomplete**: 3 of its 9 jobs so far."
 
 
-def test_readme_memory_table_is_the_test_studys_from_the_committed_results():
-    """The README's memory table is the memory test study's, as report.py makes it from the job files, line for line."""
-    sections, records = _reporting("sections"), _reporting("records")
-    expected = sections.popgym_readme_table(records.STUDIES["memory_test"])
-    assert len(expected) == 2 + 6 + 1, expected  # header, rule, the six test tasks, the normalised mean
-    assert "\n".join(expected) in (ROOT / "README.md").read_text()
+def test_the_readmes_generated_parts_are_those_of_the_committed_results():
+    """The README's tables, counts and bullets between markers are what make report writes from the job files."""
+    records, readme = _reporting("records"), _reporting("readme")
+    text = (ROOT / "README.md").read_text()
+    parts = readme.readme_parts(records.STUDIES)
+    assert set(parts) == {
+        "mujoco_fresh table", "mujoco_fresh job count", "memory_test table", "memory_test job count",
+        "mujoco_recurrent_fresh readings",
+    }  # fmt: skip
+    assert len(parts["memory_test table"].split("\n")) == 2 + 6 + 1  # header, rule, the six test tasks, the mean
+    assert len(parts["mujoco_fresh table"].split("\n")) == 2 + 6 + 2  # header, rule, six tasks, the aggregate's rows
+    assert readme.write_readme(text, records.STUDIES) == text
 
 
 def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(tmp_path):
     memory = _reporting("memory")
+    popgym = _reporting("popgym")
+    records = _reporting("records")
     for seed in range(3):
         fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
         fake_result(tmp_path, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
@@ -490,12 +494,12 @@ def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(
     assert "| B |" in lines[3] and "0.90 (1s, 1 seed)" in lines[3]  # the task row still shows the partial column
     assert cell["PPO (MLP)"] == "— (seeds missing)"  # a column not run at all has no mean either
     # With the MMER of random actions: a last column, and its mean over the tasks where every task has one.
-    records = memory.read_by_algo_and_env(tmp_path)
+    records = records.read_by_algo_and_env(tmp_path)
     labels = {"ais_ppo": "AISPPO"}
-    lines, _ = memory.popgym_summary_lines(records, labels, random_mmers={"popgym-A-v0": -0.4, "popgym-B-v0": 0.2})
+    lines, _ = popgym.popgym_summary_lines(records, labels, random_mmers={"popgym-A-v0": -0.4, "popgym-B-v0": 0.2})
     assert lines[0].endswith("| AISPPO | random actions |") and lines[2].endswith("| 0.80 (2s) | -0.40 |")
     assert lines[-1] == "| **normalised mean** | 0.50 (4s) | -0.10 |"
-    lines, _ = memory.popgym_summary_lines(records, labels, random_mmers={"popgym-A-v0": -0.4})
+    lines, _ = popgym.popgym_summary_lines(records, labels, random_mmers={"popgym-A-v0": -0.4})
     assert lines[3].endswith("| — |") and lines[-1].endswith("| — |")  # B has none: no mean
 
 
@@ -620,25 +624,25 @@ def test_command_list_names_a_job_shown_under_two_names_once(tmp_path):
 
 
 def test_memory_section_shows_the_reference_policies_in_its_table_and_figure(tmp_path):
-    report = _reporting("memory")
-    memory = tmp_path / "memory"
-    memory.mkdir()
+    memory = _reporting("memory")
+    folder = tmp_path / "memory"
+    folder.mkdir()
     for seed in range(3):
-        fake_result(memory, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
+        fake_result(folder, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
     reference_file = tmp_path / "reference.json"
     reference_file.write_text(json.dumps({
         "command": "python benchmarks/reference_policies.py --episodes 4",
         "returns": {"popgym-A-v0": {"uniform random": {"mean": -0.456, "standard_error": 0.012, "episodes": 4}}},
     }))  # fmt: skip
     figure = tmp_path / "memory.png"
-    text = "\n".join(report.memory_section(memory, tmp_path / "none", figure, reference_file))
+    text = "\n".join(memory.memory_section(folder, tmp_path / "none", figure, reference_file))
     assert "| popgym-A-v0 | uniform random | -0.46 ± 0.01 | — | 4 |" in text  # no MMER with 4 episodes
     assert "`python benchmarks/reference_policies.py --episodes 4`" in text and figure.exists()
-    assert "uniform random" not in "\n".join(report.memory_section(memory, tmp_path / "none", figure, tmp_path / "no.json"))
+    assert "uniform random" not in "\n".join(memory.memory_section(folder, tmp_path / "none", figure, tmp_path / "no.json"))
 
 
 def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(tmp_path):
-    report = _reporting("memory")
+    memory = _reporting("memory")
     study, rerun = tmp_path / "study", tmp_path / "rerun"
     study.mkdir()
     rerun.mkdir()
@@ -655,7 +659,7 @@ def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(t
             elif algo == "ais_ppo":
                 record["machine"] = {"cpu": "CPU B"}  # the other job ran on another CPU kind: the table says so
             path.write_text(json.dumps(record))
-    lines = report.rerun_section(rerun, study)
+    lines = memory.rerun_section(rerun, study)
     assert len(lines) == 4, lines  # header, separator, the two rows with a first run, slowest rerun first
     assert lines[2] == "| popgym-A-v0 | RecurrentPPO (LSTM) | 0 | yes | 40 (study) | 20 (rerun, 2026-12-17) | 2.00 | 1.00 |"
     assert lines[3].startswith(
@@ -663,11 +667,11 @@ def test_rerun_section_says_whether_returns_repeat_and_compares_one_days_times(t
         "2026-12-17)"
     )
     assert lines[3].endswith("| 2.40 | 0.25 |")
-    assert report.rerun_section(tmp_path / "nothing", study) == []
+    assert memory.rerun_section(tmp_path / "nothing", study) == []
 
 
 def test_training_returns_sit_beside_the_evaluations_and_older_jobs_are_left_out():
-    sections = _reporting("sections")
+    popgym = _reporting("popgym")
     evaluation = [[-1.0, -1.0], [-0.8, -0.6], [-0.7, -0.5]]  # interval means -1.0, -0.7, -0.6
     records = {
         "ais_ppo": {"popgym-A-v0": [
@@ -676,29 +680,30 @@ def test_training_returns_sit_beside_the_evaluations_and_older_jobs_are_left_out
         ]},
         "ppo": {"popgym-A-v0": [{"returns": evaluation}]},  # run before learning.py recorded training episodes
     }  # fmt: skip
-    lines = sections.training_return_lines(records, ["popgym-A-v0"], last=2)
+    lines = popgym.training_return_lines(records, ["popgym-A-v0"], last=2)
     # Late: seed 0 mean(-0.3, 0.1) = -0.1, seed 1 mean(-0.1, 0.3) = 0.1, median 0.0; best 0.1 and 0.3, median 0.2.
     assert "| `ais_ppo` | popgym-A-v0 | 2 | 0.00 | 0.20 | -0.65 | -0.60 |" in lines
     assert not any("`ppo`" in line for line in lines)
-    assert sections.training_return_lines({"ppo": records["ppo"]}, ["popgym-A-v0"]) == []
+    assert popgym.training_return_lines({"ppo": records["ppo"]}, ["popgym-A-v0"]) == []
 
 
 def test_a_task_no_row_has_learnt_is_named_beside_the_ties():
-    memory = _reporting("memory")
+    popgym = _reporting("popgym")
     random_mmers = {"popgym-A-v0": -0.44, "popgym-B-v0": -0.44}  # uniform random's best of 50 noisy means
     medians = {
         "popgym-A-v0": {"ais_ppo": -0.44, "ppo": -0.40},  # both within 0.05 of random's MMER: not learnt by either
         "popgym-B-v0": {"ais_ppo": -0.44, "ppo": -0.35},  # one row 0.09 above it: learnt
         "popgym-C-v0": {"ais_ppo": -0.9, "ppo": -0.9},  # no reference: not judged
     }
-    line = memory.unlearnt_task_line(medians, random_mmers)
+    line = popgym.unlearnt_task_line(medians, random_mmers)
     assert line.startswith("No row with every seed has a median MMER more than 0.05 above the MMER of uniform random")
     assert "A-v0 (best row -0.40, uniform random -0.44)" in line and "B-v0" not in line and "C-v0" not in line
-    assert memory.unlearnt_task_line({"popgym-A-v0": {"ais_ppo": -0.44}}, random_mmers) is None  # one row: nothing to tie
+    assert popgym.unlearnt_task_line({"popgym-A-v0": {"ais_ppo": -0.44}}, random_mmers) is None  # one row: nothing to tie
 
 
 def test_stand_still_reading_says_when_a_task_cannot_separate_its_rows():
-    aggregates, sections = _reporting("aggregates"), _reporting("sections")
+    aggregates = _reporting("aggregates")
+    readings = _reporting("readings")
 
     def run(first_returns: float, late_returns: float, late_lengths: int) -> dict:
         # Four evaluations of two episodes; the last two are the half that is read.
@@ -710,23 +715,24 @@ def test_stand_still_reading_says_when_a_task_cannot_separate_its_rows():
     assert not aggregates.stands_still(fell, 1000, 950, 1050)  # return in the band but episodes cut short
     assert not aggregates.stands_still(moved, 1000, 950, 1050)  # full episodes, return above the band
     settings = {"episode_length": 1000, "returns": [950, 1050], "why": "standing"}
-    tie = sections.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still, still]}, "b": {"Hop-v0": [still]}})
+    tie = readings.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still, still]}, "b": {"Hop-v0": [still]}})
     assert "`a` 2 of 2, `b` 1 of 1" in tie and "cannot separate the rows" in tie
-    apart = sections.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still, moved]}, "b": {"Hop-v0": [still]}})
+    apart = readings.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still, moved]}, "b": {"Hop-v0": [still]}})
     assert "`a` 1 of 2" in apart and "cannot separate" not in apart
     # Two rows still on every run, a third moved: those two cannot be separated, the third is compared as usual.
-    pair = sections.stand_still_line(
+    pair = readings.stand_still_line(
         "Hop-v0", settings, {"a": {"Hop-v0": [still]}, "b": {"Hop-v0": [still]}, "c": {"Hop-v0": [moved]}}
     )
     assert (
         "Every run of `a`, `b` stood still: this task cannot separate those rows" in pair and "the others are compared" in pair
     )
-    alone = sections.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still]}, "b": {}})
+    alone = readings.stand_still_line("Hop-v0", settings, {"a": {"Hop-v0": [still]}, "b": {}})
     assert "nothing to separate yet" in alone
 
 
 def test_a_rerun_study_shows_each_job_beside_its_twin_with_its_own_labels():
-    sections, records = _reporting("sections"), _reporting("records")
+    records = _reporting("records")
+    sections = _reporting("study_section")
     lines = sections.study_section(records.STUDIES["memory_time_500k"])
     # RecurrentPPO's code path did not change between the two commits: on the same CPU kind the committed twin has the
     # same returns; its CountRecallMedium twin ran on another CPU kind, and the table says so.
@@ -736,15 +742,15 @@ def test_a_rerun_study_shows_each_job_beside_its_twin_with_its_own_labels():
 
 
 def test_medians_compare_with_popgyms_tie_and_a_relative_one_elsewhere():
-    memory = _reporting("memory")
+    popgym = _reporting("popgym")
     # POPGym: a tie within 0.05 either way; NoVel returns: within 5% of the other row's median.
-    assert [memory.compare_medians("popgym-A-v0", ours, 0.5) for ours in (0.56, 0.54, 0.46, 0.44)] == [
+    assert [popgym.compare_medians("popgym-A-v0", ours, 0.5) for ours in (0.56, 0.54, 0.46, 0.44)] == [
         "wins",
         "ties",
         "ties",
         "losses",
     ]
-    assert [memory.compare_medians("CartPoleNoVel-v1", ours, -400.0) for ours in (-370.0, -390.0, -430.0)] == [
+    assert [popgym.compare_medians("CartPoleNoVel-v1", ours, -400.0) for ours in (-370.0, -390.0, -430.0)] == [
         "wins",
         "ties",
         "losses",
@@ -752,7 +758,7 @@ def test_medians_compare_with_popgyms_tie_and_a_relative_one_elsewhere():
 
 
 def test_done_when_reads_the_mean_and_the_ahead_or_tied_count():
-    memory = _reporting("memory")
+    popgym = _reporting("popgym")
     tasks = ["popgym-A-v0", "popgym-B-v0", "popgym-C-v0"]
     # Ours against two rows: ahead of one on the mean and level or ahead on 2 of 3 (B within the 0.05 tie), behind the
     # other's mean; a third row short of seeds on C has no median there.
@@ -761,20 +767,21 @@ def test_done_when_reads_the_mean_and_the_ahead_or_tied_count():
         "popgym-B-v0": {"ours": 0.1, "level": 0.14, "strong": 0.5, "short": 0.1},
         "popgym-C-v0": {"ours": -0.5, "level": -0.2, "strong": -0.4},
     }
-    lines = memory.done_when_lines(medians, tasks, "ours", ["level"], at_least=2, labels={"level": "L"})
+    lines = popgym.done_when_lines(medians, tasks, "ours", ["level"], at_least=2, labels={"level": "L"})
     assert lines[0] == (
         "- vs L: normalised mean 0.033 vs 0.047; ahead or tied on 2 of the 3 tasks compared so far (needs 2 of 3): **not met**"
     )
     assert lines[-1] == "- the table's part of the done-when: **not met**"
     medians["popgym-C-v0"]["ours"] = -0.1  # now ahead on C as well, and on the mean
-    assert memory.done_when_lines(medians, tasks, "ours", ["level"], 3)[-1].endswith("**met**")
-    assert "**not met**" in memory.done_when_lines(medians, tasks, "ours", ["level"], 4)[0]  # 3 of 3 < 4
-    lines = memory.done_when_lines(medians, tasks, "ours", ["level", "short"], 2)
+    assert popgym.done_when_lines(medians, tasks, "ours", ["level"], 3)[-1].endswith("**met**")
+    assert "**not met**" in popgym.done_when_lines(medians, tasks, "ours", ["level"], 4)[0]  # 3 of 3 < 4
+    lines = popgym.done_when_lines(medians, tasks, "ours", ["level", "short"], 2)
     assert "normalised mean not yet computable" in lines[1] and "**open**" in lines[1] and "open:" in lines[-1]
 
 
 def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_bullet(tmp_path):
-    sections, records_module = _reporting("sections"), _reporting("records")
+    records_module = _reporting("records")
+    readme = _reporting("readme")
     results = tmp_path / "results"
     for seed in (3, 4, 5):
         fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
@@ -787,15 +794,11 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
     runs, finished, declared = records_module.study_records(study)
     words = "ahead on A-v0 (130 vs 100), seeds missing on B-v0."
     bullet = [f"- PPO, seeds 3-5, 7 of its 12 jobs: Ours vs PPO with a long label: {words}"]  # Ours vs each row
-    assert sections.readme_readings_line(study, runs, finished, declared) == bullet
-    # The bullet and its indented continuation lines are replaced; the bullets around it stay.
-    readme = "# T\n\n- First.\n- PPO, seeds 3-5, old text\n  more old text.\n- Last.\n"
-    assert sections.with_readme_line(readme, study) == "# T\n\n- First.\n" + "\n".join(bullet) + "\n- Last.\n"
-    with pytest.raises(ValueError, match="no bullet beginning '- PPO, seeds 3-5'"):
-        sections.with_readme_line("# T\n\n- Other.\n", study)
-    # A lead that the last report wrapped onto a second line is still found (and only the bullet it begins).
-    wrapped = "# T\n\n- PPO, seeds\n  3-5, old text.\n- PPO, seeds 0-2, other.\n"
-    assert sections.with_readme_line(wrapped, study) == "# T\n\n" + "\n".join(bullet) + "\n- PPO, seeds 0-2, other.\n"
+    assert readme.readme_readings_line(study, runs, finished, declared) == bullet
+    # Between its markers, indented so that the list stays one list: the bullet, the bullets around it unchanged.
+    without_table = _study(tmp_path, declaration.replace("  readme_table: {labels: {ppo: PPO}}\n", ""), name="line")
+    text = "- First.\n  <!-- begin: line readings -->\n- PPO, old text\n  more.\n  <!-- end: line readings -->\n- Last.\n"
+    assert readme.write_readme(text, {"line": without_table}) == text.replace("- PPO, old text\n  more.", "\n".join(bullet))
     # B-v0 declared a stand-still band, every run of both rows in it for the full episode: not separable there.
     for seed in (3, 4, 5):
         for algo in ("ppo", "ais_ppo"):
@@ -804,11 +807,11 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
             path.write_text(json.dumps({**json.loads(path.read_text()), "episode_lengths": [[1000, 1000]] * 3}))
     bad = _study(tmp_path, declaration.replace("labels: {ais_ppo: Ours}", "against: [gru_ppo], labels: {ais_ppo: Ours}"))
     with pytest.raises(ValueError, match="names rows its readings do not read against"):
-        sections.readme_readings_line(bad, runs, finished, declared)
+        readme.readme_readings_line(bad, runs, finished, declared)
     still = "  stand_still: {B-v0: {episode_length: 1000, returns: [400, 1100], why: standing}}\n"
     study = _study(tmp_path, declaration + still)
     runs, finished, declared = records_module.study_records(study)
-    assert sections.readme_readings_line(study, runs, finished, declared) == [
+    assert readme.readme_readings_line(study, runs, finished, declared) == [
         "- PPO, seeds 3-5, 12 of its 12 jobs: Ours vs PPO with a long label: ahead on A-v0 (130 vs 100), "
         "not separable on B-v0",
         "  (900 vs 900).",
@@ -816,12 +819,13 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
 
 
 def test_the_readmes_recurrentppo_bullet_is_the_fresh_seeds_reading_from_the_committed_results():
-    sections, records = _reporting("sections"), _reporting("records")
+    records = _reporting("records")
+    readme = _reporting("readme")
     study = records.STUDIES["mujoco_recurrent_fresh"]
     runs, finished, declared = records.study_records(study)
-    bullet = "\n".join(sections.readme_readings_line(study, runs, finished, declared))
-    readme = (ROOT / "README.md").read_text()
-    assert bullet in readme
+    bullet = "\n".join(readme.readme_readings_line(study, runs, finished, declared))
+    text = (ROOT / "README.md").read_text()
+    assert bullet in text
     # Seeds 0-2 chose AISPPO's entries: their RecurrentPPO reading stays out of the README.
     assert "readme_line" not in records.STUDIES["mujoco_recurrent_300k"].report
-    assert "mujoco_recurrent_300k.yml" not in readme
+    assert "mujoco_recurrent_300k.yml" not in text

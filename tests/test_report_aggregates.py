@@ -94,36 +94,36 @@ def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly
 
 
 def test_aggregate_reading_normalises_by_the_reference_and_compares_on_common_seeds():
-    sections = importlib.import_module("reporting.sections")
+    readings = importlib.import_module("reporting.readings")
     records = {
         "ours": {"A": [_run(4.0, seed=0), _run(6.0, seed=1)], "B": [_run(30.0, seed=0), _run(30.0, seed=1)]},
         "base": {"A": [_run(2.0, seed=0), _run(2.0, seed=1)], "B": [_run(10.0, seed=0), _run(10.0, seed=1)]},
         "late": {"A": [_run(1.0, seed=0)]},  # one seed only: task A cannot compare it, B has none
     }
-    lines = sections.aggregate_lines({"ours": "ours", "against": ["base"], "normalise_by": "base"}, records, ["A", "B"])
+    lines = readings.aggregate_lines({"ours": "ours", "against": ["base"], "normalise_by": "base"}, records, ["A", "B"])
     # Normalised: ours 2, 3 (A) and 3, 3 (B): IQM of [2, 3, 3, 3] = 3; base 1 everywhere; ours ahead on every pair.
     assert "| `ours` | 3.00 (" in "\n".join(lines) and "| `base` | 1.00 (1.00 to 1.00) | 1.00 |" in lines
     assert "Aggregate over 2 task(s) (A, B)" in lines[0]
-    lines = sections.aggregate_lines({"ours": "ours", "against": ["late"], "normalise_by": "base"}, records, ["A", "B"])
+    lines = readings.aggregate_lines({"ours": "ours", "against": ["late"], "normalise_by": "base"}, records, ["A", "B"])
     assert lines[0].startswith("Aggregate: no task yet")
 
 
 def test_aggregate_interval_does_not_depend_on_the_order_of_the_tasks():
     # The README passes the declared order, RESULTS.md the sorted one: both must print the same interval.
-    sections = importlib.import_module("reporting.sections")
+    aggregates = importlib.import_module("reporting.aggregates")
     rng = np.random.default_rng(1)
     records = {
         row: {env: [_run(float(rng.uniform(1, 9)), seed=seed) for seed in range(3)] for env in ("A", "B", "C")}
         for row in ("ours", "base")
     }
     settings = {"ours": "ours", "against": ["base"], "normalise_by": "base"}
-    forward = sections.aggregate_scores(settings, records, ["A", "B", "C"])
-    assert sections.aggregate_scores(settings, records, ["C", "A", "B"]) == forward
+    forward = aggregates.aggregate_scores(settings, records, ["A", "B", "C"])
+    assert aggregates.aggregate_scores(settings, records, ["C", "A", "B"]) == forward
     assert forward[0] == ["A", "B", "C"]
 
 
 def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_median_at_or_below_zero():
-    sections = importlib.import_module("reporting.sections")
+    readings = importlib.import_module("reporting.readings")
     records = {
         "ours": {
             "A": [_run(4.0, seed=3), _run(6.0, seed=4)],
@@ -138,16 +138,16 @@ def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_medi
     }
     settings = {"ours": "ours", "against": ["base"], "normalise_by": "base"}
     # B has seed 3 only (declared: 3 and 4): an interval over one run per row would be no interval at all.
-    lines = sections.aggregate_lines(settings, records, ["A", "B", "C"], seeds=(3, 4))
+    lines = readings.aggregate_lines(settings, records, ["A", "B", "C"], seeds=(3, 4))
     assert lines[0].startswith("Aggregate over 1 task(s) (A) (left out: C, where `base`'s median is not above 0)")
     assert "| `ours` | 2.50 (" in "\n".join(lines)  # 4 / 2 and 6 / 2
-    assert sections.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
+    assert readings.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
 
 
 def test_stratified_bootstrap_keeps_every_task_in_every_resample():
-    sections = importlib.import_module("reporting.sections")
+    aggregates = importlib.import_module("reporting.aggregates")
     # Task scores far apart: a resample without one of the tasks would move the IQM outside [10, 20].
-    value, low, high = sections.stratified_iqm_ci([np.array([10.0, 10.0]), np.array([20.0, 20.0])], reps=200)
+    value, low, high = aggregates.stratified_iqm_ci([np.array([10.0, 10.0]), np.array([20.0, 20.0])], reps=200)
     assert value == 15.0 and low == 15.0 and high == 15.0
 
 

@@ -12,6 +12,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.stats import trim_mean
 
+Records = dict[str, dict[str, list[dict]]]  # row -> env -> finished runs
 # How many of a run's last evaluations ``late_return`` averages (less noisy than the final one for choosing).
 LAST = 5
 
@@ -170,3 +171,74 @@ def choose_configuration(scores: dict[str, float], shipped: str = "ais_ppo", mar
     if best != shipped and gain > margin:
         return best, f"`{best}` beats the entry as it was by {gain:.3f} (> {margin})"
     return shipped, f"no change beats the entry as it was by more than {margin} (best: `{best}`, {gain:+.3f})"
+
+
+def runs_on(records: Records, row: str, env: str, seeds: tuple[int, ...] | None) -> list[dict]:
+    # A row's runs on a task, only those of the declared seeds where there are declared seeds.
+    return [r for r in records[row][env] if seeds is None or r["seed"] in seeds]
+
+
+def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """
+    IQM of all runs of all tasks and a 95% bootstrap interval that resamples runs within each task (rliable's
+    stratified bootstrap), so that every resample keeps every task.
+
+    :param scores: one array of per-run scores per task
+    :param reps: bootstrap resamples
+    :param seed: seed of the resampling
+    :return: ``(iqm, low, high)``
+    """
+    rng = np.random.default_rng(seed)
+    resampled = np.concatenate([task[rng.integers(0, len(task), (reps, len(task)))] for task in scores], axis=1)
+    low, high = np.percentile(trim_mean(resampled, 0.25, axis=1), [2.5, 97.5])
+    return iqm(np.concatenate(scores)), float(low), float(high)
+
+
+def aggregate_scores(
+    settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None
+) -> tuple[list[str], list[str], dict[str, tuple[float, float, float, float | None]]]:
+    """
+    The ``aggregate`` reading's numbers: per row the IQM of final returns normalised by the reference row's median on
+    each task, its 95% stratified-bootstrap interval, and the probability that a run of ``ours`` ends above one of the
+    row on the same task (ties half), averaged over the tasks.
+
+    :param settings: the declaration's ``aggregate`` (``ours``, ``against``, ``normalise_by``)
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds: a task enters once every row and the reference have all of them (and
+        only those runs count; an interval over fewer runs than declared would claim what one seed cannot say).
+        None: once they have the same seeds
+    :return: the tasks aggregated, the complete tasks left out because the reference's median is not above 0, and
+        row -> (IQM, interval's low, interval's high, probability of improvement; None for ``ours``), ``ours`` first
+        (empty while no task is complete)
+    """
+    ours, against, reference = settings["ours"], list(settings["against"]), settings["normalise_by"]
+    rows = [ours, *[row for row in against if row != ours]]
+    tasks, non_positive = [], []
+    # Sorted: the stratified bootstrap's draws then do not depend on the caller's task order (README and RESULTS.md).
+    for env in sorted(envs):
+        have = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, reference}]
+        if seeds is not None and not all(set(seeds) <= row_seeds for row_seeds in have):
+            continue
+        if seeds is None and not (all(have) and all(row_seeds == have[0] for row_seeds in have)):
+            continue
+        # Normalising divides by the reference's median: a ratio to a median at or below 0 means nothing.
+        if np.median([final_return(r) for r in runs_on(records, reference, env, seeds)]) <= 0:
+            non_positive.append(env)
+        else:
+            tasks.append(env)
+    scale = {env: float(np.median([final_return(r) for r in runs_on(records, reference, env, seeds)])) for env in tasks}
+
+    def scores(row: str) -> list[np.ndarray]:
+        return [np.array([final_return(r) for r in runs_on(records, row, env, seeds)]) / scale[env] for env in tasks]
+
+    by_row: dict[str, tuple[float, float, float, float | None]] = {}
+    ours_scores = scores(ours) if tasks else []
+    for row in rows if tasks else []:
+        improvement = (
+            None
+            if row == ours
+            else float(np.mean([probability_of_improvement(a, b) for a, b in zip(ours_scores, scores(row))]))
+        )
+        by_row[row] = (*stratified_iqm_ci(scores(row)), improvement)
+    return tasks, non_positive, by_row

@@ -8,13 +8,14 @@ import argparse
 from collections import Counter
 from pathlib import Path
 
-from . import memory
 from .aggregates import LAST, late_return
 from .figures import block_name, panels, plot_env, save, save_single
 from .main_table import MAIN_ALGOS, MUJOCO_BUDGET, declared_aliases, load, mujoco_win_loss
-from .records import HERE, MAIN_FOLDERS, STUDIES, Study, has_jobs
-from .sections import paragraph, study_section, with_readme_line, with_readme_memory_table, with_readme_mujoco_table
-from .tables import command_lines, final_table, final_table_header
+from .memory import memory_block, memory_study, novel_folder, rerun_block
+from .readme import write_readme
+from .records import HERE, MAIN_FOLDERS, STUDIES, Study
+from .study_section import check_report_keys, study_section
+from .tables import command_lines, final_table, final_table_header, paragraph
 
 # The order of the studies' sections in RESULTS.md (after the main table); a study not named here follows these.
 ORDER = (
@@ -42,50 +43,6 @@ def ordered_studies() -> list[Study]:
     return sorted(studies, key=lambda study: (ORDER.index(study.name) if study.name in ORDER else len(ORDER), study.name))
 
 
-def memory_block(study: Study, folder: Path, novel_folder: Path, figures: Path) -> list[str]:
-    """The memory study's section: the README's POPGym summary table, then ``memory.memory_section``."""
-    if not has_jobs(folder):
-        return []
-    labels = {row.name: row.label for row in study.rows}
-    return [
-        f"## {study.title}",
-        "",
-        *paragraph(study.description),
-        "",
-        "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job; last row: POPGym's"
-        " normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
-        "",
-        *memory.popgym_summary_table(folder, labels),
-        "",
-        *memory.memory_section(folder, novel_folder, figures / "memory_overview.png", labels=labels),
-    ]
-
-
-def rerun_block(study: Study) -> list[str]:
-    """A rerun's section: each job beside the same job of the study named by ``report: {rerun_of: ...}``."""
-    if not has_jobs(study.results):
-        return []
-    first = STUDIES[study.report["rerun_of"]].results
-    labels = {row.name: row.label for row in study.rows}
-    rerun = memory.rerun_section(study.results, first, labels)
-    return [f"## {study.title}", "", *paragraph(study.description), "", *rerun, ""]
-
-
-def _memory_study() -> Study | None:
-    # RESULTS.md has one memory section: two studies asking for it would leave one unreported without a word.
-    memory_studies = [study for study in STUDIES.values() if study.report.get("section") == "memory"]
-    if len(memory_studies) > 1:
-        raise ValueError(f"studies {[s.name for s in memory_studies]} all declare section: memory; one may")
-    return memory_studies[0] if memory_studies else None
-
-
-def _novel_folder() -> Path:
-    """Where the memory study's NoVel jobs are (its CartPoleNoVel-v1 task's folder; else the first main folder)."""
-    study = _memory_study()
-    tasks = [task for task in study.tasks if task.env in memory.NOVEL_ENVS] if study else []
-    return study.folder(study.rows[0], tasks[0]) if tasks else MAIN_FOLDERS[0]
-
-
 def _shown(folder: Path) -> str:
     """A folder as RESULTS.md names it: relative to the repository root where it is inside it."""
     folder = Path(folder).resolve()
@@ -93,15 +50,13 @@ def _shown(folder: Path) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    memory_study = _memory_study()
+    memory = memory_study()
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", type=Path, nargs="+", default=MAIN_FOLDERS, help="folders of the main table")
     parser.add_argument("--figures", type=Path, default=HERE / "figures")
     parser.add_argument("--output", type=Path, default=HERE / "RESULTS.md")
-    parser.add_argument(
-        "--memory", type=Path, default=memory_study.results if memory_study else None, help="job files of the POPGym runs"
-    )
-    parser.add_argument("--novel", type=Path, default=_novel_folder(), help="job files of the memory study's NoVel tasks")
+    parser.add_argument("--memory", type=Path, default=memory.results if memory else None, help="job files of the POPGym runs")
+    parser.add_argument("--novel", type=Path, default=novel_folder(), help="job files of the memory study's NoVel tasks")
     parser.add_argument(
         "--readme", type=Path, default=None, help="also update this README's memory and MuJoCo tables (make report)"
     )
@@ -111,6 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main() -> None:
     parser = build_parser()
     args = parser.parse_args()
+    for study in STUDIES.values():
+        check_report_keys(study)  # before any work: a misspelt key fails the report, not a section of it
     runs, notes = load(args.results, declared_aliases())
     runs = {block: by_algo for block, by_algo in runs.items() if by_algo}
     if not runs:
@@ -143,12 +100,15 @@ def main() -> None:
 
     sections: list[str] = []
     for study in ordered_studies():
-        if study.report.get("section") == "memory":
+        section = study.report.get("section")
+        if section == "memory":
             sections += memory_block(study, args.memory, args.novel, args.figures) if args.memory else []
-        elif study.report.get("section") == "rerun":
+        elif section == "rerun":
             sections += rerun_block(study)
-        else:
+        elif section is None:
             sections += study_section(study, args.figures)
+        else:
+            raise ValueError(f"study {study.name}: report section {section!r} is not one of learning, memory, rerun")
     folders = ", ".join(f"`{_shown(folder)}/`" for folder in args.results)
     text = [
         "# Benchmark results",
@@ -195,11 +155,6 @@ def main() -> None:
     ]
     args.output.write_text("\n".join(text))
     if args.readme is not None:
-        readme = with_readme_memory_table(args.readme.read_text(), STUDIES["memory_test"])
-        readme = with_readme_mujoco_table(readme, STUDIES["mujoco_fresh"])
-        for study in STUDIES.values():
-            if "readme_line" in study.report:
-                readme = with_readme_line(readme, study)
-        args.readme.write_text(readme)
+        args.readme.write_text(write_readme(args.readme.read_text(), STUDIES))
     print("\n".join(table))
     print(f"wrote {args.output} and {args.figures}/")

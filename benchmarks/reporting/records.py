@@ -9,6 +9,7 @@ from collections import defaultdict
 from collections.abc import Mapping
 from pathlib import Path
 
+
 HERE = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(HERE))
 from learning import frame_stack_size  # noqa: E402

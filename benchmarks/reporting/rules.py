@@ -9,9 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from .aggregates import final_return, mmer
+from .aggregates import LAST, choose_configuration, final_return, late_return, mmer, probability_of_improvement
+from .records import Study
 
-Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs
+Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs (read only)
 
 MMER_MAX = 1.0  # POPGym's rewards are scaled so that an episode's return is at most 1
 
@@ -157,4 +158,80 @@ def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Seq
     if shipped in outcome["complete"] and len(outcome["complete"]) > 1:
         adopted = ", ".join(f"`{row}`" for row in outcome["adopted"]) or "none"
         lines += ["", f"Adopted so far: {adopted}."]
+    return lines
+
+
+def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """
+    A selection's score table (per row and task the mean over seeds of the mean return of the last ``last``
+    evaluations; the score is the mean over tasks) and, for each of ``rounds``, the row the rule chooses.
+    """
+    last, margin = int(study.report.get("last", LAST)), float(study.report.get("margin", 0.05))
+    complete = [row.name for row in study.rows if row.name in records and all(records[row.name].get(env) for env in envs)]
+    lines = [
+        f"Score: mean over tasks and seeds of the mean return of the last {last} evaluations.",
+        "",
+        "| configuration | " + " | ".join(envs) + " | score |",
+        "|---|" + "---|" * (len(envs) + 1),
+    ]
+    scores = {}
+    for name in complete:
+        per_env = [np.mean([late_return(r, last) for r in records[name][env]]) for env in envs]
+        scores[name] = float(np.mean(per_env))
+        lines.append(f"| `{name}` | " + " | ".join(f"{v:.3f}" for v in per_env) + f" | {scores[name]:.3f} |")
+    seeds = sorted({r["seed"] for by_env in records.values() for runs in by_env.values() for r in runs})
+    for number, round_ in enumerate(study.report["rounds"], start=1):
+        shipped = round_["against"]
+        entrants = {name: scores[name] for name in (shipped, *round_["changes"]) if name in scores}
+        if shipped in entrants and len(entrants) > 1:
+            chosen, why = choose_configuration(entrants, shipped=shipped, margin=margin)
+            lines += ["", f"Round {number}, against `{shipped}` ({len(envs)} tasks, seeds {seeds}): **`{chosen}`**: {why}."]
+    missing = [row.name for row in study.rows if row.name not in complete]
+    if missing:
+        lines += ["", f"Not on every task yet: {', '.join(f'`{name}`' for name in missing)}."]
+    return lines
+
+
+def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
+    """
+    Two rows on one task, by the rule of ``pair``: ``ours`` is ahead of (behind) ``theirs`` if both its median final
+    return and its median mean of the last ``LAST`` evaluations are above (below) theirs, over the seeds both have and
+    only once they have every one of ``seeds``; otherwise they are not separated.
+    """
+    pair = study.report["pair"]
+    ours, theirs = pair["ours"], pair["theirs"]
+    lines = []
+    for env in envs:
+        if not (records.get(ours, {}).get(env) and records.get(theirs, {}).get(env)):
+            continue
+        common = {r["seed"] for r in records[ours][env]} & {r["seed"] for r in records[theirs][env]}
+        if not common:
+            lines += [f"{env}: `{ours}` and `{theirs}` share no seed yet.", ""]
+            continue
+        runs = {name: [r for r in records[name][env] if r["seed"] in common] for name in (ours, theirs)}
+        finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in runs}
+        lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in runs}
+        lines += [
+            f"Mean of the last {LAST} evaluations per seed (seed {min(common)} first): "
+            + "; ".join(
+                f"`{name}` " + ", ".join(f"{late_return(r):.0f}" for r in runs[name]) + f" (median {lates[name]:.0f})"
+                for name in runs
+            )
+            + ".",
+            "",
+        ]
+        if common != set(pair["seeds"]):
+            reading = f"seeds {sorted(common)} so far; the rule reads the rows once both have seeds {list(pair['seeds'])}."
+        elif finals[ours] > finals[theirs] and lates[ours] > lates[theirs]:
+            reading = f"`{ours}` is ahead of `{theirs}` (median final return and median of the last evaluations both higher)."
+        elif finals[ours] < finals[theirs] and lates[ours] < lates[theirs]:
+            reading = f"`{ours}` is behind `{theirs}` (median final return and median of the last evaluations both lower)."
+        else:
+            reading = "not separated: the median final return and the median of the last evaluations disagree."
+        improvement = probability_of_improvement(*([final_return(r) for r in runs[name]] for name in (ours, theirs)))
+        lines += [
+            f"Reading on {env} (median final return {finals[ours]:.0f} vs {finals[theirs]:.0f}, last {LAST} evaluations "
+            f"{lates[ours]:.0f} vs {lates[theirs]:.0f}): {reading} Probability that a seed of `{ours}` ends above one of "
+            f"`{theirs}` (final returns, ties half): {improvement:.2f}.",
+        ]
     return lines

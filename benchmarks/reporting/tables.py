@@ -2,6 +2,7 @@
 
 import re
 import shlex
+import textwrap
 from collections.abc import Iterable
 
 import numpy as np
@@ -133,3 +134,8 @@ def configuration_table(
         for r in sorted(records[name].get(env, []), key=lambda r: r["seed"])
     )
     return [*lines, "", "Commands:", "", *commands, ""]
+
+
+def paragraph(text: str) -> list[str]:
+    """Prose wrapped at 120 characters (words and inline code kept whole)."""
+    return textwrap.wrap(text, width=120, break_long_words=False, break_on_hyphens=False)

@@ -65,6 +65,8 @@ report:
   # The README's memory table: per task and row the median MMER and seconds, the normalised mean, AISPPO's
   # wins, ties and losses (the issue's done-when reads these).
   popgym_table: true
+  # make report writes that table (median MMER only) and this study's job count into the README, between markers.
+  readme_table: {}
   # The README's memory figure: every row's learning curves on the six test tasks.
   curves: true
   # The memory issue's done-when, the part this table decides (the speed part is benchmarks/throughput.py's), read

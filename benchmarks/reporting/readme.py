@@ -1,0 +1,215 @@
+"""
+The README's generated parts, each between its markers (``markers.py``): per study that declares ``readme_table``
+its table (``readme_table: {labels}``: median final returns with the declared readings and aggregate; a study with
+``popgym_table``: median MMERs) and its job count, and per study that declares ``readme_line`` its bullet.
+"""
+
+import textwrap
+
+import numpy as np
+
+from .aggregates import Records, aggregate_scores, final_returns
+from .markers import write_between_markers
+from .popgym import study_popgym_summary
+from .readings import READING_KINDS, task_readings
+from .records import Study, study_records
+
+
+def readme_reading_cell(readings: dict[str, dict[str, tuple[str, float, float]]], env: str, names: dict[str, str]) -> str:
+    """
+    The README table's reading of one task: the rows ``ours`` is ahead of, level with and behind (or cannot be
+    separated from), of those whose reading there is complete; ``seeds missing`` while none is.
+
+    :param readings: ``task_readings``'s result
+    :param env: the task
+    :param names: row -> its name in the README
+    :return: the cell's text, e.g. ``ahead of PPO; level with GRU-PPO``
+    """
+    words = {"ahead": "ahead of", "level": "level with", "behind": "behind", "cannot separate": "not separable from"}
+    by_kind: dict[str, list[str]] = {kind: [] for kind in words}
+    for theirs, by_env in readings.items():
+        if env in by_env and by_env[env][0] in by_kind:
+            by_kind[by_env[env][0]].append(names.get(theirs, theirs))
+    if not any(by_kind.values()):
+        return "seeds missing"
+    return "; ".join(f"{words[kind]} {', '.join(rows)}" for kind, rows in by_kind.items() if rows)
+
+
+def popgym_readme_table(study: Study, records: Records | None = None) -> list[str]:
+    """
+    The README's version of a study's ``popgym_table``: median MMER only (the seconds are in RESULTS.md's).
+
+    :param study: the memory test study
+    :param records: its rows' finished runs, if already read (None: ``study_records``)
+    :return: Markdown lines (empty until a POPGym job has finished)
+    """
+    records = study_records(study)[0] if records is None else records
+    return study_popgym_summary(study, records, seconds=False)[0]
+
+
+def readme_return_table(study: Study, records: Records | None = None) -> list[str]:
+    """
+    The README's table of a study whose tasks have returns on scales of their own (MuJoCo): per task, each row's
+    median final return over the seeds run so far; ``*``: fewer than the row's declared seeds, ``not run``: none yet,
+    ``—``: the row does not run on the task. Columns are named by ``report: {readme_table: {labels: {row: name}}}``
+    where given (the README's lines are short), else by the rows' labels. A study that declares ``readings`` gets a
+    last column: the declared reading of each task (``readme_reading_cell``), so that the README's claims are the rule's.
+
+    :param study: the study
+    :param records: its rows' finished runs, if already read (None: ``study_records``)
+    :return: Markdown lines of the table
+    """
+    records = study_records(study)[0] if records is None else records
+    names = study.report.get("readme_table", {}).get("labels", {})
+    names = {row.name: names.get(row.name, row.label) for row in study.rows}
+    settings = study.report.get("readings")
+    readings = task_readings(study, records, [task.env for task in study.tasks]) if settings else {}
+    reading_header = (
+        [f"{names[settings['ours']]}'s reading (level: ±{float(settings['level_within']):.0%})"] if settings else []
+    )
+    lines = [
+        "| task | " + " | ".join([*names.values(), *reading_header]) + " |",
+        "|---|" + "---|" * (len(study.rows) + len(reading_header)),
+    ]
+    ours_row = next(row for row in study.rows if row.name == settings["ours"]) if settings else None
+    for task in study.tasks:
+        cells = []
+        for row in study.rows:
+            runs = records.get(row.name, {}).get(task.env, [])
+            if not row.shows(task.env):
+                cells.append("—")
+            elif not runs:
+                cells.append("not run")
+            else:
+                short = "*" if len(runs) < len(row.seeds_on(task.env, study.seeds)) else ""
+                cells.append(f"{np.median(final_returns(runs)):.0f}{short}")
+        if ours_row is not None:
+            cells.append(readme_reading_cell(readings, task.env, names) if ours_row.shows(task.env) else "—")
+        lines.append(f"| {task.env} | " + " | ".join(cells) + " |")
+    if "aggregate" in study.report:
+        lines += readme_aggregate_rows(study, records, names, len(reading_header))
+    return lines
+
+
+def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str], extra_columns: int) -> list[str]:
+    """
+    The README table's last two rows for a study that declares ``aggregate``: per row the IQM of final returns
+    normalised by the reference row's median on each task, with its 95% interval in brackets, and the probability
+    that ``ours`` ends above the row (``aggregate_scores``), over the tasks complete so far; ``—`` for rows the
+    aggregate does not read.
+
+    :param study: the study
+    :param records: its rows' finished runs
+    :param names: row -> its column's name
+    :param extra_columns: columns after the rows' (the reading's)
+    :return: two Markdown lines, or none while no task is complete
+    """
+    settings = study.report["aggregate"]
+    tasks, _, by_row = aggregate_scores(settings, records, [task.env for task in study.tasks], study.seeds)
+    if not tasks:
+        return []
+    iqm, improvement = [], []
+    for row in study.rows:
+        if row.name not in by_row:
+            iqm.append("—")
+            improvement.append("—")
+            continue
+        value, low, high, better = by_row[row.name]
+        iqm.append(f"{value:.2f} [{low:.2f}, {high:.2f}]")
+        improvement.append("" if better is None else f"{better:.2f}")
+    filler = ["—"] * extra_columns
+    return [
+        f"| **IQM** ({len(tasks)} of {len(study.tasks)} tasks) | " + " | ".join(iqm + filler) + " |",
+        f"| **P({names[settings['ours']]} ends above)** | " + " | ".join(improvement + filler) + " |",
+    ]
+
+
+def readme_readings_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
+    """
+    A README bullet of a study's declared ``readings``: ``report: {readme_line: {lead, labels, against}}``'s lead, the
+    study's finished and declared jobs, then ``ours`` and per row of ``against`` (the readme_line's, else the
+    readings') the tasks of each complete reading with both medians ("not separable" where every run of both stood
+    still) and the tasks whose seeds are missing.
+
+    :param study: a study that declares ``readings`` and ``readme_line``
+    :param records: its rows' finished runs
+    :param finished: its finished jobs
+    :param declared: its declared jobs
+    :return: the bullet, wrapped at 120 characters (continuation lines indented by two spaces)
+    """
+    settings = study.report["readme_line"]
+    names = {row.name: settings.get("labels", {}).get(row.name, row.label) for row in study.rows}
+    envs = [task.env for task in study.tasks]
+    read_against = study.report["readings"]["against"]
+    shown = settings.get("against", read_against)
+    if not set(shown) <= set(read_against):
+        raise ValueError(f"study {study.name}: readme_line's against {shown} names rows its readings do not read against")
+    readings = task_readings(study, records, envs)
+    parts = []
+    for theirs in shown:
+        by_env = readings[theirs]
+        cells: dict[str, list[str]] = {kind: [] for kind in READING_KINDS}
+        for env in envs:
+            reading, our_median, their_median = by_env.get(env, ("not all seeds yet", 0.0, 0.0))
+            complete = reading != "not all seeds yet"
+            cells[reading].append(f"{env} ({our_median:.0f} vs {their_median:.0f})" if complete else env)
+        words = [
+            f"{'not separable' if kind == 'cannot separate' else kind} on {', '.join(tasks)}"
+            for kind, tasks in cells.items()
+            if tasks and kind != "not all seeds yet"
+        ]
+        if cells["not all seeds yet"]:
+            words.append(f"seeds missing on {', '.join(cells['not all seeds yet'])}")
+        parts.append(f"vs {names[theirs]}: {', '.join(words)}")
+    ours = names[study.report["readings"]["ours"]]
+    text = f"- {settings['lead']}, {finished} of its {declared} jobs: {ours} " + "; ".join(parts) + "."
+    return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
+
+
+def job_count(finished: int, declared: int) -> str:
+    """:return: the README's count of a study's jobs, with the word that says whether every one has finished"""
+    return (
+        f"Complete: {finished} of its {declared} jobs."
+        if finished == declared
+        else (f"**Incomplete**: {finished} of its {declared} jobs so far.")
+    )
+
+
+def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
+    """
+    The README's generated parts by marker name: ``<study> table`` and ``<study> job count`` for each study that
+    declares ``readme_table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
+    ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``.
+
+    :param studies: the declared studies
+    :return: marker name -> content
+    :raises ValueError: if a study with a README table has no finished job yet (the table would be empty)
+    """
+    parts = {}
+    for study in studies.values():
+        if "readme_table" not in study.report and "readme_line" not in study.report:
+            continue
+        records, finished, declared = study_records(study)
+        if "readme_table" in study.report:
+            if not finished:
+                raise ValueError(f"study {study.name} has no finished job: the README has no table of it to show")
+            table = (
+                popgym_readme_table(study, records)
+                if study.report.get("popgym_table")
+                else readme_return_table(study, records)
+            )
+            parts[f"{study.name} table"] = "\n".join(table)
+            parts[f"{study.name} job count"] = job_count(finished, declared)
+        if "readme_line" in study.report:
+            parts[f"{study.name} readings"] = "\n".join(readme_readings_line(study, records, finished, declared))
+    return parts
+
+
+def write_readme(readme: str, studies: dict[str, Study]) -> str:
+    """
+    :param readme: the README's text
+    :param studies: the declared studies
+    :return: the README with every generated part (``readme_parts``) written between its markers, the rest unchanged
+    :raises markers.MarkerError: for a part whose markers are missing or doubled, or a marker nothing generates
+    """
+    return write_between_markers(readme, readme_parts(studies), where="the README")
