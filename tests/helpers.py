@@ -72,10 +72,13 @@ def evaluated_entry(entry: dict, overrides: list[str], drop_none: bool = True) -
     return {key: value for key, value in entry.items() if value is not None or not drop_none}
 
 
-def fake_result(folder, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0) -> None:
+def fake_result(
+    folder, algo: str, seed: int, final: float, env: str = "Fake-v0", best: float = 1.0, training: list | None = None
+) -> None:
     """
     Write a benchmark job file (as benchmarks/learning.py writes them) with three evaluations: the first has mean
-    ``best`` (the MMER, for finals below it), the last mean ``final + 0.5``.
+    ``best`` (the former MMER, for finals below it), the last mean ``final + 0.5``; with ``training``, the training
+    episodes' mean return per evaluation interval (None: no episode ended) and evaluations every 10k steps.
     """
     import json
     from pathlib import Path
@@ -85,6 +88,9 @@ def fake_result(folder, algo: str, seed: int, final: float, env: str = "Fake-v0"
         "timesteps": [1000, 2000, 3000], "returns": [[0.0, 2 * best], [final / 2, final / 2], [final, final + 1.0]],
         "wall_seconds": 1.0 + seed, "command": f"-m sb3_ais.zoo train --algo {algo} --seed {seed}",
     }  # fmt: skip
+    if training is not None:
+        # POPGym's MMER bins the training episodes by 10k steps: a job recording them evaluated every 10k steps.
+        record |= {"training_returns": training, "budget": 30_000, "eval_freq": 10_000, "timesteps": [10_000, 20_000, 30_000]}
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))

@@ -517,9 +517,12 @@ def test_concentration_reference_without_memory_repeats_its_first_mismatch():
 
 
 def test_the_report_reads_references_only_for_the_evaluation_they_assume():
-    popgym = reporting_module("popgym")
+    baselines = reporting_module("baselines")
     reference = _load_script("reference_policies")
-    assert (popgym.REFERENCE_EVALUATIONS, popgym.REFERENCE_EPISODES) == (reference.EVALUATIONS, reference.EVALUATION_EPISODES)
+    assert (baselines.REFERENCE_EVALUATIONS, baselines.REFERENCE_EPISODES) == (
+        reference.EVALUATIONS,
+        reference.EVALUATION_EPISODES,
+    )
 
 
 def test_reference_policies_reject_bad_arguments():

@@ -123,7 +123,7 @@ rows:
     tasks: [popgym-A-v0]
     rule: adopted if its median MMER is above AISPPO's.
 report:
-  mmer: true
+  mmer: former
 rule: No rule but the row's own.
 """
 
@@ -143,7 +143,9 @@ def test_study_section_shows_the_studys_rows_beside_its_references(tmp_path):
     assert text.startswith("## A probe\n\nOne change at a time beside the memory study's rows.\n\nRule (written before")
     assert "- `popgym_undetached` (popgym-A-v0): adopted if its median MMER is above AISPPO's. Outcome: not yet." in text
     assert "Outcome: not yet." in text and "Jobs finished so far" not in text  # both of its own jobs are there
-    assert "`gru_ppo` A-v0 0.50; `ais_ppo` A-v0 0.10; `popgym_undetached` A-v0 0.60." in text
+    # Its jobs recorded no training episodes: the former MMER, named so.
+    assert "Former MMER (the best of the deterministic evaluations" in text
+    assert "median over seeds: `gru_ppo` A-v0 0.50; `ais_ppo` A-v0 0.10; `popgym_undetached` A-v0 0.60." in text
     assert "| `popgym_undetached`: AISPPO with PPO's gradients into the GRU too |" in text and "B-v0" not in text
     # Final return: the mean of the last evaluation's episodes (final, final + 1): -0.4 + 0.5 for the probe; POPGym
     # tasks only, so two decimals; the references on the study's seeds 0-1 only.
@@ -158,8 +160,8 @@ title: A memory test
 description: Two rows on tasks that chose nothing.
 results: {results}
 seeds: [10, 11, 12]
-budget: 3000
-eval_freq: 1000
+budget: 30000
+eval_freq: 10000
 eval_episodes: 2
 tasks:
   popgym-A-v0:
@@ -172,31 +174,55 @@ report:
 """
 
 
-def test_a_studys_popgym_table_names_its_rows_and_calls_wins_ties_losses(tmp_path):
-    readme = _reporting("readme")
-    sections = _reporting("study_section")
+def test_a_studys_popgym_tables_read_popgyms_mmer_and_the_last_evaluations_and_call_wins_ties_losses(tmp_path):
+    readme, sections = _reporting("readme"), _reporting("study_section")
     results = tmp_path / "results"
+    # Evaluation means of a fake run: best, final / 2, final + 0.5 (here -0.9: best, -0.45, -0.4); the training
+    # episodes' 10k-step means are other numbers, so that a table reading the evaluations would show.
     for seed in (10, 11, 12):
-        fake_result(results, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8)
-        fake_result(results, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5)
-        fake_result(results, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2)
-    fake_result(results, "ppo_lstm", 10, -0.9, env="popgym-B-v0", best=0.23)  # one seed of three: not compared yet
-    text = "\n".join(sections.study_section(_study(tmp_path, MEMORY_TEST.format(results=results))))
+        fake_result(results, "ais_ppo", seed, -0.9, env="popgym-A-v0", best=0.8, training=[None, 0.7, 0.6])
+        fake_result(results, "ppo_lstm", seed, -0.9, env="popgym-A-v0", best=0.5, training=[0.3, None, 0.4])
+        fake_result(results, "ais_ppo", seed, -0.9, env="popgym-B-v0", best=0.2, training=[0.2, 0.1, None])
+        # On B the LSTM row's seeds 11 and 12 ran before the runner recorded training episodes.
+        fake_result(results, "ppo_lstm", seed, -0.9, env="popgym-B-v0", best=0.9, training=[0.23] if seed == 10 else [])
+    study = _study(tmp_path, MEMORY_TEST.format(results=results) + "  readme_table: {}\n", name="memory")
+    text = "\n".join(sections.study_section(study))
     # The study's labels, not another study's; PPO and frame-stacked PPO are not rows of this study.
     assert "| task | The LSTM row | The memory default |" in text
-    # A job's wall seconds are 1 + seed in the fake files: median 12 s, 11 s for the one seed.
-    assert "| A | 0.50 (12s) | 0.80 (12s) |" in text and "| B | 0.23 (11s, 1 seed) | 0.20 (12s) |" in text
-    assert "| **normalised mean** | — (seeds missing) | 0.50 (24s) |" in text
-    # The README's version: MMER only, a star where seeds are missing.
-    study = _study(tmp_path, MEMORY_TEST.format(results=results) + "  readme_table: {}\n", name="memory")
-    table = readme.popgym_readme_table(study)
-    assert table[2:] == ["| A | 0.50 | 0.80 |", "| B | 0.23* | 0.20 |", "| **normalised mean** | — | 0.50 |"]
-    # make report writes that table, and the study's job count, between the README's markers for them.
+    # POPGym's MMER over the seeds that recorded it (walls: 1 + seed s, every job's); the mean needs every seed.
+    assert "median over the seeds whose jobs recorded it (2 of the 12 ran before the runner recorded" in text
+    assert "| A | 0.40 (12s) | 0.70 (12s) |" in text and "| B | 0.23 (12s, 1 seed) | 0.20 (12s) |" in text
+    assert "| **normalised mean** | — (seeds missing) | 0.45 (24s) |" in text
+    # The deterministic evaluation: the mean of the last five (here all three) evaluations, every seed.
+    assert "| A | -0.12 | -0.02 |\n| B | 0.02 | -0.22 |\n| **normalised mean** | -0.05 | -0.12 |" in text
+    by_mmer, by_evaluation = text.split("AISPPO against each row by ")[1:]
+    assert (
+        by_mmer.startswith("MMER (POPGym)") and "- vs The LSTM row: wins 1 (A-v0 0.700 vs 0.400), ties 0, losses 0" in by_mmer
+    )
+    assert "- vs The LSTM row: wins 1 (A-v0 -0.017 vs -0.117), ties 0, losses 1 (B-v0 -0.217 vs 0.017)" in by_evaluation
+    # The README's version: the two tables without seconds, a star where seeds are missing.
+    tables = readme.popgym_readme_table(study)
+    mmer_rows = ["| A | 0.40 | 0.70 |", "| B | 0.23* | 0.20 |", "| **normalised mean** | — | 0.45 |"]
+    evaluation_rows = ["| A | -0.12 | -0.02 |", "| B | 0.02 | -0.22 |", "| **normalised mean** | -0.05 | -0.12 |"]
+    assert "\n".join(mmer_rows) in "\n".join(tables) and tables[-3:] == evaluation_rows
+    # make report writes those tables, and the study's job count, between the README's markers for them.
     assert readme.readme_parts({"memory": study}) == {
-        "memory table": "\n".join(table),
-        "memory job count": "**Incomplete**: 10 of its 12 jobs so far.",
+        "memory table": "\n".join(tables),
+        "memory job count": "Complete: 12 of its 12 jobs.",
     }
-    assert "- vs The LSTM row: wins 1 (A-v0 0.800 vs 0.500), ties 0, losses 0" in text
+
+
+def test_popgyms_mmer_is_the_default_and_the_former_one_a_declared_choice(tmp_path):
+    metrics = _reporting("metrics")
+    declaration = MEMORY_TEST.format(results=tmp_path)
+    assert metrics.study_mmer(_study(tmp_path, declaration)) is metrics.POPGYM_MMER
+    former = _study(tmp_path, declaration + "  mmer: former\n")
+    assert metrics.study_mmer(former) is metrics.FORMER_MMER and "not POPGym's" in metrics.FORMER_MMER.name
+    with pytest.raises(ValueError, match=r"report mmer is true .* or former .*, not 'popgym'"):
+        metrics.study_mmer(_study(tmp_path, declaration + "  mmer: popgym\n"))
+    # The deterministic evaluation is read as the mean of the last five evaluations, not their maximum.
+    run = {"returns": [[0.0], [0.9], [0.1], [0.2], [0.3], [0.4]]}
+    assert metrics.LATE_EVALUATION.score(run) == pytest.approx(0.38)
 
 
 def test_study_section_counts_its_own_jobs_and_skips_another_budget(tmp_path):
@@ -471,13 +497,16 @@ def test_the_readmes_generated_parts_are_those_of_the_committed_results():
         "mujoco_fresh table", "mujoco_fresh job count", "memory_test table", "memory_test job count",
         "mujoco_recurrent_fresh readings",
     }  # fmt: skip
-    assert len(parts["memory_test table"].split("\n")) == 2 + 6 + 1  # header, rule, the six test tasks, the mean
+    # POPGym's MMER, then the deterministic evaluation: each a caption, a header, a rule, six test tasks and the mean.
+    memory = parts["memory_test table"]
+    assert memory.startswith("MMER (POPGym's") and memory.count("| **normalised mean** |") == 2
+    assert sum(line.startswith("| ") and "normalised" not in line and "task" not in line for line in memory.split("\n")) == 12
     assert len(parts["mujoco_fresh table"].split("\n")) == 2 + 6 + 2  # header, rule, six tasks, the aggregate's rows
     assert readme.write_readme(text, records.STUDIES) == text
 
 
 def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(tmp_path):
-    memory = _reporting("memory")
+    memory, metrics = _reporting("memory"), _reporting("metrics")
     popgym = _reporting("popgym")
     records = _reporting("records")
     for seed in range(3):
@@ -496,10 +525,12 @@ def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(
     # With the MMER of random actions: a last column, and its mean over the tasks where every task has one.
     records = records.read_by_algo_and_env(tmp_path)
     labels = {"ais_ppo": "AISPPO"}
-    lines, _ = popgym.popgym_summary_lines(records, labels, random_mmers={"popgym-A-v0": -0.4, "popgym-B-v0": 0.2})
+    random = ("random actions", {"popgym-A-v0": -0.4, "popgym-B-v0": 0.2})
+    lines, _ = popgym.popgym_summary_lines(records, labels, metrics.FORMER_MMER, random=random)
     assert lines[0].endswith("| AISPPO | random actions |") and lines[2].endswith("| 0.80 (2s) | -0.40 |")
     assert lines[-1] == "| **normalised mean** | 0.50 (4s) | -0.10 |"
-    lines, _ = popgym.popgym_summary_lines(records, labels, random_mmers={"popgym-A-v0": -0.4})
+    random = ("random actions", {"popgym-A-v0": -0.4})
+    lines, _ = popgym.popgym_summary_lines(records, labels, metrics.FORMER_MMER, random=random)
     assert lines[3].endswith("| — |") and lines[-1].endswith("| — |")  # B has none: no mean
 
 
@@ -696,7 +727,7 @@ def test_a_task_no_row_has_learnt_is_named_beside_the_ties():
         "popgym-C-v0": {"ais_ppo": -0.9, "ppo": -0.9},  # no reference: not judged
     }
     line = popgym.unlearnt_task_line(medians, random_mmers)
-    assert line.startswith("No row with every seed has a median MMER more than 0.05 above the MMER of uniform random")
+    assert line.startswith("No row with every seed has a median former MMER more than 0.05 above the former MMER of uniform")
     assert "A-v0 (best row -0.40, uniform random -0.44)" in line and "B-v0" not in line and "C-v0" not in line
     assert popgym.unlearnt_task_line({"popgym-A-v0": {"ais_ppo": -0.44}}, random_mmers) is None  # one row: nothing to tie
 

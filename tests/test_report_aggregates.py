@@ -68,8 +68,36 @@ def test_final_late_and_mmer_of_a_curve():
     assert aggregates.final_return(run) == 6.0
     assert aggregates.late_return(run) == (4.0 + 1.0 + 3.0 + 2.0 + 6.0) / 5  # the last LAST = 5
     assert aggregates.late_return(run, last=2) == 4.0
-    assert aggregates.mmer(run) == 6.0 and aggregates.mmer(_run(0.5, 0.9, 0.1)) == pytest.approx(0.9)
+    assert aggregates.best_evaluation(run) == 6.0  # the former MMER: the best of the evaluations
+    assert aggregates.best_evaluation(_run(0.5, 0.9, 0.1)) == pytest.approx(0.9)
     assert list(aggregates.final_returns([run, _run(2.0)])) == [6.0, 2.0]
+
+
+def test_popgyms_mmer_is_the_best_10k_step_mean_of_the_training_episodes():
+    # Five 10k-step intervals; in the first and fourth no training episode ended. The deterministic evaluations
+    # (best 5.0) are not read: POPGym's MMER is the sampled actions' episodes.
+    record = {**_run(1.0, 5.0, 2.0, 3.0, 4.0), "eval_freq": 10_000, "training_returns": [None, -0.6, -0.2, None, -0.4]}
+    assert aggregates.popgym_mmer(record) == pytest.approx(-0.2)  # max(-0.6, -0.2, -0.4); a None is no 0
+    assert aggregates.popgym_mmer({**record, "training_returns": [0.3]}) == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize(
+    "change, error",
+    [
+        ({"training_returns": None}, "recorded no training returns"),
+        ({"training_returns": []}, "recorded no training returns"),
+        ({"eval_freq": 5_000}, "per 5000 steps; POPGym's MMER takes the mean over each 10000 steps"),
+        ({"training_returns": [None, None]}, "no training episode ended in any interval"),
+    ],
+)
+def test_popgyms_mmer_refuses_a_job_it_cannot_read_and_says_why(change, error):
+    record = {"algo": "ppo", "env": "popgym-A-v0", "seed": 3, "eval_freq": 10_000, "training_returns": [0.1]} | change
+    with pytest.raises(ValueError, match=error) as raised:
+        aggregates.popgym_mmer(record)
+    assert str(raised.value).startswith("job ppo on popgym-A-v0, seed 3")
+    no_key = {key: value for key, value in record.items() if key != "training_returns"}
+    with pytest.raises(ValueError, match="recorded no training returns"):
+        aggregates.popgym_mmer(no_key)
 
 
 def test_complete_rows_are_those_with_every_seed_of_the_fullest():

@@ -35,9 +35,44 @@ def late_return(record: dict, last: int = LAST) -> float:
     return float(np.mean([np.mean(returns) for returns in record["returns"][-last:]]))
 
 
-def mmer(record: dict) -> float:
-    """POPGym's MMER of one run: the maximum over evaluations of the mean episodic return."""
+def best_evaluation(record: dict) -> float:
+    """
+    The best of a run's deterministic evaluations (the maximum over evaluations of the mean return): what the
+    memory studies called MMER before they read POPGym's (``popgym_mmer``). The maximum of many noisy means favours
+    a noisy row, so it is shown only for studies whose jobs lack the training episodes, labelled as the former metric.
+    """
     return float(max(np.mean(returns) for returns in record["returns"]))
+
+
+# POPGym's MMER bins the training episodes by the 10k-step interval in which they end.
+POPGYM_INTERVAL = 10_000
+
+
+def popgym_mmer(record: dict) -> float:
+    """
+    POPGym's MMER of one run (its baselines' and the FFM paper's): the maximum over the run of the mean return of the
+    training episodes (sampled actions) that ended in each 10k-step interval. POPGym's returns lie in [-1, 1]
+    already, so nothing is normalised.
+
+    :param record: a job file: ``training_returns``, one mean per evaluation interval of ``eval_freq`` steps, None
+        where no episode ended in it (``benchmarks/learning.py``'s ``training_episode_returns``)
+    :return: the MMER
+    :raises ValueError: saying what is wrong, if the job recorded no training returns, its intervals are not 10k
+        steps, or no training episode ended in any interval
+    """
+    job = f"job {record.get('algo')} on {record.get('env')}, seed {record.get('seed')}"
+    training = record.get("training_returns")
+    if not training:
+        raise ValueError(f"{job} recorded no training returns (it ran before learning.py recorded them): no POPGym MMER")
+    if record["eval_freq"] != POPGYM_INTERVAL:
+        raise ValueError(
+            f"{job} recorded its training returns per {record['eval_freq']} steps; POPGym's MMER takes the mean over "
+            f"each {POPGYM_INTERVAL} steps"
+        )
+    means = [mean for mean in training if mean is not None]  # None: no episode ended in that interval
+    if not means:
+        raise ValueError(f"{job}: no training episode ended in any interval")
+    return float(max(means))
 
 
 def stands_still(record: dict, episode_length: int, low: float, high: float) -> bool:

@@ -1,5 +1,5 @@
 """
-The memory study's section of RESULTS.md (``report: {section: memory}``: per task and row the final return, MMER,
+The memory study's section of RESULTS.md (``report: {section: memory}``: per task and row the final return, former MMER,
 speed and time, POPGym's normalised mean, AISPPO's wins, ties and losses, the policies that learn nothing) and the
 rerun of some of its jobs on another day (``report: rerun_of``, and with ``section: rerun`` a section of its own).
 """
@@ -10,10 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .aggregates import complete_rows, final_returns, mmer, normalised_means
+from .aggregates import best_evaluation, complete_rows, final_returns, normalised_means
 from .figures import panels, plot_env, save
-from .popgym import POPGYM_TIE, REFERENCE_POLICIES, memory_win_tie_loss, popgym_summary_lines, reference_mmers
-from .popgym import reference_policy_lines, unlearnt_task_line
+from .baselines import REFERENCE_POLICIES, reference_mmers, reference_policy_lines
+from .metrics import FORMER_MMER
+from .popgym import POPGYM_TIE, memory_win_tie_loss, popgym_summary_lines, unlearnt_task_line
 from .records import MAIN_FOLDERS, STUDIES, Study, has_jobs, label, memory_rows, read_by_algo_and_env
 from .tables import command_lines, paragraph
 
@@ -31,7 +32,8 @@ def popgym_summary_table(folder: Path, labels: dict[str, str] | None = None) -> 
     :return: Markdown lines (empty if no POPGym job has finished)
     """
     records = read_by_algo_and_env(folder)
-    return popgym_summary_lines(records, {algo: label(algo, labels) for algo in memory_rows(set(records))})[0]
+    names = {algo: label(algo, labels) for algo in memory_rows(set(records))}
+    return popgym_summary_lines(records, names, FORMER_MMER)[0]
 
 
 def memory_section(
@@ -42,9 +44,10 @@ def memory_section(
     labels: dict[str, str] | None = None,
 ) -> list[str]:
     """
-    The memory study: per task and row the final return, POPGym's MMER, steps/s and the time to the final return;
-    AISPPO's wins, ties and losses against RecurrentPPO and frame-stacked PPO; POPGym's normalised mean per row. Each row
-    is shown over the seeds it has; only rows with all of a task's seeds are compared (``complete_rows``).
+    The memory study: per task and row the final return, the former MMER (``aggregates.best_evaluation``: its jobs
+    recorded no training episodes), steps/s and the time to the final return; AISPPO's wins, ties and losses against
+    each row; POPGym's normalised mean per row. Each row is shown over the seeds it has; only rows with all of a
+    task's seeds are compared (``complete_rows``).
 
     :param folder: job files of the POPGym runs
     :param novel_folder: job files of the memory study's NoVel tasks (the suite's two rl-zoo tasks; the folder its
@@ -71,10 +74,11 @@ def memory_section(
                 by_env[env][algo] = novel[algo][env]
     envs = sorted(e for e in by_env if e.startswith("popgym-")) + [e for e in NOVEL_ENVS if e in by_env]
     lines = [
-        "| task | row | seeds | final return, median (IQR) | MMER, median | steps/s, median | time to result (s), median |",
+        "| task | row | seeds | final return, median (IQR) | former MMER, median | steps/s, median "
+        "| time to result (s), median |",
         "|---|---|---|---|---|---|---|",
     ]
-    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median MMER (POPGym) / final (NoVel)
+    medians: dict[str, dict[str, float]] = defaultdict(dict)  # env -> algo -> median former MMER / final (NoVel)
     fig, axes = panels(len(envs), columns=4)
     partial: list[str] = []  # rows shown with fewer seeds than the task's fullest row, not yet compared
     for index, env in enumerate(envs):
@@ -85,7 +89,7 @@ def memory_section(
             finals = final_returns(runs)
             q1, q3 = np.percentile(finals, [25, 75])
             popgym = env.startswith("popgym-")
-            score = float(np.median([mmer(r) for r in runs]))
+            score = float(np.median([best_evaluation(r) for r in runs]))
             if algo in compared:
                 medians[env][algo] = score if popgym else float(np.median(finals))
             else:
@@ -105,12 +109,12 @@ def memory_section(
                   f"they have them: {'; '.join(partial)}."]  # fmt: skip
     if reference_lines:
         lines += ["", *reference_lines]
-    lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median MMER):", ""]
+    lines += ["", "POPGym's normalised mean (mean over the POPGym tasks of each row's median former MMER):", ""]
     lines += [f"- {label(algo, labels)}: {mean:.3f}" for algo, mean in overall.items()]
     missing = [label(algo, labels) for algo in rows if algo not in overall]
     if missing:
         lines.append(f"- not on every POPGym task yet: {'; '.join(missing)}")
-    lines += ["", f"AISPPO against each row, per task (POPGym: median MMER, a tie within {POPGYM_TIE}; NoVel: median "
+    lines += ["", f"AISPPO against each row, per task (POPGym: median former MMER, a tie within {POPGYM_TIE}; NoVel: median "
               "final return, a tie within 5% of the other row's):", ""]  # fmt: skip
     lines += memory_win_tie_loss(medians, envs, rows, labels)
     unlearnt = unlearnt_task_line({env: medians[env] for env in popgym_envs}, reference_mmers(reference_file))
@@ -171,8 +175,12 @@ def memory_block(study: Study, folder: Path, novel_folder: Path, figures: Path) 
         "",
         *paragraph(study.description),
         "",
-        "POPGym summary: median MMER over the seeds run (3 unless said), median seconds per job; last row: POPGym's"
-        " normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
+        *paragraph(
+            f"POPGym summary: median {FORMER_MMER.name} over the seeds run (3 unless said; these jobs ran before the "
+            "runner recorded training episodes, so POPGym's MMER cannot be read from them), median seconds per job; "
+            "last row: POPGym's normalised mean (the mean over the tasks, for columns with every seed) and the seconds "
+            "summed:"
+        ),
         "",
         *popgym_summary_table(folder, labels),
         "",

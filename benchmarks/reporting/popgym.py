@@ -1,25 +1,19 @@
 """
 The POPGym tables of the declared studies: MMER per row and task (``report: mmer``), the training episodes' returns
-(``training_returns``), the memory rows' summary table with AISPPO's wins, ties and losses and a declared done-when
-(``popgym_table``), and the returns of policies that learn nothing (``benchmarks/reference_policies.py``).
+(``training_returns``) and the memory rows' tables (``popgym_table``: the study's MMER and the deterministic
+evaluation per task, POPGym's normalised mean, AISPPO's wins, ties and losses, a declared done-when).
+
+Which MMER a study reports, and the other scores of its tables, are in ``metrics``.
 """
 
-import functools
-import json
 from collections import defaultdict
-from pathlib import Path
 
 import numpy as np
 
-from .aggregates import LAST, Records, complete_rows, mmer, normalised_means
-from .records import HERE, Study, frame_stack_size, label, memory_rows
+from .aggregates import LAST, Records, complete_rows, normalised_means
+from .metrics import LATE_EVALUATION, Metric, random_reference, study_mmer
+from .records import Study, frame_stack_size, label, memory_rows
 from .tables import paragraph
-
-# Returns of policies that learn nothing on the POPGym tasks (benchmarks/reference_policies.py).
-REFERENCE_POLICIES = HERE / "results" / "reference_policies.json"
-# The evaluation those references' MMERs assume (reference_policies.EVALUATIONS, EVALUATION_EPISODES): 50 evaluations
-# of 10 episodes. A task evaluated otherwise gets no reference: the best of fewer (more) means lies lower (higher).
-REFERENCE_EVALUATIONS, REFERENCE_EPISODES = 50, 10
 
 # POPGym scales its rewards so that returns lie in about [-1, 1]; a difference of medians within this is a tie.
 POPGYM_TIE = 0.05
@@ -28,25 +22,27 @@ POPGYM_TIE = 0.05
 def popgym_summary_lines(
     records: dict[str, dict[str, list[dict]]],
     labels: dict[str, str],
+    metric: Metric,
     tasks: list[str] | None = None,
     n_seeds: int | None = None,
     seconds: bool = True,
-    random_mmers: dict[str, float] | None = None,
+    random: tuple[str, dict[str, float]] | None = None,
 ) -> tuple[list[str], dict[str, dict[str, float]]]:
     """
-    One row per POPGym task, one column per memory row: the median MMER over the seeds run and the median wall seconds
-    of a job, and a last row with POPGym's normalised mean (``normalised_means``; a column short of seeds on a task has
-    none yet) beside the sum of those wall seconds over the tasks.
+    One row per POPGym task, one column per memory row: the median of ``metric`` over the seeds that have it and the
+    median wall seconds of a job, and a last row with POPGym's normalised mean (``normalised_means``; a column short
+    of seeds on a task has none yet) beside the sum of those wall seconds over the tasks.
 
     :param records: algo -> env -> job records
     :param labels: algo -> the name its column shows
+    :param metric: the score of a run (a run without what it needs counts as a missing seed: ``not recorded``)
     :param tasks: the POPGym tasks of the table (None: those with runs); a row's mean needs all of them
     :param n_seeds: the seeds a row needs on a task to be compared there (None: as many as the task's fullest row)
-    :param seconds: show the seconds; False: the MMER alone, a ``*`` where a row has fewer seeds than ``n_seeds`` (or
-        3), ``—`` for a mean not yet computable (the README's narrow version)
-    :param random_mmers: env -> the MMER of uniform random actions under the same evaluation (``reference_mmers``):
-        a last column, where given, of what a row that has learnt nothing scores
-    :return: Markdown lines (empty if no POPGym job has finished) and env -> algo -> median MMER of the rows compared
+    :param seconds: show the seconds; False: the score alone, a ``*`` where a row has fewer seeds than ``n_seeds``
+        (or 3), ``—`` for a mean not yet computable (the narrow version)
+    :param random: a last column, where given: its header and env -> what uniform random actions score
+        (``random_reference``), what a row that has learnt nothing scores
+    :return: Markdown lines (empty if no POPGym job has finished) and env -> algo -> median score of the rows compared
         there (``complete_rows``), for ``memory_win_tie_loss``
     """
     medians: dict[str, dict[str, float]] = defaultdict(dict)
@@ -60,31 +56,34 @@ def popgym_summary_lines(
         if tasks is None
         else {env for env in tasks if env.startswith("popgym-")}
     )
-    random_column = random_mmers is not None
+    random_column = random is not None
+    random_header, random_values = random or ("", {})
     lines = [
-        "| task | " + " | ".join(labels[algo] for algo in rows) + (" | random actions |" if random_column else " |"),
+        "| task | " + " | ".join(labels[algo] for algo in rows) + (f" | {random_header} |" if random_column else " |"),
         "|---|" + "---|" * (len(rows) + random_column),
     ]
     walls: dict[str, float] = defaultdict(float)  # algo -> sum over tasks of the median wall seconds of a job
     for env in envs:
-        by_algo = {algo: records[algo][env] for algo in rows if records.get(algo, {}).get(env)}
+        ran = {algo: records[algo][env] for algo in rows if records.get(algo, {}).get(env)}
+        by_algo = {algo: [r for r in runs if metric.recorded(r)] for algo, runs in ran.items()}
+        by_algo = {algo: runs for algo, runs in by_algo.items() if runs}
         compared = [a for a in complete_rows(by_algo) if n_seeds is None or len(by_algo[a]) >= n_seeds]
         cells = []
         for algo in rows:
             runs = by_algo.get(algo, [])
             if not runs:
-                cells.append("not run")
+                cells.append("not recorded" if algo in ran else "not run")
                 continue
-            score = float(np.median([mmer(r) for r in runs]))
+            score = float(np.median([metric.score(r) for r in runs]))
             if algo in compared:
                 medians[env][algo] = score
             full = len(runs) == (n_seeds or 3)
             seeds = "" if full else f", {len(runs)} seed{'s' if len(runs) > 1 else ''}"
-            wall = float(np.median([r["wall_seconds"] for r in runs]))
+            wall = float(np.median([r["wall_seconds"] for r in ran[algo]]))  # every job's, recorded or not
             walls[algo] += wall
             cells.append(f"{score:.2f} ({wall:.0f}s{seeds})" if seconds else f"{score:.2f}{'' if full else '*'}")
         if random_column:
-            cells.append(f"{random_mmers[env]:.2f}" if env in random_mmers else "—")
+            cells.append(f"{random_values[env]:.2f}" if env in random_values else "—")
         lines.append(f"| {env.removeprefix('popgym-').removesuffix('-v0')} | " + " | ".join(cells) + " |")
     overall = normalised_means(medians, envs, rows)
     missing = "— (seeds missing)" if seconds else "—"
@@ -93,7 +92,7 @@ def popgym_summary_lines(
         for algo in rows
     ]
     if random_column:
-        cells.append(f"{np.mean([random_mmers[env] for env in envs]):.2f}" if all(e in random_mmers for e in envs) else "—")
+        cells.append(f"{np.mean([random_values[e] for e in envs]):.2f}" if all(e in random_values for e in envs) else "—")
     lines.append("| **normalised mean** | " + " | ".join(cells) + " |")
     return lines, medians
 
@@ -190,14 +189,21 @@ def done_when_lines(
     return [*lines, f"- the table's part of the done-when: **{verdict}**"]
 
 
-def unlearnt_task_line(medians: dict[str, dict[str, float]], random_mmers: dict[str, float]) -> str | None:
+def unlearnt_task_line(
+    medians: dict[str, dict[str, float]],
+    random_mmers: dict[str, float],
+    measure: str = "median former MMER",
+    reference: str = "the former MMER of uniform random actions under the same evaluation",
+) -> str | None:
     """
     The POPGym tasks on which no compared row's median MMER is above the uniform-random policy's own MMER under the
     same evaluation (the best of many noisy means, ``reference_policies.best_evaluation_mean``) by more than a tie:
     no row has learnt them, and a tie there is no evidence for either row.
 
     :param medians: env -> algo -> median MMER of the rows compared there (at least two rows for a task to count)
-    :param random_mmers: env -> the uniform-random policy's MMER (``reference_mmers``)
+    :param random_mmers: env -> what the uniform-random policy scores (``random_reference``)
+    :param measure: what ``medians`` are, as the sentence names them
+    :param reference: what ``random_mmers`` are, as the sentence names them
     :return: one sentence, or None where there is no such task
     """
     unlearnt = [
@@ -208,81 +214,24 @@ def unlearnt_task_line(medians: dict[str, dict[str, float]], random_mmers: dict[
     if not unlearnt:
         return None
     return (
-        f"No row with every seed has a median MMER more than {POPGYM_TIE} above the MMER of uniform random actions "
-        f"under the same evaluation on: {', '.join(unlearnt)}; none of them has learnt these, and ties there are no "
-        "evidence either way."
+        f"No row with every seed has a {measure} more than {POPGYM_TIE} above {reference} on: {', '.join(unlearnt)}; "
+        "none of them has learnt these, and ties there are no evidence either way."
     )
 
 
-def read_reference_policies(path: Path) -> dict | None:
-    """
-    :param path: the JSON file ``benchmarks/reference_policies.py`` writes
-    :return: its contents (None if it does not exist), read once per version of the file as several sections use it;
-        one shared object: read it, do not change it
-    """
-    if not path.exists():
-        return None
-    return _read_json(path, path.stat().st_mtime_ns)
-
-
-@functools.cache
-def _read_json(path: Path, modified_ns: int) -> dict:
-    # ``modified_ns`` is part of the key only: a rewritten file is read again.
-    return json.loads(path.read_text())
-
-
-def reference_mmers(path: Path, policy: str = "uniform random") -> dict[str, float]:
-    """
-    :param path: the JSON file ``benchmarks/reference_policies.py`` writes
-    :param policy: a policy it scores on every task
-    :return: env -> that policy's MMER under the memory studies' evaluation (tasks without one left out)
-    """
-    data = read_reference_policies(path)
-    if data is None:
-        return {}
-    returns = data["returns"]
-    return {env: row[policy]["mmer"] for env, row in returns.items() if row.get(policy, {}).get("mmer") is not None}
-
-
-def reference_policy_lines(path: Path) -> tuple[list[str], dict[str, dict[str, float]]]:
-    """
-    The returns of policies that learn nothing (``benchmarks/reference_policies.py``), as a Markdown table.
-
-    :param path: the JSON file the script writes
-    :return: the table's lines and env -> policy -> mean return (both empty if the file does not exist)
-    """
-    data = read_reference_policies(path)
-    if data is None:
-        return [], {}
-    means = {env: {name: row["mean"] for name, row in by_policy.items()} for env, by_policy in data["returns"].items()}
-    lines = [
-        f"What policies that learn nothing score (`{data['command']}`; uniform random is stochastic, the rows above are",
-        "evaluated deterministically; Battleship's sweep and one-cell policies need nothing but the previous action,",
-        "which every Battleship row is given): a row at the uniform-random return has learnt nothing.",
-        "",
-        "| task | policy | mean return ± standard error | MMER under the studies' evaluation | episodes |",
-        "|---|---|---|---|---|",
-    ]
-    for env, by_policy in data["returns"].items():
-        for name, row in by_policy.items():
-            mmer = "—" if row.get("mmer") is None else f"{row['mmer']:.2f}"
-            lines.append(f"| {env} | {name} | {row['mean']:.2f} ± {row['standard_error']:.2f} | {mmer} | {row['episodes']} |")
-    return lines, means
-
-
 def mmer_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
-    """POPGym's MMER, median over seeds, of every row on every POPGym task it has runs on, in one line."""
-    return [
-        "MMER, median over seeds: "
-        + "; ".join(
-            f"`{row.name}` {env.removeprefix('popgym-')} {np.median([mmer(r) for r in records[row.name][env]]):.2f}"
-            for row in study.rows
-            if row.name in records
-            for env in envs
-            if env.startswith("popgym-") and records[row.name].get(env)
-        )
-        + "."
-    ]
+    """The study's MMER (``study_mmer``), median over seeds, of every row on every POPGym task it has runs on."""
+    metric, cells = study_mmer(study), []
+    for row in study.rows:
+        for env in envs:
+            runs = [run for run in records.get(row.name, {}).get(env, []) if metric.recorded(run)]
+            if env.startswith("popgym-") and runs:
+                every = len(runs) == len(records[row.name][env])
+                seeds = "" if every else f" ({len(runs)} of {len(records[row.name][env])} seeds recorded it)"
+                cells.append(
+                    f"`{row.name}` {env.removeprefix('popgym-')} {np.median([metric.score(r) for r in runs]):.2f}{seeds}"
+                )
+    return [f"{metric.name[0].upper()}{metric.name[1:]}, median over seeds: " + "; ".join(cells) + "."]
 
 
 def training_return_lines(records: Records, envs: list[str], last: int = LAST) -> list[str]:
@@ -319,57 +268,77 @@ def training_return_lines(records: Records, envs: list[str], last: int = LAST) -
     return lines if len(lines) > 4 else []
 
 
+def popgym_tables(study: Study, records: Records, seconds: bool) -> tuple[list[str], dict[Metric, dict]]:
+    """
+    The memory rows' two tables over the declared tasks and seeds: the study's MMER (``study_mmer``) and the
+    deterministic evaluation (``LATE_EVALUATION``), each with its caption and POPGym's normalised mean.
+
+    :param study: a study with ``report: {popgym_table: true}``
+    :param records: its rows' finished runs
+    :param seconds: the seconds per job in the MMER table and ``(n seeds)`` in cells short of seeds (RESULTS.md);
+        False: ``*`` there and no seconds (the README)
+    :return: Markdown lines (empty until a POPGym job has finished) and metric -> env -> algo -> median of the rows
+        compared there
+    """
+    labels = {row.name: row.label for row in study.rows}
+    tasks = [task.env for task in study.tasks]
+    lines: list[str] = []
+    medians: dict[Metric, dict] = {}
+    for metric in (study_mmer(study), LATE_EVALUATION):
+        header, values = random_reference(study, metric)
+        random = (header, values) if values else None
+        timed = seconds and metric is not LATE_EVALUATION  # the same jobs' seconds, once
+        table, medians[metric] = popgym_summary_lines(records, labels, metric, tasks, len(study.seeds), timed, random)
+        if not table:
+            return [], {}
+        runs = [run for by_env in records.values() for env, env_runs in by_env.items() if env in tasks for run in env_runs]
+        missing = sum(not metric.recorded(run) for run in runs)
+        seeds = "seeds"
+        if missing:
+            seeds += f" whose jobs recorded it ({missing} of the {len(runs)} ran before the runner recorded training episodes)"
+        shown = "median seconds per job; " if timed else f"`*`: fewer than {len(study.seeds)} seeds; "
+        lines += [
+            *paragraph(
+                f"{metric.name[0].upper()}{metric.name[1:]}: median over the {seeds}; {shown}last row: POPGym's "
+                "normalised mean (the mean over the tasks, for columns with every seed):"
+            ),
+            "",
+            *table,
+            "",
+        ]
+    return lines[:-1], medians
+
+
 def popgym_table_lines(study: Study, records: Records) -> list[str]:
     """
-    The memory rows' summary table (``memory.popgym_summary_lines``) and AISPPO's wins, ties and losses.
+    The memory rows' tables (``popgym_tables``), AISPPO's wins, ties and losses by each of their scores, the declared
+    done-when read on the study's MMER, and the tasks no row has learnt (by the deterministic evaluation against
+    uniform random actions' mean return: both are mean returns).
 
     :param study: a study with ``report: {popgym_table: true}``
     :param records: its rows' finished runs (row -> env -> runs)
     :return: Markdown lines (empty until a POPGym job has finished)
     """
     labels = {row.name: row.label for row in study.rows}
-    table, medians = study_popgym_summary(study, records, seconds=True)
-    if not table:
+    lines, medians = popgym_tables(study, records, seconds=True)
+    if not lines:
         return []
-    envs = sorted(medians)
-    lines = [
-        f"Median MMER over the seeds run ({len(study.seeds)} unless said) and median seconds per job; last row: POPGym's "
-        "normalised mean (the mean over the tasks, for columns with every seed) and the seconds summed:",
-        "",
-        *table,
-    ]
-    outcomes = memory_win_tie_loss(medians, envs, [name for name in labels if name in records], labels)
-    if outcomes:
-        lines += ["", f"AISPPO against each row, on the tasks where both have every seed (a tie within {POPGYM_TIE}):", ""]
-        lines += outcomes
+    rows = [name for name in labels if name in records]
+    for metric, by_env in medians.items():
+        outcomes = memory_win_tie_loss(by_env, sorted(by_env), rows, labels) or ["- none yet: no task has both"]
+        lines += ["", f"AISPPO against each row by {metric.short}, on the tasks where both have every seed (a tie within "
+                  f"{POPGYM_TIE}):", "", *outcomes]  # fmt: skip
+    mmer = study_mmer(study)
     done_when = study.report.get("done_when")
     if done_when:
-        lines += ["", *paragraph(done_when["why"]), ""]
+        lines += ["", *paragraph(f"{done_when['why'].strip()} Read on the {mmer.short}:"), ""]
         lines += done_when_lines(
-            medians, [task.env for task in study.tasks if task.env.startswith("popgym-")], done_when["ours"],
-            list(done_when["against"]),
-            int(done_when["at_least"]), labels,
+            medians[mmer], [task.env for task in study.tasks if task.env.startswith("popgym-")], done_when["ours"],
+            list(done_when["against"]), int(done_when["at_least"]), labels,
         )  # fmt: skip
-    unlearnt = unlearnt_task_line(medians, study_reference_mmers(study))
+    _, random_means = random_reference(study, LATE_EVALUATION)
+    measure, reference = f"median {LATE_EVALUATION.short}", "uniform random actions' mean return"
+    unlearnt = unlearnt_task_line(medians[LATE_EVALUATION], random_means, measure, reference)
     if unlearnt:
         lines += ["", *paragraph(unlearnt)]
     return lines
-
-
-def study_reference_mmers(study: Study) -> dict[str, float]:
-    # Uniform random actions' MMER on the study's tasks that are evaluated as the reference file assumes.
-    evaluated = {
-        task.env
-        for task in study.tasks
-        if task.budget // task.eval_freq == REFERENCE_EVALUATIONS and task.eval_episodes == REFERENCE_EPISODES
-    }
-    return {env: mmer for env, mmer in reference_mmers(REFERENCE_POLICIES).items() if env in evaluated}
-
-
-def study_popgym_summary(study: Study, records: Records, seconds: bool) -> tuple[list[str], dict[str, dict[str, float]]]:
-    # The declared tasks and seeds: a row is compared on a task once it has every seed, and has a mean once on all.
-    labels = {row.name: row.label for row in study.rows}
-    tasks = [task.env for task in study.tasks]
-    # The column of random actions' MMER where the reference file scores the study's tasks as the study evaluates.
-    random_mmers = study_reference_mmers(study)
-    return popgym_summary_lines(records, labels, tasks, len(study.seeds), seconds=seconds, random_mmers=random_mmers or None)

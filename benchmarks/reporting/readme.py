@@ -10,7 +10,7 @@ import numpy as np
 
 from .aggregates import Records, aggregate_scores, final_returns
 from .markers import write_between_markers
-from .popgym import study_popgym_summary
+from .popgym import popgym_tables
 from .readings import READING_KINDS, task_readings
 from .records import Study, study_records
 
@@ -37,14 +37,15 @@ def readme_reading_cell(readings: dict[str, dict[str, tuple[str, float, float]]]
 
 def popgym_readme_table(study: Study, records: Records | None = None) -> list[str]:
     """
-    The README's version of a study's ``popgym_table``: median MMER only (the seconds are in RESULTS.md's).
+    The README's version of a study's ``popgym_table``: its two tables (the study's MMER and the deterministic
+    evaluation) without the seconds (those are in RESULTS.md's), ``*`` where seeds are missing.
 
     :param study: the memory test study
     :param records: its rows' finished runs, if already read (None: ``study_records``)
     :return: Markdown lines (empty until a POPGym job has finished)
     """
     records = study_records(study)[0] if records is None else records
-    return study_popgym_summary(study, records, seconds=False)[0]
+    return popgym_tables(study, records, seconds=False)[0]
 
 
 def readme_return_table(study: Study, records: Records | None = None) -> list[str]:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .aggregates import LAST, choose_configuration, final_return, late_return, mmer, probability_of_improvement
+from .aggregates import LAST, choose_configuration, final_return, late_return, best_evaluation, probability_of_improvement
 from .records import Study
 
 Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs (read only)
@@ -44,7 +44,7 @@ def popgym_score(by_env: Mapping[str, Sequence[dict]]) -> float:
     :param by_env: env -> the row's finished runs
     :return: the score (NaN if a POPGym task has no run)
     """
-    medians = [median_over_seeds(runs, mmer) for env, runs in by_env.items() if env.startswith("popgym-")]
+    medians = [median_over_seeds(runs, best_evaluation) for env, runs in by_env.items() if env.startswith("popgym-")]
     return float(np.mean(medians)) if medians and not any(np.isnan(medians)) else float("nan")
 
 
@@ -96,7 +96,7 @@ def memory_default_choice(
     def best_case(row: str) -> float:
         medians = []
         for env in popgym_envs:
-            values = [mmer(run) for run in kept(records.get(row, {}).get(env, []))]
+            values = [best_evaluation(run) for run in kept(records.get(row, {}).get(env, []))]
             medians.append(statistics.median(values + [MMER_MAX] * (len(seeds) - len(values))))
         return float(np.mean(medians))
 
@@ -139,7 +139,7 @@ def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Seq
     lines = [
         f"Computed from the results (only rows with every task and seeds {list(arguments['seeds'])} are judged):",
         "",
-        "| row | POPGym score | " + " | ".join(f"{env}, median final" for env in guard) + " |",
+        "| row | POPGym score (former MMER: best evaluation) | " + " | ".join(f"{env}, median final" for env in guard) + " |",
         "|---|---|" + "---|" * len(guard),
     ]
     for row in outcome["complete"]:

@@ -11,7 +11,8 @@ from typing import NamedTuple
 from .aggregates import Records
 from .figures import study_curves_figure
 from .memory import rerun_section
-from .popgym import REFERENCE_POLICIES, mmer_lines, popgym_table_lines, reference_policy_lines, training_return_lines
+from .baselines import REFERENCE_POLICIES, reference_policy_lines
+from .popgym import mmer_lines, popgym_table_lines, training_return_lines
 from .readings import aggregate_lines, reading_lines, stand_still_line
 from .records import STUDIES, Study, study_records
 from .rules import pair_lines, rule_check_lines, selection_lines

@@ -22,8 +22,9 @@ tasks:
   popgym-PositionOnlyCartPoleEasy-v0:
   popgym-RepeatPreviousEasy-v0:
 report:
-  # A line of POPGym's MMER (median over seeds) per row and task above the table.
-  mmer: true
+  # A line of the MMER (median over seeds) per row and task above the table: the former one (the best deterministic
+  # evaluation), as its jobs recorded no training episodes and its rules were read on it.
+  mmer: former
 rows:
   gru_ppo:
     config: gru_ppo

@@ -92,7 +92,8 @@ rule_check:
   novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
   seeds: [0, 1]
 report:
-  mmer: true
+  # Its jobs recorded no training episodes and its rule was read on the best deterministic evaluation: the former MMER.
+  mmer: former
 outcome: >
   No factor is adopted: every one fails the CartPoleNoVel-v1 guard (median finals over seeds 0-1: whole episodes 251,
   undetached 385, latent target 309, λ 0.9 319, undetached with the AIS at 3e-4 164, against the shipped entry's 500;

@@ -62,7 +62,8 @@ rule_check:
   novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
   seeds: [0, 1]
 report:
-  mmer: true
+  # Its jobs recorded no training episodes and its rule was read on the best deterministic evaluation: the former MMER.
+  mmer: former
 outcome: >
   Neither candidate is adopted. CartPoleNoVel-v1 finals (seed 0 / 1): the policy loss's gradient alone 118 / 161,
   with the AIS at 3e-4 175 / 500: medians 140 and 338 against the shipped entry's 500, outside the guard's 50

@@ -63,7 +63,8 @@ rule_check:
   novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
   seeds: [0, 1]
 report:
-  mmer: true
+  # Its jobs recorded no training episodes and its rule was read on the best deterministic evaluation: the former MMER.
+  mmer: former
 outcome: >
   memory_undetached_ais_lr is adopted: POPGym score 0.209 against the shipped entry's 0.144 (+0.065, margin 0.03);
   with the memory entry on the NoVel tasks its median finals are 437 (CartPoleNoVel-v1, shipped 405) and -676

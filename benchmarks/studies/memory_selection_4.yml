@@ -55,7 +55,8 @@ rule_check:
   novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
   seeds: [0, 1]
 report:
-  mmer: true
+  # Its jobs recorded no training episodes and its rule was read on the best deterministic evaluation: the former MMER.
+  mmer: former
 outcome: >
   memory_reward_standardized is adopted: POPGym score 0.203 against the shipped entry's 0.144 (CountRecallEasy -0.35
   against -0.83, AutoencodeEasy -0.44 against -0.49, BattleshipEasy -0.87 against -0.70); with the memory entry on the

@@ -65,7 +65,8 @@ rule_check:
   novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
   seeds: [0, 1]
 report:
-  mmer: true
+  # Its jobs recorded no training episodes and its rule was read on the best deterministic evaluation: the former MMER.
+  mmer: former
 outcome: >
   memory_undetached_standardized is adopted and is AISPPO's memory default (ais_ppo.yml's popgym and popgym_box_actions
   entries since): POPGym score 0.254 against round 3's candidate's 0.209 (+0.045, margin 0.03). Per task, median MMER

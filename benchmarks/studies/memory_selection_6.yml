@@ -73,7 +73,8 @@ rule_check:
   novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
   seeds: [0, 1]
 report:
-  mmer: true
+  # Its jobs recorded no training episodes and its rule was read on the best deterministic evaluation: the former MMER.
+  mmer: former
 outcome: >
   Not adopted; the memory default stays (chunked 32-step sequences). Decided after 14 of the 20 jobs by the rule's own
   arithmetic (the report's best case): with the six POPGym jobs it still lacked (RepeatPreviousEasy,

@@ -58,14 +58,19 @@ outcome: >
   RepeatPreviousMedium (-0.439 vs -0.356). Against 16 stacked frames it is met (0.143 vs 0.115, 5 of 6). GRU-PPO,
   the same GRU and settings without the AIS loss, has the table's best normalised mean (0.17). ConcentrationEasy
   separates nothing (no row above random actions' MMER).
+  These readings are on the former MMER (the best of the 50 deterministic evaluations), which the report showed
+  then. Since the report reads POPGym's MMER (the training episodes' best 10k-step mean), 29 of the 108 jobs, run
+  before the runner recorded training episodes, have none, and the done-when is open on it; the deterministic
+  evaluation (the mean of the last five) has every job.
 report:
+  # POPGym's MMER, from the training episodes: the jobs before commit e55b991 recorded none and are left out of it.
   mmer: true
   # The jobs from commit e55b991 on: their training episodes beside their deterministic evaluation.
   training_returns: true
-  # The README's memory table: per task and row the median MMER and seconds, the normalised mean, AISPPO's
-  # wins, ties and losses (the issue's done-when reads these).
+  # The memory tables: per task and row POPGym's MMER (and seconds) and the deterministic evaluation, the normalised
+  # means, AISPPO's wins, ties and losses (the issue's done-when reads the MMER's).
   popgym_table: true
-  # make report writes that table (median MMER only) and this study's job count into the README, between markers.
+  # make report writes those tables (without the seconds) and this study's job count into the README, between markers.
   readme_table: {}
   # The README's memory figure: every row's learning curves on the six test tasks.
   curves: true

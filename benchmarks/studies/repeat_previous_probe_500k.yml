@@ -35,7 +35,8 @@ rule: >
   sequence_length="episode" for tasks whose cue lies 32 or more steps back; otherwise the truncation does not explain
   it at this budget, and the README says that.
 report:
-  mmer: true
+  # Its rule was read on the former MMER (the best deterministic evaluation); POPGym's is its training table's "best".
+  mmer: former
   training_returns: true
 outcome: >
   RepeatPreviousMedium: met (commit 7398a3f). MMER with whole-episode sequences -0.35 / -0.35 (seeds 0 / 1) against
