@@ -3,12 +3,12 @@ Learning-curve figures and tables from the job files of ``benchmarks/learning.py
 ``benchmarks/figures/``.
 
 The main table has one block per (env, budget) of the learning studies (``benchmarks/results/learning/`` at 100k
-steps, ``benchmarks/results/learning_300k/`` at 300k): the final evaluation return per algorithm (median, IQR, and the
-interquartile mean of the final evaluation's episodes of every seed, pooled, with a 95% bootstrap confidence interval;
-Agarwal et al., "Deep RL at the edge of the statistical precipice", NeurIPS 2021, take one score per run, as the
-studies' ``aggregate`` does), one PNG per block (median over seeds with the IQR shaded, like the
-paper's figures) and an overview figure with every env at its largest budget. Then one section per study declared
-in ``benchmarks/studies/`` (its rule and outcome, its rows on its tasks), the variants and the command of every job.
+steps, ``benchmarks/results/learning_300k/`` at 300k): the final evaluation return per algorithm (median, IQR and
+interquartile mean over seeds: one score per run, as Agarwal et al., "Deep RL at the edge of the statistical
+precipice", NeurIPS 2021, take it), one PNG per block (median over seeds with the IQR shaded, like the paper's
+figures) and an overview figure with every env at its largest budget. Then one section per study declared in
+``benchmarks/studies/`` (its rule and outcome, its rows on its tasks; aggregates over tasks with rliable's
+stratified-bootstrap intervals where a study declares them), the variants and the command of every job.
 The code is in ``benchmarks/reporting/``, one module per part.
 
     python benchmarks/report.py

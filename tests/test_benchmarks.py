@@ -618,3 +618,15 @@ def test_the_mmer_of_a_reference_policy_is_the_best_of_the_studies_evaluations()
     returns[500:510] = 0.5
     assert references.best_evaluation_mean(returns) == 0.75
     assert references.best_evaluation_mean(np.ones(499)) is None  # not one draw of 500 episodes
+
+
+def test_random_scores_roll_the_uniform_policy_and_cover_every_mujoco_task():
+    random_scores = _load_script("random_scores")
+    returns = random_scores.random_returns("CartPole-v1", episodes=3, seed=0)
+    assert len(returns) == 3 and all(r >= 1.0 for r in returns)  # CartPole pays 1 a step
+    assert returns == random_scores.random_returns("CartPole-v1", episodes=3, seed=0)  # seeded
+    with pytest.raises(ValueError, match="episodes must be at least 1, got 0"):
+        random_scores.random_returns("CartPole-v1", episodes=0)
+    # The MuJoCo aggregate's zero: a committed random score for every MuJoCo task a study declares.
+    committed = json.loads(random_scores.OUTPUT.read_text())
+    assert set(random_scores.mujoco_tasks()) <= set(committed["scores"]) and committed["command"].startswith("python ")

@@ -435,7 +435,7 @@ def test_readme_mujoco_table_ends_with_the_declared_aggregate_over_the_complete_
     # A-v0 is complete, B-v0 (PPO's only) is not: the IQM of PPO-normalised finals, AISPPO's 1.30, 1.40, 1.50.
     assert readme.readme_return_table(study, runs)[-2:] == [
         "| **IQM** (1 of 2 tasks) | 1.00 [1.00, 1.00] | 1.40 [1.30, 1.50] |",
-        "| **P(AISPPO ends above)** | 1.00 |  |",
+        "| **P(AISPPO ends above)** | 1.00 [1.00, 1.00] |  |",  # every run above every one of PPO's
     ]
     assert readme.readme_aggregate_rows(study, {}, {"ppo": "PPO", "ais_ppo": "AISPPO"}, 0) == []  # nothing complete
 

@@ -1,6 +1,7 @@
 """The report's statistics (benchmarks/reporting/aggregates.py) against cases with a closed form."""
 
 import importlib
+import json
 import sys
 from pathlib import Path
 
@@ -10,36 +11,38 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 aggregates = importlib.import_module("reporting.aggregates")
+aggregate = importlib.import_module("reporting.aggregate")
+statistics = importlib.import_module("reporting.field_statistics")
+
+
+@pytest.fixture(autouse=True)
+def few_bootstrap_replications(monkeypatch):
+    # rliable's probability of improvement bootstraps scipy's Mann-Whitney U per task: the report's 2000 replications
+    # take seconds per pair. The answers tested here hold for any number (each interval of a point is that point).
+    monkeypatch.setattr(statistics, "BOOTSTRAP_REPS", 300)
 
 
 def _run(*curve: float, seed: int = 0) -> dict:
     return {"seed": seed, "returns": [[value - 1.0, value + 1.0] for value in curve]}  # two episodes around each value
 
 
-def test_iqm_is_the_mean_of_the_middle_half():
-    assert aggregates.iqm(np.arange(1.0, 9.0)) == 4.5  # 3, 4, 5, 6 of 1..8
-    assert aggregates.iqm(np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 100.0]])) == 4.5  # the outlier is trimmed
-    assert aggregates.iqm(np.full(7, 2.5)) == 2.5
+def test_iqm_is_the_mean_of_the_middle_half_of_runs_x_tasks():
+    assert statistics.iqm(np.arange(1.0, 9.0).reshape(4, 2)) == 4.5  # 3, 4, 5, 6 of 1..8
+    assert statistics.iqm(np.array([[1.0, 5.0], [2.0, 6.0], [3.0, 7.0], [4.0, 100.0]])) == 4.5  # the outlier is trimmed
+    with pytest.raises(ValueError, match=r"a non-empty \(runs, tasks\) matrix, got shape \(2,\)"):
+        statistics.iqm(np.array([1.0, 2.0]))
 
 
-def test_iqm_with_ci_pools_runs_and_episodes_and_brackets_the_iqm():
-    scores = np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 100.0]])
-    iqm, low, high = aggregates.iqm_with_ci(scores, reps=200)
-    assert iqm == 4.5 and low <= iqm <= high
-    # Resampling the first run twice gives IQM 2.5, the second twice 6.5: the interval's ends at 200 resamples.
-    assert (low, high) == (2.5, 6.5)
-    assert aggregates.iqm_with_ci(np.full((3, 5), 7.0)) == (7.0, 7.0, 7.0)  # no spread, no interval
-
-
-def test_bootstrap_ci_of_the_mean_of_two_runs():
-    # Two runs 0 and 1 resampled in pairs: means 0, 0.5, 1 with probabilities 1/4, 1/2, 1/4, so the 95% interval's
-    # ends are 0 and 1 and a 40% interval (30th to 70th percentile) is the middle value.
-    scores = np.array([0.0, 1.0])
-    assert aggregates.bootstrap_ci(scores, lambda batch: batch.mean(axis=1), reps=4000) == (0.0, 1.0)
-    assert aggregates.bootstrap_ci(scores, lambda batch: batch.mean(axis=1), reps=4000, level=0.4) == (0.5, 0.5)
-    # The same seed resamples the same runs.
-    many = np.random.default_rng(1).normal(size=20)
-    assert aggregates.bootstrap_ci(many, np.mean, reps=50, seed=3) == aggregates.bootstrap_ci(many, np.mean, reps=50, seed=3)
+def test_the_stratified_bootstrap_keeps_every_task_in_every_resample_and_repeats_itself():
+    # Tasks (columns) far apart: a resample of runs across tasks could draw 10s only; one within each task cannot.
+    assert statistics.iqm_interval(np.array([[10.0, 20.0], [10.0, 20.0]])) == (15.0, 15.0, 15.0)
+    scores = np.random.default_rng(1).normal(size=(5, 3))
+    value, low, high = statistics.iqm_interval(scores)
+    assert low < value < high
+    statistics._INTERVALS.clear()  # a fresh bootstrap, not the cached one: the fixed seed gives the same interval
+    np.random.seed(123)  # whatever the global generator's state (rliable draws from it)
+    assert statistics.iqm_interval(scores) == (value, low, high)
+    assert np.random.rand() == np.random.RandomState(123).rand()  # and the caller's state is left as it was
 
 
 @pytest.mark.parametrize(
@@ -53,14 +56,34 @@ def test_bootstrap_ci_of_the_mean_of_two_runs():
     ],
 )
 def test_probability_of_improvement_counts_pairs_ahead_and_half_the_ties(ours, theirs, expected):
-    assert aggregates.probability_of_improvement(ours, theirs) == pytest.approx(expected)
+    assert statistics.probability_of_improvement(ours, theirs) == pytest.approx(expected)
     # P(X > Y) + P(Y > X) = 1 with ties counted half on each side.
-    assert aggregates.probability_of_improvement(theirs, ours) == pytest.approx(1 - expected)
-
-
-def test_probability_of_improvement_needs_runs_on_both_sides():
+    assert statistics.probability_of_improvement(theirs, ours) == pytest.approx(1 - expected)
     with pytest.raises(ValueError, match="at least one run on each side"):
-        aggregates.probability_of_improvement([], [1.0])
+        statistics.probability_of_improvement([], theirs)
+
+
+def test_a_row_that_dominates_has_a_probability_of_improvement_of_1_and_rows_alike_one_near_a_half():
+    rng = np.random.default_rng(0)
+    theirs = rng.normal(size=(5, 4))  # 5 runs on 4 tasks
+    # Above every run of theirs on every task: every resample too, so the interval is the point.
+    assert statistics.improvement_interval(theirs + 10.0, theirs) == (1.0, 1.0, 1.0)
+    assert statistics.improvement_interval(theirs, theirs + 10.0) == (0.0, 0.0, 0.0)
+    # Ahead on two tasks, behind on two: a half, averaged over the tasks.
+    split = theirs + np.array([10.0, 10.0, -10.0, -10.0])
+    assert statistics.improvement_interval(split, theirs)[0] == 0.5
+    # Drawn alike: near a half, its interval wide on both sides of it.
+    value, low, high = statistics.improvement_interval(rng.normal(size=(5, 4)), theirs)
+    assert low < 0.5 < high and 0.3 < value < 0.7 and high - low > 0.2
+    with pytest.raises(ValueError, match="different tasks: 4 against 3"):
+        statistics.improvement_interval(theirs, theirs[:, :3])
+
+
+def test_performance_profiles_are_the_fraction_of_runs_above_each_threshold():
+    profiles, intervals = statistics.performance_profiles(
+        {"a": np.array([[0.1, 0.5], [0.3, 0.9]])}, np.array([0.0, 0.2, 0.6, 1.0])
+    )
+    assert list(profiles["a"]) == [1.0, 0.75, 0.25, 0.0] and intervals["a"].shape == (2, 4)
 
 
 def test_final_late_and_mmer_of_a_curve():
@@ -121,37 +144,66 @@ def test_selection_rule_keeps_the_shipped_entry_unless_a_change_beats_it_clearly
         aggregates.choose_configuration({"a": 0.5})
 
 
-def test_aggregate_reading_normalises_by_the_reference_and_compares_on_common_seeds():
-    readings = importlib.import_module("reporting.readings")
+def _random_scores(tmp_path, scores: dict[str, float]) -> str:
+    path = tmp_path / "random_scores.json"
+    path.write_text(json.dumps({"command": "python random.py", "scores": {env: {"mean": v} for env, v in scores.items()}}))
+    return str(path)
+
+
+def test_the_aggregate_normalises_between_the_random_policy_and_the_reference_and_draws_profiles(tmp_path):
     records = {
-        "ours": {"A": [_run(4.0, seed=0), _run(6.0, seed=1)], "B": [_run(30.0, seed=0), _run(30.0, seed=1)]},
-        "base": {"A": [_run(2.0, seed=0), _run(2.0, seed=1)], "B": [_run(10.0, seed=0), _run(10.0, seed=1)]},
+        "ours": {"A": [_run(6.0, seed=0), _run(8.0, seed=1)], "B": [_run(30.0, seed=0), _run(50.0, seed=1)]},
+        "base": {"A": [_run(4.0, seed=0), _run(4.0, seed=1)], "B": [_run(10.0, seed=0), _run(10.0, seed=1)]},
+    }
+    records["ours"]["C"], records["base"]["C"] = [_run(9.0, seed=0)], [_run(1.0, seed=0)]
+    random = _random_scores(tmp_path, {"A": 2.0, "B": -10.0, "C": 5.0})
+    settings = {"ours": "ours", "against": ["base"], "normalise_by": "base", "random_scores": random}
+    result = aggregate.aggregate_scores(settings, records, ["A", "B", "C"], seeds=(0, 1))
+    # (s - random) / (base's median - random): A (6 - 2) / (4 - 2) = 2, (8 - 2) / 2 = 3; B (30 + 10) / 20 = 2, 60 / 20 = 3.
+    assert result.tasks == ["A", "B"] and np.array_equal(result.scores["ours"], [[2.0, 2.0], [3.0, 3.0]])
+    assert result.iqm["ours"][0] == 2.5 and result.iqm["base"] == (1.0, 1.0, 1.0)
+    assert result.improvement == {"base": (1.0, 1.0, 1.0)}  # ours above base on every run of every task
+    # C has one seed of the two declared: not complete. With every seed, base's median at or below random: left out.
+    records["ours"]["C"].append(_run(9.0, seed=1)), records["base"]["C"].append(_run(1.0, seed=1))
+    lines = aggregate.aggregate_lines(settings, records, ["A", "B", "C"], (0, 1), tmp_path / "profiles.png")
+    assert lines[0].startswith("Aggregate over 2 task(s) (A, B) (left out: C, where `base`'s median is not above the random")
+    assert "(score − random) / (`base`'s median − random)" in lines[0] and "`python random.py`" in lines[0]
+    assert "| `base` | 1.00 (1.00 to 1.00) | 1.00 (1.00 to 1.00) |" in lines and "| `ours` | 2.50 (" in "\n".join(lines)
+    assert lines[-1] == "![performance profiles](figures/profiles.png)" and (tmp_path / "profiles.png").stat().st_size
+    with pytest.raises(ValueError, match="has no random score of B"):
+        aggregate.aggregate_scores({**settings, "random_scores": _random_scores(tmp_path, {"A": 2.0})}, records, ["A", "B"])
+
+
+def test_the_aggregate_without_random_scores_divides_by_the_reference_and_without_a_reference_takes_scores_as_they_are():
+    records = {
+        "ours": {"A": [_run(4.0, seed=0), _run(6.0, seed=1)], "B": [_run(-0.3, seed=0), _run(-0.3, seed=1)]},
+        "base": {"A": [_run(2.0, seed=0), _run(2.0, seed=1)], "B": [_run(-0.6, seed=0), _run(-0.6, seed=1)]},
         "late": {"A": [_run(1.0, seed=0)]},  # one seed only: task A cannot compare it, B has none
     }
-    lines = readings.aggregate_lines({"ours": "ours", "against": ["base"], "normalise_by": "base"}, records, ["A", "B"])
-    # Normalised: ours 2, 3 (A) and 3, 3 (B): IQM of [2, 3, 3, 3] = 3; base 1 everywhere; ours ahead on every pair.
-    assert "| `ours` | 3.00 (" in "\n".join(lines) and "| `base` | 1.00 (1.00 to 1.00) | 1.00 |" in lines
-    assert "Aggregate over 2 task(s) (A, B)" in lines[0]
-    lines = readings.aggregate_lines({"ours": "ours", "against": ["late"], "normalise_by": "base"}, records, ["A", "B"])
-    assert lines[0].startswith("Aggregate: no task yet")
+    divided = aggregate.aggregate_scores({"ours": "ours", "against": ["base"], "normalise_by": "base"}, records, ["A"])
+    assert np.array_equal(divided.scores["ours"], [[2.0], [3.0]])
+    # No reference (POPGym's returns, already in [-1, 1]): a negative score is a score, not a scale.
+    as_they_are = aggregate.aggregate_scores({"ours": "ours", "against": ["base"]}, records, ["A", "B"])
+    assert as_they_are.tasks == ["A", "B"] and np.allclose(as_they_are.scores["base"], [[2.0, -0.6], [2.0, -0.6]])
+    lines = aggregate.aggregate_lines({"ours": "ours", "against": ["late"], "normalise_by": "base"}, records, ["A", "B"])
+    assert lines == ["Aggregate: no task yet where `ours`, `late` have the same seeds."]
 
 
-def test_aggregate_interval_does_not_depend_on_the_order_of_the_tasks():
+def test_aggregate_does_not_depend_on_the_order_of_the_tasks():
     # The README passes the declared order, RESULTS.md the sorted one: both must print the same interval.
-    aggregates = importlib.import_module("reporting.aggregates")
     rng = np.random.default_rng(1)
     records = {
         row: {env: [_run(float(rng.uniform(1, 9)), seed=seed) for seed in range(3)] for env in ("A", "B", "C")}
         for row in ("ours", "base")
     }
     settings = {"ours": "ours", "against": ["base"], "normalise_by": "base"}
-    forward = aggregates.aggregate_scores(settings, records, ["A", "B", "C"])
-    assert aggregates.aggregate_scores(settings, records, ["C", "A", "B"]) == forward
-    assert forward[0] == ["A", "B", "C"]
+    forward = aggregate.aggregate_scores(settings, records, ["A", "B", "C"])
+    backward = aggregate.aggregate_scores(settings, records, ["C", "A", "B"])
+    assert forward.tasks == backward.tasks == ["A", "B", "C"]
+    assert (forward.iqm, forward.improvement) == (backward.iqm, backward.improvement)
 
 
 def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_median_at_or_below_zero():
-    readings = importlib.import_module("reporting.readings")
     records = {
         "ours": {
             "A": [_run(4.0, seed=3), _run(6.0, seed=4)],
@@ -166,17 +218,10 @@ def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_medi
     }
     settings = {"ours": "ours", "against": ["base"], "normalise_by": "base"}
     # B has seed 3 only (declared: 3 and 4): an interval over one run per row would be no interval at all.
-    lines = readings.aggregate_lines(settings, records, ["A", "B", "C"], seeds=(3, 4))
+    lines = aggregate.aggregate_lines(settings, records, ["A", "B", "C"], seeds=(3, 4))
     assert lines[0].startswith("Aggregate over 1 task(s) (A) (left out: C, where `base`'s median is not above 0)")
     assert "| `ours` | 2.50 (" in "\n".join(lines)  # 4 / 2 and 6 / 2
-    assert readings.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
-
-
-def test_stratified_bootstrap_keeps_every_task_in_every_resample():
-    aggregates = importlib.import_module("reporting.aggregates")
-    # Task scores far apart: a resample without one of the tasks would move the IQM outside [10, 20].
-    value, low, high = aggregates.stratified_iqm_ci([np.array([10.0, 10.0]), np.array([20.0, 20.0])], reps=200)
-    assert value == 15.0 and low == 15.0 and high == 15.0
+    assert aggregate.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
 
 
 def test_time_to_result_reads_each_evaluation_time_off_the_job_wall_time(tmp_path):

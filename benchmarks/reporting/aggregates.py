@@ -1,16 +1,11 @@
 """
-The statistics of the report, on the evaluation curves of job files (``record["returns"]``: one list of episode returns
-per evaluation).
-
-The interquartile mean (IQM) with a percentile-bootstrap confidence interval over runs and the probability of
-improvement are those of Agarwal et al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021); rliable
-implements the same, but its dependency ``arch`` fails to import with pandas 3.
+The scores of one run (on the evaluation curves of job files, ``record["returns"]``: one list of episode returns per
+evaluation, and on the training episodes, ``record["training_returns"]``), which rows are compared, and the selection
+rule. The statistics over runs and tasks (IQM, probability of improvement, their intervals) are rliable's:
+``field_statistics``.
 """
 
-from collections.abc import Callable
-
 import numpy as np
-from scipy.stats import trim_mean
 
 Records = dict[str, dict[str, list[dict]]]  # row -> env -> finished runs
 # How many of a run's last evaluations ``late_return`` averages (less noisy than the final one for choosing).
@@ -92,66 +87,6 @@ def stands_still(record: dict, episode_length: int, low: float, high: float) -> 
     return bool(np.median(lengths) >= episode_length and low <= np.median(returns) <= high)
 
 
-def iqm(scores: np.ndarray) -> float:
-    """The interquartile mean: the mean of the middle half of all scores (25% trimmed from each end)."""
-    return float(trim_mean(np.asarray(scores, dtype=float).reshape(-1), 0.25))
-
-
-def bootstrap_ci(
-    scores: np.ndarray,
-    statistic: Callable[[np.ndarray], np.ndarray],
-    reps: int = 2000,
-    seed: int = 0,
-    level: float = 0.95,
-) -> tuple[float, float]:
-    """
-    A percentile-bootstrap interval of ``statistic``, resampling runs (the first axis of ``scores``) with replacement.
-
-    :param scores: shape ``(runs, ...)``
-    :param statistic: maps a batch of resamples, shape ``(reps, runs * ...)``, to one value per resample
-    :param reps: bootstrap resamples
-    :param seed: seed of the resampling
-    :param level: coverage of the interval
-    :return: ``(low, high)``
-    """
-    scores = np.asarray(scores, dtype=float)
-    rng = np.random.default_rng(seed)
-    runs = rng.integers(0, len(scores), (reps, len(scores)))
-    resampled = statistic(scores[runs].reshape(reps, -1))
-    tail = round(50 * (1 - level), 10)  # 2.5 for 95%, without 1 - 0.95's rounding error
-    low, high = np.percentile(resampled, [tail, 100 - tail])
-    return float(low), float(high)
-
-
-def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
-    """
-    Interquartile mean of all scores (runs x episodes) and a 95% percentile-bootstrap interval, resampling runs.
-
-    :param scores: final evaluation returns, shape ``(runs, episodes)``
-    :param reps: bootstrap resamples
-    :param seed: seed of the resampling
-    :return: ``(iqm, low, high)``
-    """
-    # All resamples in one call: scipy's trim_mean costs milliseconds per call, reps calls per row dominated the report.
-    low, high = bootstrap_ci(scores, lambda batch: trim_mean(batch, 0.25, axis=1), reps=reps, seed=seed)
-    return iqm(scores), low, high
-
-
-def probability_of_improvement(ours: np.ndarray, theirs: np.ndarray) -> float:
-    """
-    P(X > Y) for a run X of ours and a run Y of theirs drawn at random, ties counting one half: the Mann-Whitney U
-    statistic over all pairs, divided by their number (Agarwal et al.'s probability of improvement on one task).
-
-    :param ours: one score per run
-    :param theirs: one score per run
-    :return: a probability in [0, 1]; 0.5 when neither is ahead
-    """
-    ours, theirs = np.asarray(ours, dtype=float).reshape(-1, 1), np.asarray(theirs, dtype=float).reshape(1, -1)
-    if not ours.size or not theirs.size:
-        raise ValueError("probability of improvement needs at least one run on each side")
-    return float(np.mean((ours > theirs) + 0.5 * (ours == theirs)))
-
-
 def fullest_seeds(by_algo: dict[str, list[dict]]) -> set[int]:
     """
     :param by_algo: algo -> finished runs on one task
@@ -211,69 +146,3 @@ def choose_configuration(scores: dict[str, float], shipped: str = "ais_ppo", mar
 def runs_on(records: Records, row: str, env: str, seeds: tuple[int, ...] | None) -> list[dict]:
     # A row's runs on a task, only those of the declared seeds where there are declared seeds.
     return [r for r in records[row][env] if seeds is None or r["seed"] in seeds]
-
-
-def stratified_iqm_ci(scores: list[np.ndarray], reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
-    """
-    IQM of all runs of all tasks and a 95% bootstrap interval that resamples runs within each task (rliable's
-    stratified bootstrap), so that every resample keeps every task.
-
-    :param scores: one array of per-run scores per task
-    :param reps: bootstrap resamples
-    :param seed: seed of the resampling
-    :return: ``(iqm, low, high)``
-    """
-    rng = np.random.default_rng(seed)
-    resampled = np.concatenate([task[rng.integers(0, len(task), (reps, len(task)))] for task in scores], axis=1)
-    low, high = np.percentile(trim_mean(resampled, 0.25, axis=1), [2.5, 97.5])
-    return iqm(np.concatenate(scores)), float(low), float(high)
-
-
-def aggregate_scores(
-    settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None
-) -> tuple[list[str], list[str], dict[str, tuple[float, float, float, float | None]]]:
-    """
-    The ``aggregate`` reading's numbers: per row the IQM of final returns normalised by the reference row's median on
-    each task, its 95% stratified-bootstrap interval, and the probability that a run of ``ours`` ends above one of the
-    row on the same task (ties half), averaged over the tasks.
-
-    :param settings: the declaration's ``aggregate`` (``ours``, ``against``, ``normalise_by``)
-    :param records: row -> env -> job records
-    :param envs: the study's tasks
-    :param seeds: the study's declared seeds: a task enters once every row and the reference have all of them (and
-        only those runs count; an interval over fewer runs than declared would claim what one seed cannot say).
-        None: once they have the same seeds
-    :return: the tasks aggregated, the complete tasks left out because the reference's median is not above 0, and
-        row -> (IQM, interval's low, interval's high, probability of improvement; None for ``ours``), ``ours`` first
-        (empty while no task is complete)
-    """
-    ours, against, reference = settings["ours"], list(settings["against"]), settings["normalise_by"]
-    rows = [ours, *[row for row in against if row != ours]]
-    tasks, non_positive = [], []
-    # Sorted: the stratified bootstrap's draws then do not depend on the caller's task order (README and RESULTS.md).
-    for env in sorted(envs):
-        have = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, reference}]
-        if seeds is not None and not all(set(seeds) <= row_seeds for row_seeds in have):
-            continue
-        if seeds is None and not (all(have) and all(row_seeds == have[0] for row_seeds in have)):
-            continue
-        # Normalising divides by the reference's median: a ratio to a median at or below 0 means nothing.
-        if np.median([final_return(r) for r in runs_on(records, reference, env, seeds)]) <= 0:
-            non_positive.append(env)
-        else:
-            tasks.append(env)
-    scale = {env: float(np.median([final_return(r) for r in runs_on(records, reference, env, seeds)])) for env in tasks}
-
-    def scores(row: str) -> list[np.ndarray]:
-        return [np.array([final_return(r) for r in runs_on(records, row, env, seeds)]) / scale[env] for env in tasks]
-
-    by_row: dict[str, tuple[float, float, float, float | None]] = {}
-    ours_scores = scores(ours) if tasks else []
-    for row in rows if tasks else []:
-        improvement = (
-            None
-            if row == ours
-            else float(np.mean([probability_of_improvement(a, b) for a, b in zip(ours_scores, scores(row))]))
-        )
-        by_row[row] = (*stratified_iqm_ci(scores(row)), improvement)
-    return tasks, non_positive, by_row

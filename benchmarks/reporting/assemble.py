@@ -118,7 +118,7 @@ def main() -> None:
             f"main table from {folders}, then one section per study declared in `benchmarks/studies/` (docs/benchmarks.md). "
             "Every algorithm in a block of rows (env, budget) has the same budget, the same seeds and the same evaluation "
             '(deterministic policy on a separate env, rl-zoo\'s EvalCallback). "Final return" is the mean over the '
-            "evaluation episodes at the last evaluation; median and IQR are over seeds; the IQM pools seeds x episodes. "
+            "evaluation episodes at the last evaluation; median, IQR and IQM (rliable's) are over seeds. "
             f"Machines, as the main table's jobs recorded them: {_machines(runs)}; one torch thread per job, one job "
             "per core. Wall times (in the command list) are those of the job's process and include any time it was "
             "paused or shared its core (the three RecurrentPPO jobs on HalfCheetah-v5 at 300k ran three at a time on the "

@@ -1,11 +1,11 @@
 """
 A study's declared readings of its rows (``report: readings``), the tasks where every run stood still
-(``stand_still``) and the normalised aggregate over tasks (``aggregate``), as RESULTS.md words them.
+(``stand_still``), as RESULTS.md words them.
 """
 
 import numpy as np
 
-from .aggregates import Records, aggregate_scores, final_return, runs_on, stands_still
+from .aggregates import Records, final_return, runs_on, stands_still
 from .records import Study
 from .rules import relative_reading
 from .tables import paragraph
@@ -120,35 +120,3 @@ def stand_still_line(env: str, settings: dict, records: Records) -> str:
             "(a tie by construction); the others are compared there as on any other task."
         )
     return f"{rule} Not every run stood still: the rows are compared there as on any other task."
-
-
-def aggregate_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None) -> list[str]:
-    """
-    The ``aggregate`` reading (``aggregate_scores``) as text: normalised IQM with its interval per row, and ``ours``'s
-    probability of improvement.
-
-    :param settings: the declaration's ``aggregate`` (``ours``, ``against``, ``normalise_by``)
-    :param records: row -> env -> job records
-    :param envs: the study's tasks
-    :param seeds: the study's declared seeds (``aggregate_scores``)
-    :return: Markdown lines
-    """
-    ours, reference = settings["ours"], settings["normalise_by"]
-    tasks, non_positive, by_row = aggregate_scores(settings, records, envs, seeds)
-    skipped = f" (left out: {', '.join(non_positive)}, where `{reference}`'s median is not above 0)" if non_positive else ""
-    if not tasks:
-        rows = [ours, *[row for row in settings["against"] if row != ours]]
-        wanted = "every declared seed" if seeds is not None else "the same seeds"
-        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
-    lines = [
-        f"Aggregate over {len(tasks)} task(s) ({', '.join(tasks)}){skipped}: final returns divided by `{reference}`'s median "
-        "on each task; IQM with a 95% stratified-bootstrap interval; probability that a run of "
-        f"`{ours}` ends above one of the row on the same task (ties half), averaged over the tasks.",
-        "",
-        "| row | IQM (95% CI) | P(`" + ours + "` > row) |",
-        "|---|---|---|",
-    ]
-    for row, (value, low, high, improvement) in by_row.items():
-        shown = "" if improvement is None else f"{improvement:.2f}"
-        lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {shown} |")
-    return lines

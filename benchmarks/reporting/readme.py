@@ -8,7 +8,8 @@ import textwrap
 
 import numpy as np
 
-from .aggregates import Records, aggregate_scores, final_returns
+from .aggregate import aggregate_scores
+from .aggregates import Records, final_returns
 from .markers import write_between_markers
 from .popgym import popgym_tables
 from .readings import READING_KINDS, task_readings
@@ -94,10 +95,9 @@ def readme_return_table(study: Study, records: Records | None = None) -> list[st
 
 def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str], extra_columns: int) -> list[str]:
     """
-    The README table's last two rows for a study that declares ``aggregate``: per row the IQM of final returns
-    normalised by the reference row's median on each task, with its 95% interval in brackets, and the probability
-    that ``ours`` ends above the row (``aggregate_scores``), over the tasks complete so far; ``—`` for rows the
-    aggregate does not read.
+    The README table's last two rows for a study that declares ``aggregate`` (``aggregate.aggregate_scores``, over
+    the tasks complete so far): per row its IQM and the probability that ``ours`` ends above it, each with its 95%
+    interval in brackets; ``—`` for rows the aggregate does not read.
 
     :param study: the study
     :param records: its rows' finished runs
@@ -106,21 +106,22 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
     :return: two Markdown lines, or none while no task is complete
     """
     settings = study.report["aggregate"]
-    tasks, _, by_row = aggregate_scores(settings, records, [task.env for task in study.tasks], study.seeds)
-    if not tasks:
+    aggregate = aggregate_scores(settings, records, [task.env for task in study.tasks], study.seeds)
+    if not aggregate.tasks:
         return []
-    iqm, improvement = [], []
-    for row in study.rows:
-        if row.name not in by_row:
-            iqm.append("—")
-            improvement.append("—")
-            continue
-        value, low, high, better = by_row[row.name]
-        iqm.append(f"{value:.2f} [{low:.2f}, {high:.2f}]")
-        improvement.append("" if better is None else f"{better:.2f}")
+    shown = "{:.2f} [{:.2f}, {:.2f}]".format
+    iqm = [shown(*aggregate.iqm[row.name]) if row.name in aggregate.iqm else "—" for row in study.rows]
+    improvement = [
+        shown(*aggregate.improvement[row.name])
+        if row.name in aggregate.improvement
+        else ""
+        if row.name in aggregate.iqm
+        else "—"
+        for row in study.rows
+    ]
     filler = ["—"] * extra_columns
     return [
-        f"| **IQM** ({len(tasks)} of {len(study.tasks)} tasks) | " + " | ".join(iqm + filler) + " |",
+        f"| **IQM** ({len(aggregate.tasks)} of {len(study.tasks)} tasks) | " + " | ".join(iqm + filler) + " |",
         f"| **P({names[settings['ours']]} ends above)** | " + " | ".join(improvement + filler) + " |",
     ]
 

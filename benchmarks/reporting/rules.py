@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from .aggregates import LAST, choose_configuration, final_return, late_return, best_evaluation, probability_of_improvement
+from .aggregates import LAST, choose_configuration, final_return, late_return, best_evaluation
+from .field_statistics import probability_of_improvement
 from .records import Study
 
 Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs (read only)

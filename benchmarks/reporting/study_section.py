@@ -13,7 +13,8 @@ from .figures import study_curves_figure
 from .memory import rerun_section
 from .baselines import REFERENCE_POLICIES, reference_policy_lines
 from .popgym import mmer_lines, popgym_table_lines, training_return_lines
-from .readings import aggregate_lines, reading_lines, stand_still_line
+from .aggregate import aggregate_lines
+from .readings import reading_lines, stand_still_line
 from .records import STUDIES, Study, study_records
 from .rules import pair_lines, rule_check_lines, selection_lines
 from .tables import configuration_table, paragraph
@@ -82,6 +83,13 @@ def _curves(section: Section) -> list[str]:
     return [f"![learning curves](figures/{path.name})", ""]
 
 
+def _aggregate(section: Section) -> list[str]:
+    study = section.study
+    figure = None if section.figures is None else section.figures / f"profiles_{study.name}.png"
+    settings = study.report["aggregate"]
+    return [*aggregate_lines(settings, section.records, section.envs, study.seeds, figure, section.labels), ""]
+
+
 Renderer = Callable[[Section], list[str]]
 # report key -> what it adds to the study's section, in the order the section prints them (above the rows' table).
 RENDERERS: dict[str, Renderer] = {
@@ -90,7 +98,7 @@ RENDERERS: dict[str, Renderer] = {
     "mmer": lambda s: _blank_after(mmer_lines(s.study, s.records, s.envs)),
     "training_returns": lambda s: _blank_after(training_return_lines(s.records, s.envs)),
     "popgym_table": lambda s: _blank_after(popgym_table_lines(s.study, s.records)),
-    "aggregate": lambda s: _blank_after(aggregate_lines(s.study.report["aggregate"], s.records, s.envs, s.study.seeds)),
+    "aggregate": _aggregate,
     "rerun_of": _twins,
     "stand_still": _stand_still,
     "readings": lambda s: _blank_after(reading_lines(s.study, s.records, s.envs)),

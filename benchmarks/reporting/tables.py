@@ -7,13 +7,14 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from .aggregates import LAST, final_returns, iqm_with_ci, late_return
+from .aggregates import LAST, final_returns, late_return
+from .field_statistics import iqm
 from .records import LABELS
 
 
 def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
     """
-    Markdown rows of the learning table: per algorithm the final return (median, IQR, IQM) and, less noisy than one
+    Markdown rows of the learning table: per algorithm the final return (median, IQR, IQM over seeds) and, less noisy than one
     evaluation, the median over seeds of the mean of the last ``LAST`` evaluations.
 
     :param env: the task
@@ -26,14 +27,16 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
             continue
         records = by_algo[algo]
         finals = final_returns(records)
-        iqm, low, high = iqm_with_ci(np.array([r["returns"][-1] for r in records]))  # (seeds, episodes)
+        # One score per run (Agarwal et al.); no interval per task: over 3 seeds it says little, and rliable's bootstrap of
+        # every block's rows took a minute of each report. The aggregates over tasks carry the intervals.
+        row_iqm = iqm(finals.reshape(-1, 1))
         q1, q3 = np.percentile(finals, [25, 75])
         # Episode lengths at the last evaluation (recorded by the runner since they were added; older files lack them).
         lengths = [np.mean(r["episode_lengths"][-1]) for r in records if "episode_lengths" in r]
         length = f"{np.median(lengths):.0f}" if len(lengths) == len(records) else "not recorded"
         rows.append(
             f"| {env} | {LABELS[algo]} | {len(records)} | {np.median(finals):.1f} | {q1:.1f} – {q3:.1f} | "
-            f"{iqm:.1f} [{low:.1f}, {high:.1f}] | {np.median([late_return(r) for r in records]):.1f} | {length} | "
+            f"{row_iqm:.1f} | {np.median([late_return(r) for r in records]):.1f} | {length} | "
             f"{records[0]['budget']} |"
         )
     return rows
@@ -42,7 +45,7 @@ def final_table(env: str, by_algo: dict[str, list[dict]]) -> list[str]:
 def final_table_header() -> list[str]:
     """The header of ``final_table``'s rows."""
     return [
-        "| env | algorithm | seeds | final return, median | IQR | IQM of seeds x episodes [95% bootstrap CI] "
+        "| env | algorithm | seeds | final return, median | IQR | IQM over seeds (rliable) "
         f"| mean of the last {LAST} evaluations, median | episode length, median | budget (steps) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]

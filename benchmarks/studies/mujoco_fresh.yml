@@ -42,7 +42,13 @@ report:
   curves: true
   # The paper's question on seeds that chose nothing: does the AIS loss add to the same settings without it (GRU-PPO),
   # and where does AISPPO stand against tuned PPO?
-  aggregate: {ours: ais_ppo, against: [gru_ppo, ppo], normalise_by: ppo}
+  # Normalised as (score − random) / (PPO's median − random): 0 is the uniform random policy
+  # (benchmarks/random_scores.py), 1 tuned PPO.
+  aggregate:
+    ours: ais_ppo
+    against: [gru_ppo, ppo]
+    normalise_by: ppo
+    random_scores: benchmarks/results/random_scores.json
   # The README's ahead / level / behind on these seeds, declared on 2026-12-21 with 22 of the 57 jobs finished
   # (before any task had every seed of AISPPO and a row it is read against).
   readings:

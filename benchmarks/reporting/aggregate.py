@@ -1,0 +1,190 @@
+"""
+A study's aggregate over its tasks (``report: aggregate``): per row the IQM of its normalised scores over tasks x
+seeds and the probability that ``ours`` improves on it, each with rliable's stratified-bootstrap interval
+(``field_statistics``), and the rows' performance profiles (a figure).
+
+A score s of a run on a task is normalised by the declared ``normalise_by`` row's median m there: with
+``random_scores`` (``benchmarks/random_scores.py``'s file: the uniform random policy's mean return r) as
+(s − r) / (m − r), so that 0 is the random policy and 1 the row's median (MuJoCo); without, as s / m. A study that
+names no ``normalise_by`` aggregates its scores as they are (POPGym's returns lie in [-1, 1] already).
+"""
+
+import json
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from .aggregates import Records, final_return, late_return, popgym_mmer, runs_on
+from . import field_statistics
+from .field_statistics import improvement_interval, iqm_interval, performance_profiles
+from .figures import panels, save
+from .records import COLORS, HERE, label
+
+# The score of a run that ``aggregate: {score: ...}`` names (default: final).
+SCORES = {"final": final_return, "late": late_return, "popgym_mmer": popgym_mmer}
+
+Interval = tuple[float, float, float]  # (estimate, low, high)
+
+
+class Aggregate(NamedTuple):
+    """
+    :param tasks: the tasks aggregated (every row and the reference with every declared seed there), sorted
+    :param left_out: complete tasks left out, where the reference's median is not above the random policy's (or 0)
+    :param iqm: row -> its IQM with interval, ``ours`` first
+    :param improvement: row -> P(``ours`` ends above it) with interval (not for ``ours``)
+    :param scores: row -> its normalised scores, shape ``(runs, tasks)``
+    """
+
+    tasks: list[str]
+    left_out: list[str]
+    iqm: dict[str, Interval]
+    improvement: dict[str, Interval]
+    scores: dict[str, np.ndarray]
+
+
+def read_random_scores(path: str | Path) -> tuple[dict[str, float], str]:
+    """
+    :param path: ``benchmarks/random_scores.py``'s file, relative to the repository root
+    :return: env -> the uniform random policy's mean return, and the command that measured them
+    """
+    data = json.loads((HERE.parent / path).read_text())
+    return {env: score["mean"] for env, score in data["scores"].items()}, data["command"]
+
+
+def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None) -> Aggregate:
+    """
+    The ``aggregate`` reading's numbers.
+
+    :param settings: the declaration's ``aggregate``: ``ours``, ``against``, optional ``normalise_by``,
+        ``random_scores`` and ``score`` (a key of ``SCORES``)
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds: a task enters once every row and the reference have all of them (and
+        only those runs count; an interval over fewer runs than declared would claim what one seed cannot say).
+        None: once they have the same seeds
+    :return: the aggregate (no tasks, and no rows, while no task is complete)
+    :raises ValueError: for a task the random scores do not cover
+    """
+    ours, reference = settings["ours"], settings.get("normalise_by")
+    rows = [ours, *[row for row in settings["against"] if row != ours]]
+    score = SCORES[settings.get("score", "final")]
+    random = read_random_scores(settings["random_scores"])[0] if "random_scores" in settings else {}
+    tasks, left_out, offset, scale = [], [], {}, {}
+    # Sorted: the bootstrap's draws then do not depend on the caller's task order (README and RESULTS.md).
+    for env in sorted(envs):
+        have = [{r["seed"] for r in records.get(row, {}).get(env, [])} for row in {*rows, *([reference] if reference else [])}]
+        if seeds is not None and not all(set(seeds) <= row_seeds for row_seeds in have):
+            continue
+        if seeds is None and not (all(have) and all(row_seeds == have[0] for row_seeds in have)):
+            continue
+        if reference is None:
+            offset[env], scale[env] = 0.0, 1.0
+        else:
+            if random and env not in random:
+                raise ValueError(f"{settings['random_scores']} has no random score of {env}: run benchmarks/random_scores.py")
+            offset[env] = random.get(env, 0.0)
+            scale[env] = float(np.median([score(r) for r in runs_on(records, reference, env, seeds)])) - offset[env]
+            if scale[env] <= 0:  # a reference at or below the random policy (or 0) gives no scale
+                left_out.append(env)
+                continue
+        tasks.append(env)
+    scores = {
+        row: np.array([[(score(r) - offset[env]) / scale[env] for r in runs_on(records, row, env, seeds)] for env in tasks]).T
+        for row in (rows if tasks else [])
+    }
+    iqm = {row: iqm_interval(row_scores) for row, row_scores in scores.items()}
+    improvement = {row: improvement_interval(scores[ours], scores[row]) for row in scores if row != ours}
+    return Aggregate(tasks, left_out, iqm, improvement, scores)
+
+
+def normalisation_words(settings: dict) -> str:
+    """:return: how the aggregate's scores are normalised, in words"""
+    name = {"final": "final returns", "late": "means of the last evaluations", "popgym_mmer": "POPGym's MMERs"}
+    what = name[settings.get("score", "final")]
+    reference = settings.get("normalise_by")
+    if reference is None:
+        return f"{what} as they are"
+    if "random_scores" not in settings:
+        return f"{what} divided by `{reference}`'s median on each task"
+    command = read_random_scores(settings["random_scores"])[1]
+    return (
+        f"{what} as (score − random) / (`{reference}`'s median − random) on each task (random: the uniform random "
+        f"policy's mean return, `{command}`)"
+    )
+
+
+def aggregate_lines(
+    settings: dict,
+    records: Records,
+    envs: list[str],
+    seeds: tuple[int, ...] | None = None,
+    figure: Path | None = None,
+    labels: dict[str, str] | None = None,
+) -> list[str]:
+    """
+    The ``aggregate`` reading (``aggregate_scores``) as text: per row the IQM with its interval and the probability
+    that ``ours`` improves on it with its interval, and the rows' performance profiles where ``figure`` is given.
+
+    :param settings: the declaration's ``aggregate``
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds (``aggregate_scores``)
+    :param figure: where to draw the performance profiles (relative to RESULTS.md as ``figures/``; None: none)
+    :param labels: the study's own row labels, for the figure's legend (``label``)
+    :return: Markdown lines
+    """
+    ours, reference = settings["ours"], settings.get("normalise_by")
+    aggregate = aggregate_scores(settings, records, envs, seeds)
+    below = "the random policy's" if "random_scores" in settings else "0"
+    skipped = (
+        f" (left out: {', '.join(aggregate.left_out)}, where `{reference}`'s median is not above {below})"
+        if aggregate.left_out
+        else ""
+    )
+    if not aggregate.tasks:
+        rows = [ours, *[row for row in settings["against"] if row != ours]]
+        wanted = "every declared seed" if seeds is not None else "the same seeds"
+        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
+    lines = [
+        f"Aggregate over {len(aggregate.tasks)} task(s) ({', '.join(aggregate.tasks)}){skipped}: "
+        f"{normalisation_words(settings)}; rliable's IQM over tasks x seeds and probability that a run of `{ours}` ends "
+        "above one of the row on the same task (ties half, averaged over the tasks), each with a 95% stratified-bootstrap "
+        f"interval ({field_statistics.BOOTSTRAP_REPS} replications, seed {field_statistics.BOOTSTRAP_SEED}).",
+        "",
+        f"| row | IQM (95% CI) | P(`{ours}` > row) (95% CI) |",
+        "|---|---|---|",
+    ]
+    for row, (value, low, high) in aggregate.iqm.items():
+        improvement = aggregate.improvement.get(row)
+        shown = "" if improvement is None else "{:.2f} ({:.2f} to {:.2f})".format(*improvement)
+        lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {shown} |")
+    if figure is not None:
+        profile_figure(aggregate, figure, labels)
+        lines += ["", f"![performance profiles](figures/{figure.name})"]
+    return lines
+
+
+def profile_figure(aggregate: Aggregate, path: Path, labels: dict[str, str] | None = None) -> None:
+    """
+    The rows' performance profiles (rliable's score distributions): the fraction of runs, over every task, whose
+    normalised score is above each threshold, with its 95% interval shaded.
+
+    :param aggregate: ``aggregate_scores``'s result (with tasks)
+    :param path: the PNG to write
+    :param labels: the study's own row labels (``label``)
+    """
+    every = np.concatenate([scores.reshape(-1) for scores in aggregate.scores.values()])
+    # Up to the 90th percentile of every score (at least 2): one task far above the others would squeeze the rest.
+    taus = np.linspace(min(0.0, every.min()), max(2.0, np.quantile(every, 0.9)), 101)
+    profiles, intervals = performance_profiles(aggregate.scores, taus)
+    figure, axes = panels(1, columns=1)
+    ax = axes.flat[0]
+    for row, profile in profiles.items():
+        (line,) = ax.plot(taus, profile, color=COLORS.get(row), label=label(row, labels))
+        ax.fill_between(taus, *intervals[row], color=line.get_color(), alpha=0.15)
+    ax.set_xlabel("normalised score τ (1: the reference row's median)")
+    ax.set_ylabel("fraction of runs with score > τ")
+    ax.set_title(f"performance profiles, {len(aggregate.tasks)} tasks")
+    ax.legend(fontsize=7)
+    save(figure, path)
