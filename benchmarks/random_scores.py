@@ -1,8 +1,8 @@
 """
-Returns of the uniform random policy on the MuJoCo tasks of the declared studies: the zero of the MuJoCo aggregate's
-normalisation, (score − random) / (PPO − random) (Agarwal et al., NeurIPS 2021, normalise Atari so; D4RL takes its
-random scores the same way). Each task is the env as ``gymnasium.make`` builds it, the return undiscounted and
-unnormalised, as the studies' evaluations report it.
+Returns of the uniform random policy on the tasks whose study aggregate declares ``random_scores``: the zero of the
+MuJoCo aggregate's normalisation, (score − random) / (PPO − random) (Agarwal et al., NeurIPS 2021, normalise Atari
+so; D4RL takes its random scores the same way). Each task is the env as ``gymnasium.make`` builds it, the return
+undiscounted and unnormalised, as the studies' evaluations report it.
 
     python benchmarks/random_scores.py --episodes 100    # writes benchmarks/results/random_scores.json
 """
@@ -22,9 +22,10 @@ from studies import load_studies  # noqa: E402
 OUTPUT = HERE / "results" / "random_scores.json"
 
 
-def mujoco_tasks() -> list[str]:
-    """:return: the MuJoCo tasks (``*-v5``) of the declared studies, sorted"""
-    return sorted({task.env for study in load_studies().values() for task in study.tasks if task.env.endswith("-v5")})
+def normalised_tasks() -> list[str]:
+    """:return: the tasks of the declared studies whose aggregate is normalised by random scores, sorted"""
+    studies = [study for study in load_studies().values() if "random_scores" in study.report.get("aggregate", {})]
+    return sorted({task.env for study in studies for task in study.tasks})
 
 
 def random_returns(env_id: str, episodes: int, seed: int = 0) -> list[float]:
@@ -53,12 +54,14 @@ def random_returns(env_id: str, episodes: int, seed: int = 0) -> list[float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--envs", nargs="+", default=None, help="default: the MuJoCo tasks of the declared studies")
+    parser.add_argument(
+        "--envs", nargs="+", default=None, help="default: the tasks of the studies whose aggregate names random_scores"
+    )
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--output", type=Path, default=OUTPUT)
     args = parser.parse_args()
-    envs = args.envs or mujoco_tasks()
+    envs = args.envs or normalised_tasks()
     scores = {}
     for env_id in envs:
         returns = np.array(random_returns(env_id, args.episodes, args.seed))

@@ -10,12 +10,12 @@ enable_critic_lstm=False``), as the learning benchmark runs it; ``RecurrentPPO-t
 ``policy_kwargs=dict(detach_ais=False)`` (PPO's gradients into the GRU as well); ``AISPPO-state-target`` is that with
 the next-state head on the MuJoCo state entries of the observation only (Humanoid-v5's entry). ``GRU-PPO-autograd``
 and ``AISPPO-autograd`` take the GRU's gradients from autograd instead of the hand-written recurrence over a taped
-pass (``taped_gru_gradients = False``).
+pass (``taped_gru_gradients=False``).
 ``--setting memory`` measures the memory benchmark's configuration instead: the shared POPGym entry of each config
 file (8 envs x 128 steps, minibatches of 256, 10 epochs; GRU 128 for the GRU methods, RecurrentPPO with its entry's
 LSTM of 128 and critic LSTM), on a POPGym task (``--envs popgym-...``, wrapped as the entry wraps it), with four more
 AISPPO rows: ``AISPPO-two-passes`` (the memory default with autograd's two backward passes through the GRU per
-minibatch instead of one recurrence for both losses, ``AISPPO.taped_gru_gradients = False``), ``AISPPO-episode``
+minibatch instead of one recurrence for both losses, ``AISPPO(..., taped_gru_gradients=False)``), ``AISPPO-episode``
 (whole-episode sequences), ``AISPPO-detached`` (the memory entry before selection round 5: PPO's gradients stop at
 z_t, the AIS at 1e-3, raw reward targets) and ``AISPPO-latent`` (the latent next-state target).
 Each algorithm trains ``--updates`` rollout+update cycles per repeat; repeats interleave the algorithms so slow

@@ -69,10 +69,9 @@ def make_memory_model(name: str, env: Any, seed: int):
     }
     if name not in changes:
         raise ValueError(f"--setting memory has no {name!r} (one of {', '.join(MEMORY_ALGORITHMS)})")
-    model = AISPPO("AISGRUPolicy", env, seed=seed, **{**kwargs, **changes[name]})
-    if name == "AISPPO-two-passes":
-        model.taped_gru_gradients = False  # autograd backpropagates the GRU once per loss
-    return model
+    # AISPPO-two-passes: autograd backpropagates the GRU once per loss.
+    taped = name != "AISPPO-two-passes"
+    return AISPPO("AISGRUPolicy", env, seed=seed, taped_gru_gradients=taped, **{**kwargs, **changes[name]})
 
 
 def make_memory_env(env_id: str, seed: int) -> Any:
@@ -97,10 +96,9 @@ def make_model(name: str, env: Any, n_envs: int, seed: int):
     if name == "RecurrentPPO-two-LSTMs":
         return RecurrentPPO("MlpLstmPolicy", env, policy_kwargs=dict(lstm_hidden_size=256), **kwargs)
     if name in ("GRU-PPO", "GRU-PPO-autograd", "AISPPO", "AISPPO-autograd"):
-        model = (GRUPPO if name.startswith("GRU") else AISPPO)("AISGRUPolicy", env, **kwargs)
         # -autograd: autograd's backward pass through the GRU instead of the hand-written recurrence over a taped pass.
-        model.taped_gru_gradients = not name.endswith("-autograd")
-        return model
+        taped = not name.endswith("-autograd")
+        return (GRUPPO if name.startswith("GRU") else AISPPO)("AISGRUPolicy", env, taped_gru_gradients=taped, **kwargs)
     if name in ("AISPPO-stored", "AISPPO-exact"):
         # The other sequence-start state strategies (AISPPO's default is "chained"): the cost of the refresh.
         return AISPPO("AISGRUPolicy", env, sequence_start_states=name.split("-")[1], **kwargs)

@@ -13,7 +13,8 @@ import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais import AISPPO
-from sb3_ais.ais_ppo import ais_ppo as ais_ppo_module
+from sb3_ais.ais_ppo import sequence_passes
+from sb3_ais.common import optimizer_steps
 from throughput_models import make_model
 
 CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.process_time}
@@ -52,9 +53,9 @@ def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_coun
     _timed(model, "train", phases, "train_s", clock)
     # The originals, taken before any is wrapped (restoring a wrapper would nest the next model's timers in this one's).
     backward, grad = th.Tensor.backward, th.autograd.grad
-    weight_gradients = ais_ppo_module.gru_weight_gradients
+    weight_gradients, encode_sequence_batch = optimizer_steps.gru_weight_gradients, sequence_passes.encode_sequence_batch
     if isinstance(model, AISPPO):
-        _timed(model, "_encode_sequences_for_losses", phases, "gru_forward_s", clock)
+        _timed(sequence_passes, "encode_sequence_batch", phases, "gru_forward_s", clock)
         # encode_rollout runs the GRU through the same method: count its time once, as rollout_encode_s.
         encode_rollout, phases["rollout_encode_s"] = model.encode_rollout, 0.0
 
@@ -73,7 +74,7 @@ def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_coun
             _timed(model.policy.ais_optimizer, "step", phases, "ais_step_s", clock)
         _timed(th.Tensor, "backward", phases, "backward_s", clock)
         _timed(th.autograd, "grad", phases, "backward_s", clock)  # the coupled path's gradients down to the GRU
-        _timed(ais_ppo_module, "gru_weight_gradients", phases, "backward_s", clock)  # and its one GRU recurrence
+        _timed(optimizer_steps, "gru_weight_gradients", phases, "backward_s", clock)  # and its one GRU recurrence
     steps = updates * model.n_steps * model.n_envs
     start = clock()
     try:
@@ -81,7 +82,8 @@ def time_phases(model, updates: int, clock: Callable[[], float] = time.perf_coun
     finally:
         th.Tensor.backward = backward
         th.autograd.grad = grad
-        ais_ppo_module.gru_weight_gradients = weight_gradients
+        optimizer_steps.gru_weight_gradients = weight_gradients
+        sequence_passes.encode_sequence_batch = encode_sequence_batch
     phases["total_s"] = clock() - start
     phases["steps_per_s"] = steps / phases["total_s"]
     return phases

@@ -37,7 +37,7 @@ def test_a_row_named_as_a_runner_configuration_takes_no_other_settings(monkeypat
     row = study.row("ppo_frame_stack_16")
     # As if the declaration gave the frame-stacked row overrides: the runner would run its name's configuration.
     changed = replace(study, rows=(replace(row, overrides=("n_steps:64",)),))
-    monkeypatch.setattr(learning, "load_studies", lambda: {"memory_test": changed})
+    monkeypatch.setattr(learning.variants, "load_studies", lambda: {"memory_test": changed})
     with pytest.raises(ValueError, match=r"'ppo_frame_stack_16' .* takes no overrides"):
         learning.study_rows()
 
@@ -169,13 +169,16 @@ def test_throughput_times_the_memory_defaults_one_recurrence_on_the_cpu_clock():
     import time
 
     throughput = _load_script("throughput")
-    from sb3_ais.ais_ppo import ais_ppo as ais_ppo_module
+    from sb3_ais.ais_ppo import sequence_passes
+    from sb3_ais.common import optimizer_steps
 
-    weight_gradients, grad, backward = ais_ppo_module.gru_weight_gradients, torch.autograd.grad, torch.Tensor.backward
+    weight_gradients, grad, backward = optimizer_steps.gru_weight_gradients, torch.autograd.grad, torch.Tensor.backward
+    encode = sequence_passes.encode_sequence_batch
     env = throughput.make_memory_env("popgym-RepeatPreviousEasy-v0", seed=0)
     phases = throughput.time_phases(throughput.make_memory_model("AISPPO", env, seed=0), 1, time.process_time)
     # Every timing wrapper is removed again (a wrapper left behind would add a later model's time to this one's).
-    assert ais_ppo_module.gru_weight_gradients is weight_gradients and torch.autograd.grad is grad
+    assert optimizer_steps.gru_weight_gradients is weight_gradients and torch.autograd.grad is grad
+    assert sequence_passes.encode_sequence_batch is encode
     assert torch.Tensor.backward is backward
     assert all(phases[part] > 0 for part in ("gru_forward_s", "backward_s", "ais_loss_s", "ppo_step_s"))
     assert phases["train_s"] <= phases["total_s"] and phases["steps_per_s"] == 1024 / phases["total_s"]
@@ -572,7 +575,7 @@ def test_recurrent_ppo_on_ais_settings_takes_the_shipped_entries_values():
     recurrent = yaml.safe_load((ROOT / "benchmarks" / "hyperparams" / "ppo_lstm_ais_settings.yml").read_text())
     ppo_side = ("normalize", "n_envs", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
                 "ent_coef", "learning_rate", "max_grad_norm", "vf_coef")  # fmt: skip
-    for env in ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5"):
+    for env in ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5"):
         assert {k: shipped[env].get(k) for k in ppo_side} == {k: recurrent[env].get(k) for k in ppo_side}, env
         ours = evaluated_entry(shipped[env], [])["policy_kwargs"]
         theirs = evaluated_entry(recurrent[env], [])["policy_kwargs"]
@@ -627,6 +630,7 @@ def test_random_scores_roll_the_uniform_policy_and_cover_every_mujoco_task():
     assert returns == random_scores.random_returns("CartPole-v1", episodes=3, seed=0)  # seeded
     with pytest.raises(ValueError, match="episodes must be at least 1, got 0"):
         random_scores.random_returns("CartPole-v1", episodes=0)
-    # The MuJoCo aggregate's zero: a committed random score for every MuJoCo task a study declares.
+    # The MuJoCo aggregate's zero: a committed random score for every task of a study normalised by random scores.
     committed = json.loads(random_scores.OUTPUT.read_text())
-    assert set(random_scores.mujoco_tasks()) <= set(committed["scores"]) and committed["command"].startswith("python ")
+    assert {"Ant-v5", "Hopper-v5"} <= set(random_scores.normalised_tasks()) <= set(committed["scores"])
+    assert committed["command"].startswith("python benchmarks/random_scores.py")

@@ -10,7 +10,7 @@ Python users, read and preprocessed as ``python -m sb3_ais.zoo train`` reads the
     model.learn(1_000_000)
 
 The entry is the env id's own, else, for a POPGym id (``popgym-...``), the file's shared memory entry
-(``popgym``, or ``popgym_box_actions`` for continuous actions; ``sb3_ais.zoo.with_memory_entry``), else ``default``.
+(``popgym``, or ``popgym_box_actions`` for continuous actions; ``with_memory_entry``), else ``default``.
 Its rl-zoo keys are applied as rl-zoo applies them: ``n_envs``, ``env_wrapper``, ``vec_env_wrapper``,
 ``frame_stack``, ``env_kwargs``, ``monitor_kwargs`` and ``normalize`` (``True`` or a ``"dict(...)"`` string: the
 ``VecNormalize`` keyword arguments, with the entry's ``gamma``) build the environment; ``policy_kwargs`` strings are
@@ -31,10 +31,14 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 import yaml
+from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
 from torch import nn
+
+from sb3_ais.hyperparams.base_entries import base_entry_name, with_base_entry
+from sb3_ais.hyperparams.normalization import StatisticsSource, copy_statistics
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent
 # algo name (rl-zoo's --algo) -> (module, class) of the algorithm; imported when used (no import cycle with sb3_ais)
@@ -119,6 +123,48 @@ def _register(env_id: str) -> None:
         raise ValueError(f"{env_id} is not a registered environment id{hint}")
 
 
+# The shared memory entries of a config file: one for POPGym tasks with discrete actions, one for continuous actions
+# (no entropy bonus: the Pendulum tasks).
+MEMORY_ENTRY = "popgym"
+MEMORY_ENTRY_BOX_ACTIONS = "popgym_box_actions"
+
+
+def memory_entry_name(env_id: str) -> str:
+    """
+    The shared config entry a POPGym task gets when the config file has no entry of its own for it.
+
+    :param env_id: a registered id (a POPGym one, ``popgym-...``, needs POPGym imported)
+    :return: ``"popgym_box_actions"`` for a task with a ``Box`` action space, else ``"popgym"``
+    """
+    env = gym.make(env_id)
+    try:
+        return MEMORY_ENTRY_BOX_ACTIONS if isinstance(env.action_space, spaces.Box) else MEMORY_ENTRY
+    finally:
+        env.close()
+
+
+def with_memory_entry(hyperparams: dict[str, Any], env_id: str, any_env: bool = False) -> dict[str, Any]:
+    """
+    A config file's entries with ``env_id`` added as its shared memory entry, for a POPGym id that has none of its own
+    (an entry of the id's own wins, as in rl-zoo; ids of other suites and files without the shared entry are left to
+    rl-zoo's lookup).
+
+    :param hyperparams: the config file's entries (env id or ``default`` -> hyperparameters)
+    :param env_id: the id to train on
+    :param any_env: give ``env_id`` the shared memory entry whatever it is, in place of an entry of its own too
+        (``python -m sb3_ais.zoo train --memory-entry``: the memory default on a task outside POPGym)
+    :return: the entries, with ``env_id`` added where it gets the shared entry
+    """
+    if not any_env and (not env_id.startswith("popgym-") or env_id in hyperparams):
+        return hyperparams
+    entry = memory_entry_name(env_id)
+    if entry not in hyperparams:
+        if any_env:
+            raise ValueError(f"--memory-entry: the config file has no shared memory entry {entry!r}")
+        return hyperparams
+    return {**hyperparams, env_id: dict(hyperparams[entry])}
+
+
 @dataclass(frozen=True)
 class ShippedHyperparameters:
     """
@@ -128,7 +174,7 @@ class ShippedHyperparameters:
     :param algo: the algorithm's name as rl-zoo's ``--algo`` (``"ais_ppo"`` or ``"gru_ppo"``)
     :param env_id: the environment id
     :param entry: the entry of the file that was used: ``env_id`` itself, ``"popgym"`` / ``"popgym_box_actions"``
-        (the shared POPGym entries) or ``"default"``
+        (the shared POPGym entries), the base task's id (``"Hopper-v5"`` for ``"Hopper-P-v5"``) or ``"default"``
     :param config_file: the config file read
     :param policy: the entry's policy (``"AISGRUPolicy"``, or a class for a dotted name)
     :param kwargs: keyword arguments of the algorithm's constructor, besides ``policy`` and ``env``
@@ -170,6 +216,7 @@ class ShippedHyperparameters:
         n_envs: int | None = None,
         seed: int | None = None,
         eval_env: bool = False,
+        statistics: StatisticsSource | None = None,
         **make_vec_env_kwargs: Any,
     ) -> VecEnv:
         """
@@ -179,7 +226,13 @@ class ShippedHyperparameters:
         :param n_envs: number of environments (None: the entry's ``n_envs``)
         :param seed: seed of the first environment (the others get ``seed + i``)
         :param eval_env: an evaluation environment: ``VecNormalize`` neither updates its statistics nor normalises
-            rewards (as rl-zoo's; ``EvalCallback`` copies the training statistics into it)
+            rewards (as rl-zoo's). Without ``statistics`` they are fresh (mean 0, variance 1) and stay so, which is
+            what ``EvalCallback`` wants (it copies the training statistics in before each evaluation; so no warning);
+            to evaluate a trained model pass its ``statistics``
+        :param statistics: the normalisation statistics to start from, copied (not shared: the source keeps updating
+            its own): a trained model, its env or ``VecNormalize``, or a file ``VecNormalize.save`` wrote
+            (``save_shipped``'s ``path/vecnormalize.pkl``); None: fresh. An entry that normalises needs statistics
+            in the source, one that does not refuses them
         :param make_vec_env_kwargs: further arguments of ``make_vec_env`` (``vec_env_cls``, ``monitor_dir``, ...)
         :return: the vectorised environment
         """
@@ -205,6 +258,8 @@ class ShippedHyperparameters:
             env = VecNormalize(env, **normalize_kwargs)
         if self.frame_stack is not None:
             env = VecFrameStack(env, self.frame_stack)
+        if statistics is not None:
+            copy_statistics(statistics, env, f"the {self.entry!r} entry of {self.config_file.name} ({self.env_id})")
         return env
 
     def make_model(self, env: VecEnv | None = None, seed: int | None = None, **kwargs: Any) -> Any:
@@ -247,14 +302,14 @@ def shipped_hyperparameters(algo: str, env_id: str, config_file: str | Path | No
         )
     config_file = Path(config_file) if config_file is not None else HYPERPARAMS_DIR / f"{algo}.yml"
     entries = _config_entries(config_file)
+    base_entry = base_entry_name(entries, env_id)  # a partially observed MuJoCo id takes its base task's entry
+    entries = with_base_entry(entries, env_id)
     own_entry = env_id in entries
     if not own_entry and env_id.startswith("popgym-"):
-        from sb3_ais.zoo import memory_entry_name, with_memory_entry
-
         _register(env_id)  # the shared entry depends on the action space
         entries = with_memory_entry(entries, env_id)
     if env_id in entries:
-        name = env_id if own_entry else memory_entry_name(env_id)
+        name = (base_entry or env_id) if own_entry else memory_entry_name(env_id)
         hyperparams = dict(entries[env_id])
     elif "default" in entries:
         # A misspelt id would quietly get the default entry: it must at least be an environment.
@@ -316,8 +371,9 @@ def make_shipped(
     """
     ``AISPPO`` (or ``GRUPPO``) with the shipped hyperparameters of ``env_id``, on the environment they specify
     (vectorised, wrapped, ``VecNormalize`` where the entry normalises): what ``python -m sb3_ais.zoo train`` builds.
-    The environment is ``model.get_env()``; an evaluation environment is
-    ``shipped_hyperparameters(algo, env_id).make_env(eval_env=True)``.
+    The environment is ``model.get_env()``; an evaluation environment of the trained model is
+    ``shipped_hyperparameters(algo, env_id).make_env(eval_env=True, statistics=model)``; ``save_shipped`` and
+    ``load_shipped`` (``sb3_ais.hyperparams.saving``) save and load it with its ``VecNormalize`` statistics.
 
     :param algo: ``"ais_ppo"`` (AISPPO) or ``"gru_ppo"`` (the GRU-PPO baseline)
     :param env_id: a registered environment id
@@ -341,4 +397,13 @@ def make_shipped(
     return settings.make_model(settings.make_env(n_envs=n_envs, seed=seed), seed=seed, **kwargs)
 
 
-__all__ = ["HYPERPARAMS_DIR", "ShippedHyperparameters", "make_shipped", "shipped_hyperparameters"]
+__all__ = [
+    "HYPERPARAMS_DIR",
+    "MEMORY_ENTRY",
+    "MEMORY_ENTRY_BOX_ACTIONS",
+    "ShippedHyperparameters",
+    "make_shipped",
+    "memory_entry_name",
+    "shipped_hyperparameters",
+    "with_memory_entry",
+]
