@@ -78,10 +78,9 @@ def test_each_renderer_is_called_for_its_key_in_the_registrys_order(monkeypatch)
 
 
 def test_every_benchmark_module_is_at_most_400_lines():
-    # Issue 51: a module a reader can hold in mind. learning.py (the runner) is being split elsewhere: named until then.
+    # Issue 51: a module a reader can hold in mind.
     from pathlib import Path
 
     benchmarks = Path(__file__).resolve().parents[1] / "benchmarks"
-    waiting = {"learning.py"}
     lengths = {str(p.relative_to(benchmarks)): len(p.read_text().splitlines()) for p in benchmarks.rglob("*.py")}
-    assert {name: n for name, n in lengths.items() if n > 400 and name not in waiting} == {}
+    assert {name: n for name, n in lengths.items() if n > 400} == {}
