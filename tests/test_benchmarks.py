@@ -520,9 +520,12 @@ def test_concentration_reference_without_memory_repeats_its_first_mismatch():
 
 
 def test_the_report_reads_references_only_for_the_evaluation_they_assume():
-    memory = reporting_module("memory")
+    baselines = reporting_module("baselines")
     reference = _load_script("reference_policies")
-    assert (memory.REFERENCE_EVALUATIONS, memory.REFERENCE_EPISODES) == (reference.EVALUATIONS, reference.EVALUATION_EPISODES)
+    assert (baselines.REFERENCE_EVALUATIONS, baselines.REFERENCE_EPISODES) == (
+        reference.EVALUATIONS,
+        reference.EVALUATION_EPISODES,
+    )
 
 
 def test_reference_policies_reject_bad_arguments():
@@ -618,3 +621,16 @@ def test_the_mmer_of_a_reference_policy_is_the_best_of_the_studies_evaluations()
     returns[500:510] = 0.5
     assert references.best_evaluation_mean(returns) == 0.75
     assert references.best_evaluation_mean(np.ones(499)) is None  # not one draw of 500 episodes
+
+
+def test_random_scores_roll_the_uniform_policy_and_cover_every_mujoco_task():
+    random_scores = _load_script("random_scores")
+    returns = random_scores.random_returns("CartPole-v1", episodes=3, seed=0)
+    assert len(returns) == 3 and all(r >= 1.0 for r in returns)  # CartPole pays 1 a step
+    assert returns == random_scores.random_returns("CartPole-v1", episodes=3, seed=0)  # seeded
+    with pytest.raises(ValueError, match="episodes must be at least 1, got 0"):
+        random_scores.random_returns("CartPole-v1", episodes=0)
+    # The MuJoCo aggregate's zero: a committed random score for every task of a study normalised by random scores.
+    committed = json.loads(random_scores.OUTPUT.read_text())
+    assert {"Ant-v5", "Hopper-v5"} <= set(random_scores.normalised_tasks()) <= set(committed["scores"])
+    assert committed["command"].startswith("python benchmarks/random_scores.py")

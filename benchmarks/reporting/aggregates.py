@@ -1,17 +1,13 @@
 """
-The statistics of the report, on the evaluation curves of job files (``record["returns"]``: one list of episode returns
-per evaluation).
-
-The interquartile mean (IQM) with a percentile-bootstrap confidence interval over runs and the probability of
-improvement are those of Agarwal et al., "Deep RL at the edge of the statistical precipice" (NeurIPS 2021); rliable
-implements the same, but its dependency ``arch`` fails to import with pandas 3.
+The scores of one run (on the evaluation curves of job files, ``record["returns"]``: one list of episode returns per
+evaluation, and on the training episodes, ``record["training_returns"]``), which rows are compared, and the selection
+rule. The statistics over runs and tasks (IQM, probability of improvement, their intervals) are rliable's:
+``field_statistics``.
 """
 
-from collections.abc import Callable
-
 import numpy as np
-from scipy.stats import trim_mean
 
+Records = dict[str, dict[str, list[dict]]]  # row -> env -> finished runs
 # How many of a run's last evaluations ``late_return`` averages (less noisy than the final one for choosing).
 LAST = 5
 
@@ -34,9 +30,44 @@ def late_return(record: dict, last: int = LAST) -> float:
     return float(np.mean([np.mean(returns) for returns in record["returns"][-last:]]))
 
 
-def mmer(record: dict) -> float:
-    """POPGym's MMER of one run: the maximum over evaluations of the mean episodic return."""
+def best_evaluation(record: dict) -> float:
+    """
+    The best of a run's deterministic evaluations (the maximum over evaluations of the mean return): what the
+    memory studies called MMER before they read POPGym's (``popgym_mmer``). The maximum of many noisy means favours
+    a noisy row, so it is shown only for studies whose jobs lack the training episodes, labelled as the former metric.
+    """
     return float(max(np.mean(returns) for returns in record["returns"]))
+
+
+# POPGym's MMER bins the training episodes by the 10k-step interval in which they end.
+POPGYM_INTERVAL = 10_000
+
+
+def popgym_mmer(record: dict) -> float:
+    """
+    POPGym's MMER of one run (its baselines' and the FFM paper's): the maximum over the run of the mean return of the
+    training episodes (sampled actions) that ended in each 10k-step interval. POPGym's returns lie in [-1, 1]
+    already, so nothing is normalised.
+
+    :param record: a job file: ``training_returns``, one mean per evaluation interval of ``eval_freq`` steps, None
+        where no episode ended in it (``benchmarks/learning.py``'s ``training_episode_returns``)
+    :return: the MMER
+    :raises ValueError: saying what is wrong, if the job recorded no training returns, its intervals are not 10k
+        steps, or no training episode ended in any interval
+    """
+    job = f"job {record.get('algo')} on {record.get('env')}, seed {record.get('seed')}"
+    training = record.get("training_returns")
+    if not training:
+        raise ValueError(f"{job} recorded no training returns (it ran before learning.py recorded them): no POPGym MMER")
+    if record["eval_freq"] != POPGYM_INTERVAL:
+        raise ValueError(
+            f"{job} recorded its training returns per {record['eval_freq']} steps; POPGym's MMER takes the mean over "
+            f"each {POPGYM_INTERVAL} steps"
+        )
+    means = [mean for mean in training if mean is not None]  # None: no episode ended in that interval
+    if not means:
+        raise ValueError(f"{job}: no training episode ended in any interval")
+    return float(max(means))
 
 
 def stands_still(record: dict, episode_length: int, low: float, high: float) -> bool:
@@ -54,66 +85,6 @@ def stands_still(record: dict, episode_length: int, low: float, high: float) -> 
     lengths = [np.mean(lengths) for lengths in record["episode_lengths"][half:]]
     returns = [np.mean(returns) for returns in record["returns"][half:]]
     return bool(np.median(lengths) >= episode_length and low <= np.median(returns) <= high)
-
-
-def iqm(scores: np.ndarray) -> float:
-    """The interquartile mean: the mean of the middle half of all scores (25% trimmed from each end)."""
-    return float(trim_mean(np.asarray(scores, dtype=float).reshape(-1), 0.25))
-
-
-def bootstrap_ci(
-    scores: np.ndarray,
-    statistic: Callable[[np.ndarray], np.ndarray],
-    reps: int = 2000,
-    seed: int = 0,
-    level: float = 0.95,
-) -> tuple[float, float]:
-    """
-    A percentile-bootstrap interval of ``statistic``, resampling runs (the first axis of ``scores``) with replacement.
-
-    :param scores: shape ``(runs, ...)``
-    :param statistic: maps a batch of resamples, shape ``(reps, runs * ...)``, to one value per resample
-    :param reps: bootstrap resamples
-    :param seed: seed of the resampling
-    :param level: coverage of the interval
-    :return: ``(low, high)``
-    """
-    scores = np.asarray(scores, dtype=float)
-    rng = np.random.default_rng(seed)
-    runs = rng.integers(0, len(scores), (reps, len(scores)))
-    resampled = statistic(scores[runs].reshape(reps, -1))
-    tail = round(50 * (1 - level), 10)  # 2.5 for 95%, without 1 - 0.95's rounding error
-    low, high = np.percentile(resampled, [tail, 100 - tail])
-    return float(low), float(high)
-
-
-def iqm_with_ci(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
-    """
-    Interquartile mean of all scores (runs x episodes) and a 95% percentile-bootstrap interval, resampling runs.
-
-    :param scores: final evaluation returns, shape ``(runs, episodes)``
-    :param reps: bootstrap resamples
-    :param seed: seed of the resampling
-    :return: ``(iqm, low, high)``
-    """
-    # All resamples in one call: scipy's trim_mean costs milliseconds per call, reps calls per row dominated the report.
-    low, high = bootstrap_ci(scores, lambda batch: trim_mean(batch, 0.25, axis=1), reps=reps, seed=seed)
-    return iqm(scores), low, high
-
-
-def probability_of_improvement(ours: np.ndarray, theirs: np.ndarray) -> float:
-    """
-    P(X > Y) for a run X of ours and a run Y of theirs drawn at random, ties counting one half: the Mann-Whitney U
-    statistic over all pairs, divided by their number (Agarwal et al.'s probability of improvement on one task).
-
-    :param ours: one score per run
-    :param theirs: one score per run
-    :return: a probability in [0, 1]; 0.5 when neither is ahead
-    """
-    ours, theirs = np.asarray(ours, dtype=float).reshape(-1, 1), np.asarray(theirs, dtype=float).reshape(1, -1)
-    if not ours.size or not theirs.size:
-        raise ValueError("probability of improvement needs at least one run on each side")
-    return float(np.mean((ours > theirs) + 0.5 * (ours == theirs)))
 
 
 def fullest_seeds(by_algo: dict[str, list[dict]]) -> set[int]:
@@ -170,3 +141,8 @@ def choose_configuration(scores: dict[str, float], shipped: str = "ais_ppo", mar
     if best != shipped and gain > margin:
         return best, f"`{best}` beats the entry as it was by {gain:.3f} (> {margin})"
     return shipped, f"no change beats the entry as it was by more than {margin} (best: `{best}`, {gain:+.3f})"
+
+
+def runs_on(records: Records, row: str, env: str, seeds: tuple[int, ...] | None) -> list[dict]:
+    # A row's runs on a task, only those of the declared seeds where there are declared seeds.
+    return [r for r in records[row][env] if seeds is None or r["seed"] in seeds]
