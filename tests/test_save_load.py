@@ -164,7 +164,8 @@ def test_an_undetached_model_saved_before_ppo_stepped_the_gru_still_loads(tmp_pa
     from sb3_ais.common.policies import AISActorCriticPolicy
 
     def old_ppo_parameters(policy):  # the PPO optimiser's parameters before it held the GRU
-        ais_ids = {id(p) for p in policy.ais_parameters()}
+        modules = (policy.features_extractor, policy.history_encoder, policy.ais_predictors)
+        ais_ids = {id(p) for module in modules for p in module.parameters()}
         return [p for p in policy.parameters() if id(p) not in ais_ids and p.requires_grad]
 
     with monkeypatch.context() as patch:
