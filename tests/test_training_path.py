@@ -8,6 +8,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_ais import AISPPO
+from sb3_ais.ais_ppo.policies import AISGRUPolicy
 from tests.conftest import FAST
 from tests.helpers import SpaceEnv
 
@@ -281,3 +282,22 @@ def test_encode_rollout_runs_the_extractor_in_chunks_with_the_same_result(monkey
     assert calls == [24, 24, 16]  # 64 steps in chunks of 24
     th.testing.assert_close(chunked_ais, whole_ais)
     th.testing.assert_close(chunked_features, whole_features)
+
+
+class _SmallGRUPolicy(AISGRUPolicy):
+    """A policy class whose own default GRU size is not the base class's 256."""
+
+    def __init__(self, *args, gru_hidden_size: int = 12, **kwargs):
+        super().__init__(*args, gru_hidden_size=gru_hidden_size, **kwargs)
+
+
+def test_the_buffer_takes_the_gru_size_of_the_built_policy(tmp_path):
+    # No gru_hidden_size in policy_kwargs: the buffer must not fall back to 256 while the policy's GRU has 12.
+    settings = {**FAST, "policy_kwargs": {}}
+    model = AISPPO(_SmallGRUPolicy, "Pendulum-v1", seed=0, **settings).learn(2 * FAST["n_steps"])
+    assert model.policy.gru_hidden_size == 12
+    assert model.rollout_buffer.hidden_before.shape[-1] == 12
+    model.save(tmp_path / "model")
+    loaded = AISPPO.load(tmp_path / "model", env=model.get_env())
+    loaded.learn(FAST["n_steps"], reset_num_timesteps=False)
+    assert loaded.rollout_buffer.hidden_before.shape[-1] == 12

@@ -306,6 +306,10 @@ class AISPPO(RecurrentRolloutPPO):
             encoded_action_dim=action_encoding_dim(self.action_space),
         )
         super()._setup_model()
+        # SB3 builds the buffer before the policy: z_t's size is the built policy's (its class may default to another).
+        if self.rollout_buffer.hidden_size != self.policy.gru_hidden_size:
+            self.rollout_buffer_kwargs["hidden_size"] = self.policy.gru_hidden_size
+            self.rollout_buffer.resize_hidden(self.policy.gru_hidden_size)
         self.ais_lr_schedule = FloatSchedule(self.ais_learning_rate)
         if self.policy.ais_optimizer is not None:
             update_learning_rate(self.policy.ais_optimizer, self.ais_lr_schedule(1.0))

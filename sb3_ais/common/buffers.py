@@ -142,6 +142,15 @@ class _AISStorage:
         self.layout: SequenceLayout | None = None
         self.episode_segments: SequenceLayout | None = None
 
+    def resize_hidden(self, hidden_size: int) -> None:
+        """
+        Size the hidden-state field for another GRU (and empty the buffer).
+
+        :param hidden_size: the GRU's hidden size
+        """
+        self.hidden_size = hidden_size
+        self.reset()
+
     def add_ais_fields(
         self,
         hidden_before: th.Tensor,
