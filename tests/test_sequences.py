@@ -51,6 +51,7 @@ def test_minibatches_partition_sequences():
     assert sorted(np.concatenate(batches).tolist()) == list(range(layout.n_sequences))
     sizes = [int(layout.lengths[b].sum()) for b in batches]
     assert all(32 - 8 < size < 32 + 8 for size in sizes[:-1])
+    assert len(batches) == -(-128 // 32)  # SB3's count of minibatches
 
 
 def test_scatter_to_sequences_roundtrip_and_error():
@@ -159,12 +160,50 @@ def test_minibatches_mix_short_and_long_sequences():
 
 
 def test_sequences_longer_than_a_minibatch_get_minibatches_of_their_own():
-    # sequence_length="episode": a whole episode segment may be longer than batch_size.
+    # sequence_length="episode": a whole episode segment may be longer than batch_size. Before issue 51 it took the
+    # sequences after it into its minibatch (seed 3: one minibatch, one gradient step, instead of four).
     layout = SequenceLayout(starts=np.array([0, 100, 110, 120]), lengths=np.array([100, 10, 10, 8]))
-    for seed in range(5):
+    for seed in range(20):
         groups = minibatch_sequence_ids(layout, 32, np.random.default_rng(seed))
-        assert all(len(group) > 0 for group in groups)
         assert sorted(np.concatenate(groups)) == [0, 1, 2, 3]
+        assert [len(group) for group in groups] == [1, 1, 1, 1], (seed, groups)
+
+
+def _minibatch_sizes(lengths: list[int], batch_size: int, seed: int) -> list[int]:
+    starts = np.cumsum(lengths) - np.array(lengths)
+    layout = SequenceLayout(starts=starts, lengths=np.array(lengths))
+    groups = minibatch_sequence_ids(layout, batch_size, np.random.default_rng(seed))
+    assert sorted(np.concatenate(groups)) == list(range(len(lengths)))
+    return [int(layout.lengths[group].sum()) for group in groups]
+
+
+@pytest.mark.parametrize(
+    "lengths, batch_size",
+    [
+        ([100, 10, 10, 8], 32),
+        ([10, 100, *[5] * 20], 32),  # 210 steps: 7 minibatches
+        ([300, 200, 40, 3, 3, 3, 1], 64),  # 553 steps: 9 minibatches, but only 7 sequences
+        ([64] * 8, 64),
+        ([33] * 10 + [7], 32),  # every sequence a little longer than the minibatch
+        ([8] * 20 + [5], 32),  # sequence_length 8: SB3's count, ceil(165 / 32) = 6
+    ],
+)
+def test_an_epoch_has_a_number_of_minibatches_that_does_not_depend_on_the_shuffle(lengths, batch_size):
+    expected = min(-(-sum(lengths) // batch_size), len(lengths))
+    for seed in range(30):
+        sizes = _minibatch_sizes(lengths, batch_size, seed)
+        assert len(sizes) == expected, (seed, sizes)
+        assert min(sizes) > 0
+
+
+def test_a_long_sequences_minibatch_ends_with_it():
+    lengths = [10, 100, *[5] * 20]
+    for seed in range(30):
+        starts = np.cumsum(lengths) - np.array(lengths)
+        layout = SequenceLayout(starts=starts, lengths=np.array(lengths))
+        groups = minibatch_sequence_ids(layout, 32, np.random.default_rng(seed))
+        long_group = next(group for group in groups if 1 in group)
+        assert long_group[-1] == 1, (seed, groups)  # nothing after the long sequence shares its minibatch
 
 
 def test_whole_episode_sequences_are_cut_only_at_episode_starts_and_rollout_ends():

@@ -97,11 +97,18 @@ def minibatch_sequence_ids(layout: SequenceLayout, batch_size: int, rng: np.rand
     """
     Shuffle the sequences and group them into minibatches of about ``batch_size`` steps each.
 
-    A sequence is never split. Groups are formed by the running step count, so every minibatch but the last holds
-    at least ``batch_size - sequence_length + 1`` steps, and one that starts with a sequence longer than
-    ``batch_size`` holds that sequence (and nothing else). The order is a plain shuffle on purpose: grouping sequences
-    of similar length (less padding) puts the short ones, which are mostly episode ends, into the same minibatches,
-    and that biased minibatches enough to stop AISPPO learning CartPoleNoVel-v1 (benchmarks/RESULTS.md).
+    A sequence is never split, and an epoch has ``min(ceil(total steps / batch_size), n_sequences)`` minibatches
+    whatever the shuffle (as SB3's PPO has ``ceil(total / batch_size)``), each at least one sequence. They are filled
+    greedily in the shuffled order, by the running step count: minibatch k starts at the first sequence that starts
+    at or after ``k * batch_size`` steps, so with sequences no longer than ``batch_size`` every minibatch but the last
+    holds at least ``batch_size - sequence_length + 1`` steps. A sequence longer than ``batch_size``
+    (``sequence_length="episode"``) would cover several of these starts (until issue 51, its minibatch then took the
+    following sequences too, and the number of gradient steps depended on the shuffle): the starts it covers move to
+    the next sequences, one each (to the ones before it where too few follow), so its minibatch ends with it and the
+    ones beside it are smaller. The order is a
+    plain shuffle on purpose: grouping sequences of similar length (less padding) puts the short ones, which are mostly
+    episode ends, into the same minibatches, and that biased minibatches enough to stop AISPPO learning
+    CartPoleNoVel-v1 (benchmarks/RESULTS.md).
 
     :param layout: the rollout's sequence layout
     :param batch_size: target number of (valid) steps per minibatch
@@ -109,10 +116,18 @@ def minibatch_sequence_ids(layout: SequenceLayout, batch_size: int, rng: np.rand
     :return: list of arrays of sequence ids
     """
     order = rng.permutation(layout.n_sequences)
+    n_total = int(layout.lengths.sum())
+    n_minibatches = min(-(-n_total // batch_size), layout.n_sequences)
     steps_before = np.cumsum(layout.lengths[order]) - layout.lengths[order]
-    group = steps_before // batch_size
-    # A sequence longer than batch_size (sequence_length="episode") spans several group numbers: skip the empty ones.
-    return [order[group == g] for g in np.unique(group)]
+    # Where minibatch k (k >= 1) starts in the shuffled order: the first sequence starting at or after k * batch_size.
+    ks = np.arange(1, n_minibatches)
+    cuts = np.searchsorted(steps_before, ks * batch_size, side="left")
+    # Each minibatch at least one sequence: no cut before k sequences or after the last n_minibatches - k, and strictly
+    # increasing (a long sequence's repeated cut moves on to the next sequences). A no-op where no sequence is longer
+    # than batch_size.
+    cuts = np.clip(cuts, ks, layout.n_sequences - n_minibatches + ks)
+    cuts = np.maximum.accumulate(cuts - ks) + ks
+    return np.split(order, cuts)
 
 
 def scatter_to_sequences(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
