@@ -5,6 +5,8 @@ import pytest
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
 
 from sb3_ais import AISPPO
 from sb3_ais.ais_ppo.sequence_passes import encode_sequence_batch
@@ -109,3 +111,51 @@ def test_latent_target_settings_are_checked():
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", ais_target_tau=0.0)
     with pytest.raises(ValueError, match=r"next_state_indices .* no meaning"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", ais_next_state_target="latent", policy_kwargs=dict(next_state_indices=[0]))
+
+
+class BatchNormExtractor(BaseFeaturesExtractor):
+    """A features extractor with weights and running statistics (BatchNorm): what a frozen target must not update."""
+
+    def __init__(self, observation_space: spaces.Box, features_dim: int = 6):
+        super().__init__(observation_space, features_dim)
+        self.linear = nn.Linear(int(np.prod(observation_space.shape)), features_dim)
+        self.norm = nn.BatchNorm1d(features_dim)
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return th.tanh(self.norm(self.linear(observations)))
+
+
+def _batch_norm_model(kind: str) -> AISPPO:
+    policy_kwargs = dict(gru_hidden_size=16, features_extractor_class=BatchNormExtractor)
+    tau = {"ais_target_tau": 0.05} if kind == "latent" else {}
+    settings = {**FAST, "policy_kwargs": policy_kwargs}
+    return AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_next_state_target=kind, **tau, **settings)
+
+
+def _statistics(module: nn.Module) -> list[th.Tensor]:
+    return [buffer.detach().clone() for buffer in module.buffers()]
+
+
+def test_the_observation_target_keeps_its_running_statistics_and_stays_in_eval_mode():
+    model = _batch_norm_model("observation")
+    target = model.policy.next_state_target.features_extractor
+    before, online_before = _statistics(target), _statistics(model.policy.features_extractor)
+    model.learn(2 * FAST["n_steps"])
+    assert all(th.equal(b, a) for b, a in zip(before, _statistics(target)))
+    # The online extractor's statistics did move: the BatchNorm ran in training mode.
+    assert not all(th.equal(b, a) for b, a in zip(online_before, _statistics(model.policy.features_extractor)))
+    model.policy.set_training_mode(True)
+    assert model.policy.features_extractor.training
+    assert not any(module.training for module in model.policy.next_state_target.modules())
+
+
+def test_the_latent_target_copies_the_online_running_statistics():
+    model = _batch_norm_model("latent")
+    model.learn(2 * FAST["n_steps"])
+    policy = model.policy
+    online, target = _statistics(policy.features_extractor), _statistics(policy.next_state_target.features_extractor)
+    assert len(online) == 3 and all(th.equal(o, t) for o, t in zip(online, target))  # mean, variance, count
+    # The parameters follow slowly (tau 0.05), the statistics are copied.
+    assert not th.equal(policy.features_extractor.linear.weight, policy.next_state_target.features_extractor.linear.weight)
+    policy.set_training_mode(True)
+    assert not any(module.training for module in policy.next_state_target.modules())

@@ -6,7 +6,8 @@ For vector observations the features extractor is ``FlattenExtractor`` (no param
 the observation itself; for images and Dict observations with a trainable extractor it is the output of a *frozen copy*
 of the extractor taken at construction. The extractor itself is trained by the AIS loss, so a target read from it
 could collapse with it (a constant feature map predicts itself perfectly); the frozen copy is a fixed projection of
-the next observation that cannot.
+the next observation that cannot. Both targets stay in eval mode whatever the policy's ``train()`` says (a BatchNorm
+keeps its statistics, dropout is off).
 """
 
 import copy
@@ -56,7 +57,20 @@ def check_next_state_indices(indices: list[int] | None, features_dim: int) -> No
         )
 
 
-class ObservationTarget(nn.Module):
+class _FrozenModule(nn.Module):
+    """A target network: in eval mode whatever ``train()`` is asked (its BatchNorm statistics fixed, dropout off)."""
+
+    def train(self, mode: bool = True) -> "_FrozenModule":
+        """
+        Stay in eval mode: the policy's ``train()`` / ``set_training_mode(True)`` reaches its submodules, not a target.
+
+        :param mode: ignored
+        :return: self
+        """
+        return super().train(False)
+
+
+class ObservationTarget(_FrozenModule):
     """
     The features of s_{t+1} from a frozen copy of the features extractor (for an extractor without weights, the
     flattened observation itself), only the entries ``indices`` names if given.
@@ -79,6 +93,7 @@ class ObservationTarget(nn.Module):
         self.observation_space = observation_space
         self.normalize_images = normalize_images
         self.indices = indices
+        self.train()  # the copy was taken in the online extractor's mode
 
     @property
     def has_weights(self) -> bool:
@@ -109,7 +124,7 @@ class ObservationTarget(nn.Module):
         """
 
 
-class LatentTarget(nn.Module):
+class LatentTarget(_FrozenModule):
     """
     The next AIS from copies of the extractor and GRU that follow the online ones by Polyak averaging:
     ``z̄_{t+1} = GRU_target([features_target(s_{t+1}), enc(a_t)], z_t)``, one target-GRU step from the online z_t,
@@ -130,6 +145,7 @@ class LatentTarget(nn.Module):
         self.gru = copy.deepcopy(gru).requires_grad_(False)
         self.observation_space = observation_space
         self.normalize_images = normalize_images
+        self.train()  # the copies were taken in the online modules' mode
 
     def forward(
         self, next_obs: PyTorchObs, ais: th.Tensor | None = None, encoded_actions: th.Tensor | None = None
@@ -148,7 +164,9 @@ class LatentTarget(nn.Module):
 
     def update(self, features_extractor: nn.Module, gru: nn.GRU, tau: float) -> None:
         """
-        Move the copies towards the online extractor and GRU (after every AIS step).
+        Move the copies' parameters towards the online extractor's and GRU's (after every AIS step), and copy their
+        buffers (a BatchNorm's running statistics), as SB3's DQN and SAC copy ``batch_norm_stats`` with tau 1: an
+        average of running statistics is no statistic of anything, and the target, in eval mode, keeps none of its own.
 
         :param features_extractor: the online features extractor
         :param gru: the online GRU
@@ -157,3 +175,7 @@ class LatentTarget(nn.Module):
         online = [*features_extractor.parameters(), *gru.parameters()]
         target = [*self.features_extractor.parameters(), *self.gru.parameters()]
         polyak_update(online, target, tau)
+        with th.no_grad():
+            online_buffers = [*features_extractor.buffers(), *gru.buffers()]
+            for target_buffer, online_buffer in zip([*self.features_extractor.buffers(), *self.gru.buffers()], online_buffers):
+                target_buffer.copy_(online_buffer)
