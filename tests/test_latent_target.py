@@ -159,3 +159,22 @@ def test_the_latent_target_copies_the_online_running_statistics():
     assert not th.equal(policy.features_extractor.linear.weight, policy.next_state_target.features_extractor.linear.weight)
     policy.set_training_mode(True)
     assert not any(module.training for module in policy.next_state_target.modules())
+
+
+def test_only_the_last_step_lags_with_tau_one_the_target_is_the_online_next_ais():
+    # The documented lag (LatentTarget): z_t is the online AIS, so with tau 1 (copies equal to the online modules) the
+    # target of step t is the online z_{t+1} wherever step t + 1 lies in the same sequence.
+    model = _latent(tau=1.0)
+    model.learn(FAST["n_steps"])
+    policy = model.policy
+    batch = next(model.rollout_buffer.sequence_minibatches(32, 8, np.random.default_rng(0)))
+    with th.no_grad():
+        ais, _, _ = encode_sequence_batch(policy, batch)
+        target = policy.next_state_target(batch.next_observations, ais, policy.action_encoder(batch.actions))
+    # Valid steps are sequence-major: step k + 1 follows step k within a sequence unless k ends its sequence.
+    lengths = batch.sequence_mask.sum(dim=1)
+    last = th.cumsum(lengths, 0) - 1
+    follows = th.ones(len(ais), dtype=th.bool)
+    follows[last] = False
+    assert follows.sum() > 0
+    th.testing.assert_close(target[follows], ais[1:][follows[:-1]], rtol=1e-5, atol=1e-6)

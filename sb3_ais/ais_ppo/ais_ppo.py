@@ -121,8 +121,9 @@ class AISPPO(RecurrentRolloutPPO):
     :param ais_mmd_samples: Samples of P̂ per step for the Gaussian and Laplace MMD estimates (>= 2)
     :param ais_mixture_components: Number of Gaussians of P̂ for ``"kl_mixture"``
     :param ais_next_state_target: What P̂ predicts: ``"observation"`` (the next observation, the paper's AIS) or
-        ``"latent"`` (the next AIS, from a copy of the extractor and GRU that follows them slowly: a self-predictive
-        AIS, Subramanian et al. 2022, Ni et al. 2024; for images it replaces the frozen random extractor copy)
+        ``"latent"`` (the next AIS, one step of a copy of the extractor and GRU that follows them slowly from the online
+        z_t, so only that step lags: ``LatentTarget``; a self-predictive AIS, Subramanian et al. 2022, Ni et al. 2024;
+        for images it replaces the frozen random extractor copy)
     :param ais_target_tau: Polyak rate of the latent target after every AIS step (1: the online GRU itself,
         without gradient)
     :param ais_standardize_rewards: The reward head predicts (r - μ) / σ, μ and σ running over every rollout's

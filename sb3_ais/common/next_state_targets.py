@@ -126,10 +126,18 @@ class ObservationTarget(_FrozenModule):
 
 class LatentTarget(_FrozenModule):
     """
-    The next AIS from copies of the extractor and GRU that follow the online ones by Polyak averaging:
-    ``z̄_{t+1} = GRU_target([features_target(s_{t+1}), enc(a_t)], z_t)``, one target-GRU step from the online z_t,
-    without gradient.
+    The next AIS from copies of the extractor and GRU that follow the online ones by Polyak averaging, taking one
+    target-GRU step from the *online* AIS, without gradient:
+    ``z̄_{t+1} = GRU_cell_target([features_target(s_{t+1}), enc(a_t)], sg(z_t))``.
 
+    What lags and what does not: z_t is the online GRU's output over the history up to t, from the minibatch's own pass
+    at the current weights (its start state as ``sequence_start_states`` gives it), detached. So only the last step
+    lags: the target extractor's features of s_{t+1} and the target GRU's weights in the one step from z_t to z̄_{t+1}.
+    The history part of the target moves with the online GRU at every AIS step, not slowly (unlike a target that runs
+    the copies over the whole history). With tau 1 the target is the online z_{t+1} without gradient (at an episode
+    end, one online step onto the terminal observation). Why one step: a target pass of its own would need the target
+    GRU's hidden state at the start of every training sequence (a second set of chained, exact or stored start states)
+    and a second GRU pass per minibatch; one step is one GRU cell.
     :param features_extractor: the online features extractor (copied)
     :param gru: the online GRU (copied)
     :param observation_space: the observation space (for SB3's preprocessing)
