@@ -67,23 +67,60 @@ def test_the_target_follows_the_online_gru_by_polyak_averaging(tau):
         assert not th.equal(policy.next_state_target.gru.weight_hh_l0, policy.gru.weight_hh_l0)
 
 
-def test_latent_target_parameters_belong_to_no_optimiser_and_round_trip(tmp_path):
-    model = _latent()
+class LinearExtractor(BaseFeaturesExtractor):
+    """A features extractor with weights: the latent target then has an extractor copy of its own to keep apart."""
+
+    def __init__(self, observation_space: spaces.Box, features_dim: int = 6):
+        super().__init__(observation_space, features_dim)
+        self.linear = nn.Linear(int(np.prod(observation_space.shape)), features_dim)
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return th.tanh(self.linear(observations))
+
+
+@pytest.mark.parametrize("detach_ais", [True, False])
+def test_latent_target_parameters_belong_to_no_optimiser_and_round_trip(tmp_path, detach_ais):
+    policy_kwargs = dict(gru_hidden_size=16, features_extractor_class=LinearExtractor, detach_ais=detach_ais)
+    settings = {**FAST, "policy_kwargs": policy_kwargs}
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, ais_next_state_target="latent", ais_target_tau=0.05, **settings)
     model.learn(FAST["n_steps"])
     policy = model.policy
+    extractor_copy = list(policy.next_state_target.features_extractor.parameters())
+    assert len(extractor_copy) == 2  # the linear layer's weight and bias: the copy has weights to keep apart
     target = {id(p) for p in policy.next_state_target.parameters()}  # its GRU's and its extractor's
     optimised = {id(p) for opt in (policy.optimizer, policy.ais_optimizer) for g in opt.param_groups for p in g["params"]}
-    assert target and target.isdisjoint(optimised)
+    assert len(target) == len(extractor_copy) + 4 and target.isdisjoint(optimised)
+    assert not any(p.requires_grad for p in policy.next_state_target.parameters())
     model.save(tmp_path / "latent.zip")
     loaded = AISPPO.load(tmp_path / "latent.zip")
     assert loaded.ais_next_state_target == "latent" and loaded.ais_target_tau == 0.05
-    for a, b in zip(policy.next_state_target.gru.parameters(), loaded.policy.next_state_target.gru.parameters()):
+    for a, b in zip(policy.next_state_target.parameters(), loaded.policy.next_state_target.parameters(), strict=True):
         assert th.equal(a, b)
 
 
-def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without():
+def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without(monkeypatch):
+    from sb3_ais.common.next_state_targets import LatentTarget
+
     image = spaces.Box(0, 255, (36, 36, 3), np.uint8)
     kwargs = {**FAST, "policy_kwargs": dict(gru_hidden_size=16, features_extractor_kwargs=dict(features_dim=32))}
+    polyak = LatentTarget.update
+    n_updates = []
+
+    def checked_update(self, features_extractor, gru, tau):
+        # The copy moves only here, and exactly by Polyak averaging: nothing else (an optimiser) trains it.
+        previous = getattr(self, "_after_last_update", None)
+        current = [p.detach().clone() for p in self.features_extractor.parameters()]
+        if previous is not None:
+            assert all(th.equal(p, c) for p, c in zip(previous, current)), "the target moved between its updates"
+        expected = [(1 - tau) * c + tau * o.detach() for c, o in zip(current, features_extractor.parameters())]
+        polyak(self, features_extractor, gru, tau)
+        after = [p.detach().clone() for p in self.features_extractor.parameters()]
+        for got, want in zip(after, expected):
+            th.testing.assert_close(got, want, rtol=1e-6, atol=1e-7)
+        self._after_last_update = after
+        n_updates.append(1)
+
+    monkeypatch.setattr(LatentTarget, "update", checked_update)
     for kind, moves in (("observation", False), ("latent", True)):
         env = make_vec_env(lambda: SpaceEnv(image, spaces.Discrete(2)), n_envs=1)
         tau = {"ais_target_tau": 0.5} if kind == "latent" else {}  # the observation target refuses a rate it ignores
@@ -92,6 +129,7 @@ def test_the_image_target_learns_with_the_latent_target_and_stays_frozen_without
         model.learn(FAST["n_steps"])
         after = list(model.policy.next_state_target.features_extractor.parameters())
         assert any(not th.equal(b, a) for b, a in zip(before, after)) is moves, kind
+    assert len(n_updates) > 1  # the latent target's updates were checked
 
 
 def test_the_theory_diagnostics_measure_the_latent_targets_error():

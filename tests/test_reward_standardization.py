@@ -63,8 +63,14 @@ def test_the_statistics_are_saved_with_the_model(tmp_path):
     model.save(tmp_path / "model.zip")
     loaded = AISPPO.load(tmp_path / "model.zip")
     assert loaded.ais_standardize_rewards is True
-    assert loaded.ais_reward_statistics.mean == pytest.approx(model.ais_reward_statistics.mean)
-    assert loaded.ais_reward_statistics.var == pytest.approx(model.ais_reward_statistics.var)
+    saved, restored = model.ais_reward_statistics, loaded.ais_reward_statistics
+    assert saved.count == pytest.approx(2 * FAST["n_steps"] + 1e-4) and saved.mean < -1.0  # not the fresh 0 and 1e-4
+    assert (restored.count, restored.mean, restored.var) == (saved.count, saved.mean, saved.var)
+    # The count weighs the rollouts to come against those before: both go on to the same statistics.
+    rewards = np.linspace(-2.0, 0.0, FAST["n_steps"])
+    saved.update(rewards)
+    restored.update(rewards)
+    assert (restored.count, restored.mean, restored.var) == (saved.count, saved.mean, saved.var)
 
 
 def test_a_non_boolean_or_a_model_without_the_ais_loss_is_refused():

@@ -73,13 +73,21 @@ def test_save_load_round_trip(tmp_path):
 
 
 def test_learn_continues_after_load(tmp_path):
-    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **FAST)
+    # A loaded model trains on exactly as the saved one would have: weights, both optimisers' states and the counters
+    # (which set the schedules' progress) all come back. Both go on from a fresh env of the same seed.
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, **{**FAST, "learning_rate": lambda progress: 1e-3 * progress})
     model.learn(FAST["n_steps"])
     model.save(tmp_path / "model")
-    loaded = AISPPO.load(tmp_path / "model", env=model.get_env())
-    loaded.learn(FAST["n_steps"], reset_num_timesteps=False)
+    loaded = AISPPO.load(tmp_path / "model", env=make_vec_env("Pendulum-v1", n_envs=1, seed=5))
+    model.set_env(make_vec_env("Pendulum-v1", n_envs=1, seed=5))
+    for continuing in (model, loaded):
+        continuing.set_random_seed(1)
+        continuing.learn(FAST["n_steps"], reset_num_timesteps=False)
     assert loaded.num_timesteps == 2 * FAST["n_steps"]
     assert loaded._n_updates == 2 * FAST["n_epochs"]
+    _assert_same_state_dict(model.policy.state_dict(), loaded.policy.state_dict())
+    _assert_same_optimizer_state(model.policy.optimizer, loaded.policy.optimizer)
+    _assert_same_optimizer_state(model.policy.ais_optimizer, loaded.policy.ais_optimizer)
 
 
 def test_gru_ppo_save_load_restores_weights_optimiser_and_recurrent_predictions(tmp_path):
