@@ -84,4 +84,4 @@ def random_reference(study: Study, metric: Metric) -> tuple[str, dict[str, float
         return "random actions", study_reference_mmers(study)
     tasks = {task.env for task in study.tasks}
     means = reference_mmers(REFERENCE_POLICIES, statistic="mean")
-    return "random actions (mean return)", {env: mean for env, mean in means.items() if env in tasks}
+    return "random actions", {env: mean for env, mean in means.items() if env in tasks}

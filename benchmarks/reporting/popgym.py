@@ -268,7 +268,9 @@ def training_return_lines(records: Records, envs: list[str], last: int = LAST) -
     return lines if len(lines) > 4 else []
 
 
-def popgym_tables(study: Study, records: Records, seconds: bool) -> tuple[list[str], dict[Metric, dict]]:
+def popgym_tables(
+    study: Study, records: Records, seconds: bool, with_mmer: bool = True
+) -> tuple[list[str], dict[Metric, dict]]:
     """
     The memory rows' two tables over the declared tasks and seeds: the study's MMER (``study_mmer``) and the
     deterministic evaluation (``LATE_EVALUATION``), each with its caption and POPGym's normalised mean.
@@ -277,6 +279,7 @@ def popgym_tables(study: Study, records: Records, seconds: bool) -> tuple[list[s
     :param records: its rows' finished runs
     :param seconds: the seconds per job in the MMER table and ``(n seeds)`` in cells short of seeds (RESULTS.md);
         False: ``*`` there and no seconds (the README)
+    :param with_mmer: the MMER's table too (False: the deterministic evaluation's alone)
     :return: Markdown lines (empty until a POPGym job has finished) and metric -> env -> algo -> median of the rows
         compared there
     """
@@ -284,7 +287,7 @@ def popgym_tables(study: Study, records: Records, seconds: bool) -> tuple[list[s
     tasks = [task.env for task in study.tasks]
     lines: list[str] = []
     medians: dict[Metric, dict] = {}
-    for metric in (study_mmer(study), LATE_EVALUATION):
+    for metric in (study_mmer(study), LATE_EVALUATION) if with_mmer else (LATE_EVALUATION,):
         header, values = random_reference(study, metric)
         random = (header, values) if values else None
         timed = seconds and metric is not LATE_EVALUATION  # the same jobs' seconds, once

@@ -39,14 +39,16 @@ def readme_reading_cell(readings: dict[str, dict[str, tuple[str, float, float]]]
 def popgym_readme_table(study: Study, records: Records | None = None) -> list[str]:
     """
     The README's version of a study's ``popgym_table``: its two tables (the study's MMER and the deterministic
-    evaluation) without the seconds (those are in RESULTS.md's), ``*`` where seeds are missing.
+    evaluation) without the seconds (those are in RESULTS.md's), ``*`` where seeds are missing; with
+    ``readme_table: {mmer: false}`` the evaluation's alone (a study whose jobs did not all record training episodes).
 
     :param study: the memory test study
     :param records: its rows' finished runs, if already read (None: ``study_records``)
     :return: Markdown lines (empty until a POPGym job has finished)
     """
     records = study_records(study)[0] if records is None else records
-    return popgym_tables(study, records, seconds=False)[0]
+    with_mmer = bool(study.report.get("readme_table", {}).get("mmer", True))
+    return popgym_tables(study, records, seconds=False, with_mmer=with_mmer)[0]
 
 
 def readme_return_table(study: Study, records: Records | None = None) -> list[str]:

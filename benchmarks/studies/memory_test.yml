@@ -71,7 +71,9 @@ report:
   # means, AISPPO's wins, ties and losses (the issue's done-when reads the MMER's).
   popgym_table: true
   # make report writes those tables (without the seconds) and this study's job count into the README, between markers.
-  readme_table: {}
+  # The README shows the deterministic evaluation only: 29 of the 108 jobs ran before the runner recorded training
+  # episodes, so POPGym's MMER cannot compare the rows (RESULTS.md has both; memory_equal_500k records it for every job).
+  readme_table: {mmer: false}
   # The README's memory figure: every row's learning curves on the six test tasks.
   curves: true
   # The memory issue's done-when, the part this table decides (the speed part is benchmarks/throughput.py's), read
