@@ -1,5 +1,6 @@
 """The report (benchmarks/report.py, benchmarks/reporting/) on synthetic job files and on the committed ones."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -497,12 +498,17 @@ def test_the_readmes_generated_parts_are_those_of_the_committed_results():
         "mujoco_fresh table", "mujoco_fresh job count", "memory_test table", "memory_test job count",
         "mujoco_recurrent_fresh readings",
     }  # fmt: skip
-    # POPGym's MMER, then the deterministic evaluation: each a caption, a header, a rule, six test tasks and the mean.
+    # memory_test declares readme_table: {mmer: false} (29 of its jobs lack training episodes): the deterministic
+    # evaluation alone, a caption, a header, a rule, six test tasks and the mean.
     memory = parts["memory_test table"]
-    assert memory.startswith("MMER (POPGym's") and memory.count("| **normalised mean** |") == 2
-    assert sum(line.startswith("| ") and "normalised" not in line and "task" not in line for line in memory.split("\n")) == 12
+    assert memory.startswith("Deterministic evaluation") and memory.count("| **normalised mean** |") == 1
+    assert sum(line.startswith("| ") and "normalised" not in line and "task" not in line for line in memory.split("\n")) == 6
     assert len(parts["mujoco_fresh table"].split("\n")) == 2 + 6 + 2  # header, rule, six tasks, the aggregate's rows
     assert readme.write_readme(text, records.STUDIES) == text
+    # Without the setting, POPGym's MMER comes first, then the evaluation.
+    study = records.STUDIES["memory_test"]
+    both = readme.popgym_readme_table(dataclasses.replace(study, report={**study.report, "readme_table": {}}))
+    assert both[0].startswith("MMER (POPGym's") and sum("| **normalised mean** |" in line for line in both) == 2
 
 
 def test_popgym_summary_table_ends_with_the_normalised_mean_of_complete_columns(tmp_path):

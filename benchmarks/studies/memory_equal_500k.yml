@@ -55,6 +55,12 @@ rows:
     label: GRU-PPO
 # The code each row's numbers depend on (benchmarks/code_identity.py): a job records its fingerprint, and the runner
 # refuses a job of a row whose recorded jobs ran other code. The feed-forward and LSTM rows do not run the GRU code.
+# Their first jobs ran at 2f8ac1d; the split of issue 51 then changed sb3_ais/zoo and sb3_ais/hyperparams/__init__.py
+# (fingerprint 863c80098347fb24 -> another). A rerun of ppo_equal on MultiarmedBanditEasy-v0, seed 10, 10240 steps
+# (learning.py --algos ppo_equal --envs popgym-MultiarmedBanditEasy-v0 --seeds 10 --budget 10240 --eval-freq 5120) at
+# 2f8ac1d and at d9a0f05 gave the same evaluation returns and training-episode means equal to 5e-18 (the order of a float
+# sum: episodes are ordered by their Monitor wall time): the feed-forward rows may resume with --allow-code-change. The
+# LSTM row's rerun did not finish this session; it resumes at 2f8ac1d's snapshot until one does.
 code:
   ppo_equal: &feed_forward [sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/common/wrappers.py, benchmarks/hyperparams/ppo.yml]
   ppo_frame_stack_16_equal: *feed_forward

@@ -201,6 +201,8 @@ class CoupledUpdate(UpdateMode):
         Each minibatch of whole sequences: one GRU pass, PPO's loss and the AIS loss on it, and ``step``; the epochs
         are PPO's, and target_kl's stop ends them (the GRU's step is PPO's step). Parameters as ``UpdateMode.run_epoch``.
         """
+        if not train_ppo:
+            return False
         if epoch > 0 and model.sequence_start_mode.refreshes:
             model.encode_rollout()  # only to refresh the start states: PPO reads z_t from each minibatch's own pass
         buffer, length = model.rollout_buffer, model.training_sequence_length
@@ -209,8 +211,6 @@ class CoupledUpdate(UpdateMode):
             ais, features, taped_pass = sequence_passes.encode_sequence_batch(
                 model.policy, batch, taped=model.taped_gru_gradients
             )
-            if not train_ppo:
-                return False
             ppo_loss, stop = losses.ppo(ais, features, batch)
             if stop:
                 return False
