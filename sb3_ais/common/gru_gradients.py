@@ -4,9 +4,10 @@ The GRU's weight gradients for several losses from one backward recurrence.
 Several losses' gradients of the GRU (``sb3_ais.common.optimizer_steps``; until issue 49 ``detach_ais=False`` stepped
 PPO's and the AIS loss's separately, now one gradient of ``L_PPO + ais_coef * L_AIS``) would take autograd one
 backward pass through the GRU per loss. On the memory entries' shapes (8 sequences of 32 steps, 128 units) the GRU's
-work is dominated by the per-step overhead of small operations, so one recurrence over both losses' output gradients stacked along the batch costs little more than one
-over a single loss (``benchmarks/gru_backward_probe.py``). Where one loss trains the GRU (GRU-PPO, the detached AIS)
-the same recurrence, with fewer operations per step than autograd's, gives that loss's gradient in less time too.
+work is dominated by the per-step overhead of small operations, so one recurrence over several losses' output
+gradients stacked along the batch costs little more than one over a single loss (``benchmarks/gru_backward_probe.py``).
+Where one loss trains the GRU (GRU-PPO, the coupled AIS, the detached AIS) the same recurrence, with fewer operations
+per step than autograd's, gives that loss's gradient in less time too.
 This module runs nn.GRU's equations forward without an autograd graph, keeping what the backward recurrence needs (a
 "tape"), and then that recurrence:
 
