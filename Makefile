@@ -121,7 +121,7 @@ benchmark-mujoco-1m: $(STAMP)
 # Its RecurrentPPO jobs are the longest (~1 h each here): run them first on one core (STUDY_ARGS="--algos ppo_lstm_equal").
 benchmark-memory-equal: $(STAMP)
 	$(PY) benchmarks/learning.py --study memory_equal_500k $(STUDY_ARGS)
-# The AIS-weight curve: the coupled mode at weights 0 (GRU-PPO) to 1 and the detached mode, on the selection tasks.
+# The AIS-weight curve: the coupled mode at weights 0 (GRU-PPO) to 3 and the detached mode, on the selection tasks.
 benchmark-ais-weight: $(STAMP)
 	$(PY) benchmarks/learning.py --study ais_weight $(STUDY_ARGS)
 # Partially observed MuJoCo (-P: positions only, -V: velocities only): the selection, then the test table, whose

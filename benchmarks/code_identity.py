@@ -5,7 +5,7 @@ A study declares ``code:`` (docs/benchmarks.md): per row (or ``default``) the re
 that row's numbers (a PPO row does not depend on the AIS update, so its paths leave it out). A job records the
 fingerprint of its row's paths, taken from the commit it ran (git's blob hashes, so a checkout anywhere gives the same
 value), with the versions of the libraries it trains with. The runner refuses to add a job to a row whose recorded
-jobs have another fingerprint, unless told (``--allow-code-change``, which the job then records).
+jobs have another fingerprint, unless told for that row (``--allow-code-change ROW``, which the job then records).
 """
 
 import hashlib
@@ -90,5 +90,5 @@ def check_row_code(row: str, paths: list[str], current: str, recorded: dict[str,
         raise SystemExit(
             f"row {row}: {len(other)} recorded job(s) ({names}) ran other code under {paths} (fingerprints "
             f"{sorted({str(v) for v in other.values()})}, now {current}): a table's rows run one code. Run the row at "
-            "the recorded jobs' commit, or pass --allow-code-change once a rerun shows both codes give the same numbers"
+            f"the recorded jobs' commit, or pass --allow-code-change {row} once a rerun shows both codes give the same numbers"
         )

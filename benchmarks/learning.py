@@ -94,8 +94,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--allow-code-change",
-        action="store_true",
-        help="add jobs to a study row whose recorded jobs ran other code (only once a rerun shows the same numbers)",
+        nargs="+",
+        default=[],
+        metavar="ROW",
+        help="add jobs to these study rows although their recorded jobs ran other code (once a rerun shows the same numbers)",
     )
     parser.add_argument("--shard", type=_shard, default=(1, 1), help="K/N: run every N-th job of the study from the K-th")
     return parser
@@ -131,7 +133,7 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple]:
             task.eval_episodes,
             study.folder(row, task),
             task.memory_entry,
-            _row_code(study, row.name, args.allow_code_change),
+            _row_code(study, row.name, row.name in args.allow_code_change),
         )
         for row, task, seed in study.jobs()
         if ("algos" not in given or row.name in args.algos)
@@ -149,7 +151,10 @@ def study_todo(args: argparse.Namespace, given: set[str]) -> list[tuple]:
                     f"{path} holds a job of budget, eval_freq, eval_episodes {recorded}; study {study.name} declares "
                     f"{(budget, eval_freq, eval_episodes)} for it: move the file or give the study another folder"
                 )
-    _check_code(study, {job[0] for job in jobs}, args.allow_code_change)
+    unknown = set(args.allow_code_change) - {row.name for row in study.rows}
+    if unknown:
+        raise SystemExit(f"--allow-code-change names rows study {study.name} does not have: {sorted(unknown)}")
+    _check_code(study, {job[0] for job in jobs}, set(args.allow_code_change))
     k, n = args.shard
     return [
         job for i, job in enumerate(jobs) if i % n == k - 1 and not is_finished(result_path(job[0], job[1], job[2], job[6]))
@@ -161,7 +166,7 @@ def _row_code(study, row: str, allowed: bool) -> tuple[tuple[str, ...], bool] | 
     return None if paths is None else (tuple(paths), allowed)
 
 
-def _check_code(study, rows: set[str], allowed: bool) -> None:
+def _check_code(study, rows: set[str], allowed: set[str]) -> None:
     """Keep each row of a study that declares its code on one code: its recorded jobs' fingerprint, and committed."""
     for row in sorted(rows):
         paths = code_paths(dict(study.code), row)
@@ -176,7 +181,7 @@ def _check_code(study, rows: set[str], allowed: bool) -> None:
             for path in cell.paths()
             if is_finished(path)
         }
-        check_row_code(row, list(paths), fingerprint(list(paths), library_versions()), recorded, allowed)
+        check_row_code(row, list(paths), fingerprint(list(paths), library_versions()), recorded, row in allowed)
 
 
 def main() -> None:

@@ -302,6 +302,9 @@ def load_study(path: Path) -> Study:
     unknown_rows = set(code) - set(rows_data) - {DEFAULT}
     if unknown_rows:
         raise ValueError(f"{where}: code names rows the study does not have: {sorted(unknown_rows)}")
+    uncovered = sorted(set(rows_data) - set(code)) if code and DEFAULT not in code else []
+    if uncovered:
+        raise ValueError(f"{where}: code declares no paths for rows {uncovered} (give them their own, or a default)")
     return Study(
         name=path.stem,
         kind=data["kind"],

@@ -28,6 +28,7 @@ def _trained(algo: type, steps: int, start: dict[str, th.Tensor] | None = None, 
         state.update({name: value for name, value in start.items() if name in state})
         model.policy.load_state_dict(state)
     model.set_random_seed(1)  # the same random streams from here on, whatever each constructor drew
+    model.initial_weight_hh = model.policy.gru.weight_hh_l0.detach().clone()  # the start, as the model had it
     model.learn(steps)
     return model
 
@@ -53,11 +54,11 @@ def test_the_grus_step_moves_smoothly_with_ais_coef():
     # weight, from 0; the two-optimiser update this replaced added a whole Adam step of its own at any weight.
     settings = dict(max_grad_norm=10.0)
     base = _trained(AISPPO, SETTINGS["n_steps"], ais_coef=0.0, **settings)
-    start_state = AISPPO("AISGRUPolicy", "Pendulum-v1", seed=0, policy_kwargs=POLICY).policy.gru.weight_hh_l0
-    step = (base.policy.gru.weight_hh_l0 - start_state).norm().item()
+    step = (base.policy.gru.weight_hh_l0 - base.initial_weight_hh).norm().item()
     deviations = {}
     for ais_coef in (1e-4, 1e-3, 1e-2, 1e-1):
         model = _trained(AISPPO, SETTINGS["n_steps"], ais_coef=ais_coef, **settings)
+        assert th.equal(model.initial_weight_hh, base.initial_weight_hh)  # one start for every weight
         deviations[ais_coef] = (model.policy.gru.weight_hh_l0 - base.policy.gru.weight_hh_l0).norm().item()
     slopes = [deviation / ais_coef for ais_coef, deviation in deviations.items()]
     assert max(slopes) < 1.5 * min(slopes), deviations

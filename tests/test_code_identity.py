@@ -56,8 +56,20 @@ def test_the_runner_refuses_a_job_of_a_row_whose_recorded_jobs_ran_other_code(tm
     path.write_text(json.dumps({**record, "code_fingerprint": "0123456789abcdef"}))
     with pytest.raises(SystemExit, match=r"row ppo: 1 recorded job\(s\) \(ppo__Fake-v0__0.json\) ran other code"):
         learning.study_todo(args, set())
-    allowed = learning.build_parser().parse_args(["--study", "s", "--allow-code-change"])
+    allowed = learning.build_parser().parse_args(["--study", "s", "--allow-code-change", "ppo"])
     assert learning.study_todo(allowed, set()) == []
+    # Only for the rows named: a row the study does not have is refused.
+    other = learning.build_parser().parse_args(["--study", "s", "--allow-code-change", "gru_ppo"])
+    with pytest.raises(SystemExit, match=r"--allow-code-change names rows study s does not have: \['gru_ppo'\]"):
+        learning.study_todo(other, set())
+    # A finished job of this code: a new seed of the row joins it, and its job carries the row's paths.
+    path.write_text(json.dumps({**record, "code_fingerprint": current}))
+    (tmp_path / "s.yml").write_text(
+        _study(tmp_path, "  ppo: [benchmarks/hyperparams/ppo.yml]\n").replace("seeds: [0]", "seeds: [0, 1]")
+    )
+    monkeypatch.setattr(learning, "load_studies", lambda: {"s": learning.load_study(tmp_path / "s.yml")})
+    (job,) = learning.study_todo(learning.build_parser().parse_args(["--study", "s"]), set())
+    assert job[2] == 1 and job[-1] == (("benchmarks/hyperparams/ppo.yml",), False)
 
 
 def test_a_study_code_declaration_names_its_rows_and_lists_paths(tmp_path):
@@ -67,6 +79,13 @@ def test_a_study_code_declaration_names_its_rows_and_lists_paths(tmp_path):
         studies.load_study(tmp_path / "s.yml")
     (tmp_path / "s.yml").write_text(_study(tmp_path, "  ppo: []\n"))
     with pytest.raises(ValueError, match="non-empty list of repository paths"):
+        studies.load_study(tmp_path / "s.yml")
+    # Once a study declares code, every row has paths (its own or the default): none escapes the rule.
+    two_rows = _study(tmp_path, "  ppo: [sb3_ais]\n").replace(
+        "  ppo: {config: ppo}\n", "  ppo: {config: ppo}\n  gru_ppo: {config: gru_ppo}\n"
+    )
+    (tmp_path / "s.yml").write_text(two_rows)
+    with pytest.raises(ValueError, match=r"code declares no paths for rows \['gru_ppo'\]"):
         studies.load_study(tmp_path / "s.yml")
 
 

@@ -6,7 +6,9 @@
 # was set by a probe of the weighted update's reach on the memory entry (benchmarks/ais_weight_reach.py on
 # RepeatPreviousEasy, seed 0, three updates from
 # the same start): the GRU's deviation from GRU-PPO's GRU is 0.35% of GRU-PPO's step at 0.01, 3.6% at 0.1, 35% at 1,
-# 59% at 3 and 87% at 10, so 0.01 is GRU-PPO in all but name and the grid spans 0.1 to 3 instead.
+# 59% at 3 and 87% at 10, so 0.01 is GRU-PPO in all but name and the grid spans 0.1 to 3 instead. The rule's last
+# sentence of the memory part (what the popgym entries take if the rule picks 0) was made explicit with 14 NoVel jobs
+# run and no POPGym job, without changing what it decides.
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
 kind: selection
 description: >
@@ -67,7 +69,8 @@ rule: >
   task its median over seeds 0-1 of the deterministic evaluations' last-five mean is not below GRU-PPO's by more than a
   tenth of the task's range (CartPoleNoVel-v1 50 of 0 to 500, PendulumNoVel-v1 150 of -1500 to 0). Otherwise the
   rule picks 0: the AIS loss does not pay on these tasks; the memory default's AISPPO rows then run the candidate
-  with the highest memory score (whatever its sign), and the README says so. MuJoCo entries. On Ant-v5 and Humanoid-v5
+  with the highest memory score (whatever its sign; ais_ppo.yml's popgym entries take it, their comment saying the
+  AIS loss did not pay), and the README says so. MuJoCo entries. On Ant-v5 and Humanoid-v5
   a candidate's score is its median over seeds 0-1 of the last evaluation's mean return. Ant-v5's entry (detached)
   changes to the coupled weight with the highest score only if that score is more than 10% above the detached row's;
   Humanoid-v5's entry (coupled, under the two-optimiser update that no longer exists) takes the candidate with the

@@ -60,7 +60,10 @@ rows:
 # (learning.py --algos ppo_equal --envs popgym-MultiarmedBanditEasy-v0 --seeds 10 --budget 10240 --eval-freq 5120) at
 # 2f8ac1d and at d9a0f05 gave the same evaluation returns and training-episode means equal to 5e-18 (the order of a float
 # sum: episodes are ordered by their Monitor wall time): the feed-forward rows may resume with --allow-code-change. The
-# LSTM row's rerun did not finish this session; it resumes at 2f8ac1d's snapshot until one does.
+# LSTM row's rerun did not finish this session; it resumes at 2f8ac1d's snapshot until one does. The paths leave out
+# what builds the command (benchmarks/variants.py, jobs.py; its record holds the command) and the modules
+# sb3_ais/hyperparams/__init__.py imports (base_entries.py, normalization.py, new since): kept as declared, so the
+# recorded fingerprints stay comparable.
 code:
   ppo_equal: &feed_forward [sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/common/wrappers.py, benchmarks/hyperparams/ppo.yml]
   ppo_frame_stack_16_equal: *feed_forward

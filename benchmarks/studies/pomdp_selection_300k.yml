@@ -1,7 +1,8 @@
 # What AISPPO needs on partially observed MuJoCo (issue "Partially observed continuous control", item 3): one factor at
 # a time from the base task's shipped entry, on two of the partially observed tasks, seeds 0-1. Declared on 2026-12-24
-# with its rule, before any of its jobs. The coupled row runs at the weight that ais_weight's rule gives the MuJoCo
-# entries; it is added here (its overrides only) once that study's outcome is declared, before its first job here.
+# with its rule, before any of its jobs. The coupled row runs at the weight ais_weight scores best on Ant-v5 (whose
+# entry is the MuJoCo default, as HalfCheetah-v5's is), whether or not Ant-v5's entry adopts it; it is added here (its
+# overrides only) once that study's outcome is declared, before its first job here.
 title: Partially observed MuJoCo, selection (HalfCheetah-P, Walker2d-V; seeds 0-1; 300k)
 kind: selection
 description: >

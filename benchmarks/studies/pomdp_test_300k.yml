@@ -77,7 +77,7 @@ rows:
     config: gru_ppo
     label: GRU-PPO (base task's shipped entry)
 code:
-  default: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, sb3_ais/common/wrappers.py]
+  default: [sb3_ais]
   ppo: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
   ppo_frame_stack_4: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
   ppo_on_ais_settings: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]

@@ -139,7 +139,7 @@ class AISPPO(RecurrentRolloutPPO):
         None: 32, or the size of the minibatches of sequences if that is smaller
     :param taped_gru_gradients: How the GRU's weight gradients are computed. True: by one hand-written backward
         recurrence over a pass kept without an autograd graph (``sb3_ais.common.gru_gradients``; the same gradients as
-        autograd's, both losses' from one recurrence with ``detach_ais=False``, in less time on small shapes), wherever
+        autograd's, in less time on small shapes), wherever
         it applies (autograd otherwise: a features extractor with weights). False: by autograd (one backward pass per
         loss), kept for comparison and the tests
     :param stats_window_size: Window size for the rollout logging
@@ -446,9 +446,10 @@ class AISPPO(RecurrentRolloutPPO):
         mode = update_mode(self.policy.detach_ais)
 
         ppo_running = True
-        ais_epochs = self.ais_n_epochs if self.use_ais_loss else 0
+        # Only a detached AIS has epochs of its own (the coupled one trains in PPO's minibatches, and stops with them).
+        ais_epochs = self.ais_n_epochs if self.use_ais_loss and self.policy.detach_ais else 0
         for epoch in range(max(self.n_epochs, ais_epochs)):
-            # target_kl stops PPO's epochs; the AIS goes on with its own.
+            # target_kl stops PPO's epochs; a detached AIS goes on with its own.
             train_ppo = ppo_running and epoch < self.n_epochs
             ppo_running = mode.run_epoch(self, minibatch_losses, rng, epoch, train_ppo, epoch < ais_epochs)
             statistics.end_epoch()

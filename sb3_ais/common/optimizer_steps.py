@@ -1,6 +1,6 @@
 """
 Optimiser steps on losses: SB3's step (backward, clip, step), and several optimisers each stepping the gradient of its
-own loss where their parameters overlap (with ``detach_ais=False`` the GRU is both PPO's and the AIS optimiser's).
+own loss (with ``detach_ais=False`` PPO's steps the GRU on ``L_PPO + ais_coef * L_AIS``, the AIS's the predictors).
 
 Each optimiser's gradient is computed at the same parameters, before any of them steps. Where the losses' GRU pass was
 taped (``sb3_ais.common.gru_gradients``), autograd stops at the GRU's outputs and one backward recurrence gives every
@@ -118,6 +118,7 @@ def step_on_own_losses(
     gradients = own_loss_gradients([s.loss for s in steps], parameter_lists, gru, taped_pass)
     norms = []
     for step, parameters, grads in zip(steps, parameter_lists, gradients):
+        step.optimizer.zero_grad()  # as SB3: a parameter frozen since (requires_grad=False) keeps no stale gradient
         for parameter, grad in zip(parameters, grads):
             parameter.grad = grad
         norms.append(clip_and_step(step.optimizer, step.max_grad_norm))

@@ -79,9 +79,9 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
     :param gru_hidden_size: Size of the GRU hidden state, i.e. of the AIS z_t (paper: 256)
     :param predictor_net_arch: Hidden layers of the reward and next-state predictors
     :param detach_ais: Stop the PPO loss from reaching the GRU (paper's Algorithm 1). False: PPO gradients flow
-        into the GRU too (the GRU-PPO baseline); with the AIS loss on, the GRU (and its features extractor) is then a
-        parameter of both optimisers: PPO's gradient is stepped by the PPO optimiser (PPO's learning rate and
-        clipping, as GRU-PPO), the AIS loss's by the AIS optimiser (its own rate and clipping)
+        into the GRU too (the GRU-PPO baseline); with the AIS loss on, the GRU (and its features extractor) is then the
+        PPO optimiser's alone, stepped on ``L_PPO + ais_coef * L_AIS`` (PPO's learning rate and clipping), and the AIS
+        optimiser holds the predictors only
     :param detach_critic: With ``detach_ais=False``, stop the value loss from reaching the GRU: PPO's gradient into
         the AIS is then the policy loss's and the entropy bonus's, and the critic reads the AIS as it is (sb3-contrib's
         RecurrentPPO does the same: its critic has an LSTM of its own, or with ``shared_lstm`` reads the actor's
