@@ -337,9 +337,9 @@ class AISPPO(RecurrentRolloutPPO):
             _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
         # What a saved optimiser state of an earlier coupled mode (detach_ais=False) no longer fits, and why.
         changes = {
-            "policy.optimizer": "a detach_ais=False model saved before the PPO optimiser held the GRU",
+            "policy.optimizer": "as a detach_ais=False model saved before the PPO optimiser held the GRU",
             "policy.ais_optimizer": (
-                "a detach_ais=False model saved by the two-optimiser coupled update, whose AIS optimiser stepped the "
+                "as a detach_ais=False model saved by the two-optimiser coupled update, whose AIS optimiser stepped the "
                 "GRU as well; the GRU now takes one step of PPO's optimiser on L_PPO + ais_coef * L_AIS (ais_coef "
                 "None: 1.0) and the AIS optimiser holds the predictors only"
             ),
@@ -352,7 +352,8 @@ class AISPPO(RecurrentRolloutPPO):
             current = optimizer.state_dict()["param_groups"]
             if [len(group["params"]) for group in saved["param_groups"]] != [len(group["params"]) for group in current]:
                 warnings.warn(
-                    f"the saved {name} state does not fit this model's ({why}): it starts afresh; the networks are loaded",
+                    f"the saved {name} state does not fit this model's (its parameter groups differ in size, {why}): "
+                    "it starts afresh; the networks are loaded",
                     stacklevel=2,
                 )
                 params = {**params, name: optimizer.state_dict()}
