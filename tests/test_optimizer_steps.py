@@ -8,6 +8,7 @@ from sb3_ais.common.optimizer_steps import (
     OptimizerStep,
     backward_and_step,
     clip_and_step,
+    optimizer_state_fits,
     own_loss_gradients,
     step_on_own_losses,
 )
@@ -138,3 +139,24 @@ def test_clip_and_step_without_a_bound_only_measures_the_norm():
     norm = clip_and_step(optimizer, None)
     assert float(norm) == pytest.approx(3.0 * 8**0.5)
     assert all(th.equal(p.grad, g) for p, g in zip(layer.parameters(), grads))  # scaled by exactly 1
+
+
+def test_a_saved_optimizer_state_fits_only_with_its_groups_sizes_and_its_parameters_shapes():
+    def adam_state(*shapes):
+        parameters = [th.nn.Parameter(th.zeros(shape)) for shape in shapes]
+        optimizer = th.optim.Adam(parameters)
+        sum(p.sum() for p in parameters).backward()
+        optimizer.step()  # Adam's moments now exist, one per parameter, of its shape
+        return optimizer
+
+    saved = adam_state((3, 2), (4,)).state_dict()
+    assert optimizer_state_fits(saved, adam_state((3, 2), (4,)))
+    assert optimizer_state_fits(saved, th.optim.Adam([th.nn.Parameter(th.zeros(3, 2)), th.nn.Parameter(th.zeros(4))]))
+    # As many parameters, other shapes: torch's load_state_dict takes it and the first step fails.
+    other_shapes = adam_state((2, 3), (4,))
+    assert not optimizer_state_fits(saved, other_shapes)
+    other_shapes.load_state_dict(saved)
+    with pytest.raises(RuntimeError):
+        sum(p.sum() for group in other_shapes.param_groups for p in group["params"]).backward()
+        other_shapes.step()
+    assert not optimizer_state_fits(saved, adam_state((3, 2)))  # a group of another size

@@ -14,6 +14,7 @@ from .markers import write_between_markers
 from .popgym import popgym_tables
 from .readings import READING_KINDS, task_readings
 from .records import Study, study_records
+from .weight_curve import weight_readme_lines
 
 
 def readme_reading_cell(readings: dict[str, dict[str, tuple[str, float, float]]], env: str, names: dict[str, str]) -> str:
@@ -183,7 +184,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     """
     The README's generated parts by marker name: ``<study> table`` and ``<study> job count`` for each study that
     declares ``readme_table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
-    ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``.
+    ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``, ``<study> weight curve``
+    (its job count and computed rule, ``weight_readme_lines``) for each that declares ``readme_weight``.
 
     :param studies: the declared studies
     :return: marker name -> content
@@ -191,7 +193,7 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     """
     parts = {}
     for study in studies.values():
-        if "readme_table" not in study.report and "readme_line" not in study.report:
+        if not {"readme_table", "readme_line", "readme_weight"} & set(study.report):
             continue
         records, finished, declared = study_records(study)
         if "readme_table" in study.report:
@@ -206,6 +208,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
             parts[f"{study.name} job count"] = job_count(finished, declared)
         if "readme_line" in study.report:
             parts[f"{study.name} readings"] = "\n".join(readme_readings_line(study, records, finished, declared))
+        if study.report.get("readme_weight"):
+            parts[f"{study.name} weight curve"] = "\n".join(weight_readme_lines(study, records, job_count(finished, declared)))
     return parts
 
 

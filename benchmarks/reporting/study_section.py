@@ -18,6 +18,7 @@ from .readings import reading_lines, stand_still_line
 from .records import STUDIES, Study, study_records
 from .rules import pair_lines, rule_check_lines, selection_lines
 from .tables import configuration_table, paragraph
+from .weight_curve import weight_curve_lines
 from .time_to_result import job_days_line, time_figure, time_lines
 
 
@@ -94,6 +95,7 @@ Renderer = Callable[[Section], list[str]]
 # report key -> what it adds to the study's section, in the order the section prints them (above the rows' table).
 RENDERERS: dict[str, Renderer] = {
     "rounds": lambda s: _blank_after(selection_lines(s.study, s.records, s.envs)),
+    "weight_curve": lambda s: _blank_after(weight_curve_lines(s.study, s.records, s.envs, s.figures, s.labels)),
     "pair": lambda s: _blank_after(pair_lines(s.study, s.records, s.envs)),
     "mmer": lambda s: _blank_after(mmer_lines(s.study, s.records, s.envs)),
     "training_returns": lambda s: _blank_after(training_return_lines(s.records, s.envs)),
@@ -114,6 +116,7 @@ SETTINGS = {
     "joins": "records.study_records",
     "readme_table": "readme.readme_parts",
     "readme_line": "readme.readme_parts",
+    "readme_weight": "readme.readme_parts",
     "section": "assemble (learning: the main table; memory, rerun: a section of their own)",
     "level_within": "assemble (the main table's win/loss lines)",
 }

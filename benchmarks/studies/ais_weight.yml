@@ -78,5 +78,14 @@ rule: >
 code:
   default: [sb3_ais]
 report:
+  # The rule above, as the report computes it (benchmarks/reporting/weight_curve.py); the weights are the rows'.
+  weight_curve:
+    reference: gru_ppo
+    detached: ais_detached
+    margin: 0.02
+    novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
+    mujoco_entries: {Ant-v5: ais_detached, Humanoid-v5: null}  # Humanoid-v5's two-optimiser mode no row runs
+    mujoco_above: 0.10
+  readme_weight: true
   mmer: true
   training_returns: true

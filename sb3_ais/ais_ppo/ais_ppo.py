@@ -31,6 +31,7 @@ from sb3_ais.ais_ppo.update import MinibatchLosses, update_mode
 from sb3_ais.common.actions import action_encoding_dim, check_action_space
 from sb3_ais.common.buffers import AISDictRolloutBuffer, AISRolloutBuffer, AISRolloutBufferSamples, PPOSamples
 from sb3_ais.common.ipm import TRANSITION_HEAD_FOR_IPM
+from sb3_ais.common.optimizer_steps import optimizer_state_fits
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.sequences import resolve_sequence_length
 from sb3_ais.common.wrappers import VecMultiDiscreteObservation
@@ -349,10 +350,9 @@ class AISPPO(RecurrentRolloutPPO):
             optimizer = getattr(self.policy, name.removeprefix("policy."))
             if saved is None or optimizer is None:
                 continue
-            current = optimizer.state_dict()["param_groups"]
-            if [len(group["params"]) for group in saved["param_groups"]] != [len(group["params"]) for group in current]:
+            if not optimizer_state_fits(saved, optimizer):
                 warnings.warn(
-                    f"the saved {name} state does not fit this model's (its parameter groups differ in size, {why}): "
+                    f"the saved {name} state does not fit this model's (its parameter groups or shapes differ, {why}): "
                     "it starts afresh; the networks are loaded",
                     stacklevel=2,
                 )

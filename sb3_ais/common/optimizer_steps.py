@@ -123,3 +123,26 @@ def step_on_own_losses(
             parameter.grad = grad
         norms.append(clip_and_step(step.optimizer, step.max_grad_norm))
     return norms
+
+
+def optimizer_state_fits(saved: dict, optimizer: th.optim.Optimizer) -> bool:
+    """
+    Whether a saved optimiser state can be loaded into ``optimizer``: torch checks only that the parameter groups have
+    as many parameters, so a state whose per-parameter tensors (Adam's moments) have other shapes would load and fail
+    at the first step. A saved state is taken to fit if its groups have the current sizes and each of its
+    per-parameter tensors that is not a scalar has its parameter's shape.
+
+    :param saved: a state dict of an optimiser (``optimizer.state_dict()`` as saved)
+    :param optimizer: the optimiser it would be loaded into
+    :return: whether it fits
+    """
+    current = [p for group in optimizer.param_groups for p in group["params"]]
+    sizes = [len(group["params"]) for group in saved["param_groups"]]
+    if sizes != [len(group["params"]) for group in optimizer.param_groups]:
+        return False
+    saved_ids = [index for group in saved["param_groups"] for index in group["params"]]
+    for index, parameter in zip(saved_ids, current):
+        for value in saved["state"].get(index, {}).values():
+            if isinstance(value, th.Tensor) and value.dim() > 0 and value.shape != parameter.shape:
+                return False
+    return True
