@@ -118,3 +118,13 @@ def test_the_declared_study_reads_its_weights_from_its_rows_overrides():
     assert rule.weights == {"ais_coef_0.1": 0.1, "ais_coef_0.3": 0.3, "ais_coef_1": 1.0, "ais_coef_3": 3.0}
     assert rule.reference == "gru_ppo" and rule.detached == "ais_detached"
     assert rule.novel_tolerance == {"CartPoleNoVel-v1": 50.0, "PendulumNoVel-v1": 150.0}
+
+
+def test_the_table_marks_medians_short_of_seeds_and_reads_mmer_on_popgym():
+    records = _records(MMERS, {"zero": 400, "c1": 390, "c3": 400, "detached": 400})
+    records["c3"]["popgym-B"] = records["c3"]["popgym-B"][:1]  # seed 1 missing
+    del records["detached"]["popgym-B"]
+    lines = _module().weight_table(_rule(), records, POPGYM, (0, 1), {})
+    assert lines[0] == "| task (score) | zero | c1 | c3 | detached |"
+    assert lines[2] == "| A (MMER) | 0.30 | 0.40 | 0.30 | 0.00 |"
+    assert lines[3] == "| B (MMER) | 0.00 | 0.10 | 0.00* | … |"

@@ -166,15 +166,20 @@ def mujoco_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]],
     }
 
 
-def _cell(medians: Mapping[str, Mapping[str, float]], row: str, env: str) -> str:
-    value = medians.get(row, {}).get(env)
-    if value is None:
+def _cell(records: Records, row: str, env: str, seeds: Sequence[int]) -> str:
+    scores = [task_score(env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
+    if not scores:
         return "…"
-    return f"{value:.2f}" if env.startswith("popgym-") else f"{value:.0f}"
+    value = statistics.median(scores)
+    text = f"{value:.2f}" if env.startswith("popgym-") else f"{value:.0f}"
+    return text if len(scores) == len(seeds) else f"{text}*"
 
 
-def weight_table(rule: WeightRule, medians: Mapping[str, Mapping[str, float]], envs: Sequence[str], labels: dict) -> list[str]:
-    """One row per task, one column per weight (0 first) and the detached mode: the median scores (… : seeds missing)."""
+def weight_table(rule: WeightRule, records: Records, envs: Sequence[str], seeds: Sequence[int], labels: dict) -> list[str]:
+    """
+    One row per task, one column per weight (0 first) and the detached mode: the median scores over the seeds so far
+    (``*``: not every seed yet, a median the rule does not read; ``…``: none).
+    """
     columns = [rule.reference, *rule.candidates]
     lines = [
         "| task (score) | " + " | ".join(labels.get(row, row) for row in columns) + " |",
@@ -183,7 +188,7 @@ def weight_table(rule: WeightRule, medians: Mapping[str, Mapping[str, float]], e
     for env in envs:
         what = "MMER" if env.startswith("popgym-") else f"last {LAST}" if env in rule.novel_tolerance else "final"
         name = env.removeprefix("popgym-")
-        lines.append(f"| {name} ({what}) | " + " | ".join(_cell(medians, row, env) for row in columns) + " |")
+        lines.append(f"| {name} ({what}) | " + " | ".join(_cell(records, row, env, seeds) for row in columns) + " |")
     return lines
 
 
@@ -272,9 +277,9 @@ def weight_curve_lines(study: Study, records: Records, envs: Sequence[str], figu
     medians = median_scores(records, [rule.reference, *rule.candidates], tasks, study.seeds)
     lines = [
         f"Median over seeds {list(study.seeds)} of each task's score (POPGym: MMER; NoVel: the mean of the last {LAST}"
-        " evaluations; MuJoCo: the final evaluation):",
+        " evaluations; MuJoCo: the final evaluation; `*`: not every seed yet):",
         "",
-        *weight_table(rule, medians, tasks, labels),
+        *weight_table(rule, records, tasks, study.seeds, labels),
         "",
         *outcome_lines(rule, medians, [task.env for task in study.tasks], labels),
     ]
