@@ -224,6 +224,21 @@ def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_medi
     assert aggregate.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
 
 
+def test_the_declared_reading_of_the_improvement_interval_is_ahead_level_or_behind():
+    assert aggregate.improvement_reading(0.51, 0.9) == "ahead of"
+    assert aggregate.improvement_reading(0.3, 0.5) == "level with"  # the interval holds 0.5
+    assert aggregate.improvement_reading(0.1, 0.49) == "behind"
+    # Every run of ours above every run of "low", below every run of "high", and runs of "same" equal to ours.
+    records = {
+        row: {env: [_run(value + task, seed=seed) for seed, value in enumerate(values)] for task, env in enumerate("AB")}
+        for row, values in {"ours": [5.0, 6.0], "low": [1.0, 2.0], "high": [8.0, 9.0], "same": [5.0, 6.0]}.items()
+    }
+    lines = aggregate.aggregate_lines(
+        {"ours": "ours", "against": ["low", "high", "same"], "reading": "interval"}, records, ["A", "B"], seeds=(0, 1)
+    )
+    assert lines[-1].endswith("over 2 of 2 tasks: `ours` is ahead of `low`, behind `high`, level with `same`.")
+
+
 def test_time_to_result_reads_each_evaluation_time_off_the_job_wall_time(tmp_path):
     time_to_result = importlib.import_module("reporting.time_to_result")
     # 4 evaluations at 25k-step intervals of a 100k-step job that took 400 s: at 100, 200, 300, 400 s.

@@ -98,6 +98,18 @@ def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: t
     return Aggregate(tasks, left_out, iqm, improvement, scores)
 
 
+def improvement_reading(low: float, high: float) -> str:
+    """
+    The reading of a probability of improvement's 95% interval (``aggregate: {reading: interval}``): ``"ahead"``
+    where it lies wholly above 0.5, ``"behind"`` where wholly below, ``"level"`` where it holds 0.5.
+
+    :param low: the interval's lower end
+    :param high: its upper end
+    :return: the reading
+    """
+    return "ahead of" if low > 0.5 else "behind" if high < 0.5 else "level with"
+
+
 def normalisation_words(settings: dict) -> str:
     """:return: how the aggregate's scores are normalised, in words"""
     name = {"final": "final returns", "late": "means of the last evaluations", "popgym_mmer": "POPGym's MMERs"}
@@ -159,6 +171,15 @@ def aggregate_lines(
         improvement = aggregate.improvement.get(row)
         shown = "" if improvement is None else "{:.2f} ({:.2f} to {:.2f})".format(*improvement)
         lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {shown} |")
+    if settings.get("reading") == "interval":
+        readings = [f"{improvement_reading(low, high)} `{row}`" for row, (_, low, high) in aggregate.improvement.items()]
+        lines += [
+            "",
+            f"Reading (declared: ahead where the interval of P(`{ours}` > row) lies above 0.5, behind where it lies below,"
+            f" level where it holds 0.5), over {len(aggregate.tasks)} of {len(envs)} tasks: `{ours}` is "
+            + ", ".join(readings)
+            + ".",
+        ]
     if figure is not None:
         profile_figure(aggregate, figure, labels)
         lines += ["", f"![performance profiles](figures/{figure.name})"]

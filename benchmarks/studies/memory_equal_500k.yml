@@ -72,3 +72,13 @@ code:
 report:
   mmer: true
   training_returns: true
+  # The verdict the README states, declared on 2026-12-24 before any job of the AISPPO row (to be called ais_ppo_equal)
+  # or of GRU-PPO: rliable's probability that an AISPPO run's POPGym MMER is above one of the other row's on the same
+  # task, over the six tasks x five seeds, with its 95% stratified-bootstrap interval; AISPPO is ahead of a row where the
+  # interval lies above 0.5, behind where it lies below, level where it holds 0.5. MMERs as they are (POPGym's returns
+  # lie in [-1, 1]).
+  aggregate:
+    ours: ais_ppo_equal
+    against: [gru_ppo, ppo_lstm_equal, ppo_frame_stack_16_equal, ppo_equal]
+    score: popgym_mmer
+    reading: interval
