@@ -19,6 +19,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from studies import load_studies  # noqa: E402
 
+import sb3_ais  # noqa: E402, F401  (registers the partially observed MuJoCo ids)
+
 OUTPUT = HERE / "results" / "random_scores.json"
 
 

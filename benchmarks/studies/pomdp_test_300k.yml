@@ -76,11 +76,32 @@ rows:
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO (base task's shipped entry)
+report:
+  curves: true
+  # The README's verdict, declared on 2026-12-24 before any job: rliable's IQM of (final - random) / (GRU-PPO's median
+  # - random) on each task (random: the uniform random policy, benchmarks/random_scores.py; GRU-PPO is the row every
+  # task has, PPO's entry differs on Ant) and the probability that an AISPPO run ends above one of the row's, with
+  # 95% stratified-bootstrap intervals over the four tasks x five seeds; AISPPO is ahead of a row where that interval
+  # lies above 0.5, behind where below, level where it holds 0.5. The AISPPO row is to be called ais_ppo.
+  aggregate:
+    ours: ais_ppo
+    against: [gru_ppo, ppo_lstm_ais_settings]
+    normalise_by: gru_ppo
+    random_scores: benchmarks/results/random_scores.json
+    reading: interval
+# The code each row's numbers depend on (benchmarks/code_identity.py). The PPO and RecurrentPPO rows read the
+# hyperparameter modules and their own config file, not sb3_ais's AISPPO / GRU-PPO entries (ais_ppo.yml, gru_ppo.yml),
+# which the AIS-weight study and this issue's selection may still change: they can run before those choose.
 code:
   default: [sb3_ais]
-  ppo: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
-  ppo_frame_stack_4: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
-  ppo_on_ais_settings: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
-  ppo_on_ais_settings_frame_stack_4: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo.yml]
-  ppo_lstm_ais_settings: [sb3_ais/zoo, sb3_ais/hyperparams, sb3_ais/envs, benchmarks/hyperparams/ppo_lstm_ais_settings.yml]
+  ppo: &ppo_code
+    [sb3_ais/__init__.py, sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/hyperparams/base_entries.py,
+     sb3_ais/hyperparams/normalization.py, sb3_ais/envs, sb3_ais/common/wrappers.py, benchmarks/hyperparams/ppo.yml]
+  ppo_frame_stack_4: *ppo_code
+  ppo_on_ais_settings: *ppo_code
+  ppo_on_ais_settings_frame_stack_4: *ppo_code
+  ppo_lstm_ais_settings:
+    [sb3_ais/__init__.py, sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/hyperparams/base_entries.py,
+     sb3_ais/hyperparams/normalization.py, sb3_ais/envs, sb3_ais/common/wrappers.py,
+     benchmarks/hyperparams/ppo_lstm_ais_settings.yml]
   gru_ppo: [sb3_ais]
