@@ -59,7 +59,7 @@ def _records(mmer: dict[str, tuple[float, float, float, float]], novel: dict[str
 def _outcome(records: dict, rule=None) -> dict:
     module = _module()
     rule = rule or _rule()
-    medians = module.median_scores(records, [rule.reference, *rule.candidates], [*POPGYM, NOVEL], (0, 1))
+    medians = module.median_scores(rule, records, [*POPGYM, NOVEL], (0, 1))
     return module.memory_outcome(rule, medians, POPGYM)
 
 
@@ -98,7 +98,7 @@ def _mujoco(scores: dict[str, float], env: str = "Ant-v5") -> dict | None:
     module = _module()
     rule = _rule()
     records = {row: {env: [_curve_run(0, [0.0, value]), _curve_run(1, [0.0, value])]} for row, value in scores.items()}
-    medians = module.median_scores(records, [rule.reference, *rule.candidates], [env], (0, 1))
+    medians = module.median_scores(rule, records, [env], (0, 1))
     return module.mujoco_outcome(rule, medians, env)
 
 

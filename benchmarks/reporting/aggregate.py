@@ -100,12 +100,12 @@ def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: t
 
 def improvement_reading(low: float, high: float) -> str:
     """
-    The reading of a probability of improvement's 95% interval (``aggregate: {reading: interval}``): ``"ahead"``
-    where it lies wholly above 0.5, ``"behind"`` where wholly below, ``"level"`` where it holds 0.5.
+    The reading of a probability of improvement's 95% interval (``aggregate: {reading: interval}``): ``"ahead of"``
+    where it lies wholly above 0.5, ``"behind"`` where wholly below, ``"level with"`` where it holds 0.5.
 
     :param low: the interval's lower end
     :param high: its upper end
-    :return: the reading
+    :return: the reading, as the words before the row's name
     """
     return "ahead of" if low > 0.5 else "behind" if high < 0.5 else "level with"
 

@@ -20,9 +20,6 @@ from .aggregates import LAST, Records, final_return, late_return, popgym_mmer
 from .figures import panels, save
 from .records import Study
 
-# The rule's metric per kind of task, with the words a table says of it.
-MEMORY_GUARD_WORDS = f"median of the last {LAST} evaluations' mean"
-
 
 class WeightRule(NamedTuple):
     """
@@ -78,27 +75,30 @@ def weight_rule(study: Study) -> WeightRule:
     )
 
 
-def task_score(env: str, run: dict) -> float:
-    """The rule's score of one run: POPGym's MMER, the late evaluations on another memory task, else the final one."""
+def task_score(rule: WeightRule, env: str, run: dict) -> float:
+    """
+    The rule's score of one run: POPGym's MMER, the late evaluations on the rule's other memory tasks (its
+    ``novel_tolerance``), else the final one.
+    """
     if env.startswith("popgym-"):
         return popgym_mmer(run)
-    return late_return(run) if env.endswith("NoVel-v1") else final_return(run)
+    return late_return(run) if env in rule.novel_tolerance else final_return(run)
 
 
-def median_scores(records: Records, rows: Sequence[str], envs: Sequence[str], seeds: Sequence[int]) -> dict:
+def median_scores(rule: WeightRule, records: Records, envs: Sequence[str], seeds: Sequence[int]) -> dict:
     """
+    :param rule: the declared rule (its reference and candidates are scored)
     :param records: row -> env -> finished runs
-    :param rows: the rows to score
     :param envs: the tasks
     :param seeds: the seeds a (row, task) needs to have a median
     :return: row -> env -> the median over ``seeds`` of ``task_score``, for the (row, task) pairs with every seed
     """
     medians: dict[str, dict[str, float]] = {}
-    for row in rows:
+    for row in [rule.reference, *rule.candidates]:
         for env in envs:
             runs = [run for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
             if {run["seed"] for run in runs} >= set(seeds):
-                medians.setdefault(row, {})[env] = statistics.median(task_score(env, run) for run in runs)
+                medians.setdefault(row, {})[env] = statistics.median(task_score(rule, env, run) for run in runs)
     return medians
 
 
@@ -146,6 +146,9 @@ def mujoco_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]],
     with the highest score only if that is ``mujoco_above`` above it; a task whose shipped mode no row runs takes the
     best candidate) and whether that candidate is above the reference by more than ``mujoco_above``.
 
+    :param rule: the declared rule
+    :param medians: row -> env -> median score (``median_scores``)
+    :param env: the MuJoCo task (a key of ``rule.mujoco_entries``)
     :return: ``{"best_weight": row, "takes": row, "above_reference": bool}``, None until every candidate and the
         reference have every seed on the task
     """
@@ -166,8 +169,8 @@ def mujoco_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]],
     }
 
 
-def _cell(records: Records, row: str, env: str, seeds: Sequence[int]) -> str:
-    scores = [task_score(env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
+def _cell(rule: WeightRule, records: Records, row: str, env: str, seeds: Sequence[int]) -> str:
+    scores = [task_score(rule, env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
     if not scores:
         return "…"
     value = statistics.median(scores)
@@ -188,7 +191,7 @@ def weight_table(rule: WeightRule, records: Records, envs: Sequence[str], seeds:
     for env in envs:
         what = "MMER" if env.startswith("popgym-") else f"last {LAST}" if env in rule.novel_tolerance else "final"
         name = env.removeprefix("popgym-")
-        lines.append(f"| {name} ({what}) | " + " | ".join(_cell(records, row, env, seeds) for row in columns) + " |")
+        lines.append(f"| {name} ({what}) | " + " | ".join(_cell(rule, records, row, env, seeds) for row in columns) + " |")
     return lines
 
 
@@ -243,13 +246,13 @@ def weight_figure(
     for ax, env in zip(axes.flat, envs):
         positions, medians = [], []
         for position, row in enumerate(weights):
-            values = [task_score(env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
+            values = [task_score(rule, env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
             ax.scatter([position] * len(values), values, color="tab:blue", s=14, alpha=0.6)
             if len(values) == len(seeds):
                 positions.append(position)
                 medians.append(statistics.median(values))
         ax.plot(positions, medians, color="tab:blue", marker="o", label="coupled, median")
-        detached = [task_score(env, run) for run in records.get(rule.detached, {}).get(env, []) if run["seed"] in seeds]
+        detached = [task_score(rule, env, run) for run in records.get(rule.detached, {}).get(env, []) if run["seed"] in seeds]
         if len(detached) == len(seeds):
             ax.axhline(statistics.median(detached), color="tab:red", linestyle="--", label=labels.get(rule.detached))
         ax.set_xticks(range(len(weights)), [f"{w:g}" for w in weights.values()])
@@ -274,7 +277,7 @@ def weight_curve_lines(study: Study, records: Records, envs: Sequence[str], figu
     """
     rule = weight_rule(study)
     tasks = [task.env for task in study.tasks if task.env in envs]
-    medians = median_scores(records, [rule.reference, *rule.candidates], tasks, study.seeds)
+    medians = median_scores(rule, records, tasks, study.seeds)
     lines = [
         f"Median over seeds {list(study.seeds)} of each task's score (POPGym: MMER; NoVel: the mean of the last {LAST}"
         " evaluations; MuJoCo: the final evaluation; `*`: not every seed yet):",
@@ -301,7 +304,7 @@ def weight_readme_lines(study: Study, records: Records, count: str) -> list[str]
     """
     rule = weight_rule(study)
     tasks = [task.env for task in study.tasks]
-    medians = median_scores(records, [rule.reference, *rule.candidates], tasks, study.seeds)
+    medians = median_scores(rule, records, tasks, study.seeds)
     labels = {row.name: row.label for row in study.rows}
     sentences = [line.removeprefix("- ") for line in outcome_lines(rule, medians, tasks, labels)]
     return textwrap.wrap(" ".join([count, *sentences]), width=120, break_long_words=False, break_on_hyphens=False)

@@ -4,7 +4,8 @@ own loss (with ``detach_ais=False`` PPO's steps the GRU on ``L_PPO + ais_coef * 
 
 Each optimiser's gradient is computed at the same parameters, before any of them steps. Where the losses' GRU pass was
 taped (``sb3_ais.common.gru_gradients``), autograd stops at the GRU's outputs and one backward recurrence gives every
-loss's gradient of the GRU's weights. Nothing here holds state: the optimisers and losses are the caller's.
+loss's gradient of the GRU's weights. Nothing here holds state: the optimisers and losses are the caller's. Also
+whether a saved optimiser state fits an optimiser (loading a save).
 """
 
 from typing import NamedTuple
