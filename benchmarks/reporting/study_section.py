@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 from .aggregates import Records
 from .figures import study_curves_figure
+from .full_task import full_task_lines
 from .memory import rerun_section
 from .baselines import REFERENCE_POLICIES, reference_policy_lines
 from .popgym import mmer_lines, popgym_table_lines, training_return_lines
@@ -101,6 +102,7 @@ RENDERERS: dict[str, Renderer] = {
     "training_returns": lambda s: _blank_after(training_return_lines(s.records, s.envs)),
     "popgym_table": lambda s: _blank_after(popgym_table_lines(s.study, s.records)),
     "aggregate": _aggregate,
+    "full_task": lambda s: _blank_after(full_task_lines(s.study, s.records, s.envs)),
     "rerun_of": _twins,
     "stand_still": _stand_still,
     "readings": lambda s: _blank_after(reading_lines(s.study, s.records, s.envs)),

@@ -89,6 +89,16 @@ report:
     normalise_by: gru_ppo
     random_scores: benchmarks/results/random_scores.json
     reading: interval
+  # How much of the full task's return each row keeps, beside the same row of the fresh MuJoCo tables (seeds 3-5, run
+  # at their own commits, which the table names; no rerun).
+  full_task:
+    random_scores: benchmarks/results/random_scores.json
+    rows:
+      ppo: [mujoco_fresh, ppo]
+      ppo_on_ais_settings: [mujoco_fresh, ppo_ais_settings]
+      gru_ppo: [mujoco_fresh, gru_ppo]
+      ais_ppo: [mujoco_fresh, ais_ppo]
+      ppo_lstm_ais_settings: [mujoco_recurrent_fresh, ppo_lstm_ais_settings]
 # The code each row's numbers depend on (benchmarks/code_identity.py). The PPO and RecurrentPPO rows read the
 # hyperparameter modules and their own config file, not sb3_ais's AISPPO / GRU-PPO entries (ais_ppo.yml, gru_ppo.yml),
 # which the AIS-weight study and this issue's selection may still change: they can run before those choose.
