@@ -85,6 +85,11 @@ def task_score(rule: WeightRule, env: str, run: dict) -> float:
     return late_return(run) if env in rule.novel_tolerance else final_return(run)
 
 
+def seed_scores(rule: WeightRule, records: Records, row: str, env: str, seeds: Sequence[int]) -> list[float]:
+    """:return: ``task_score`` of each of the row's runs on ``env`` whose seed is one of ``seeds`` (in seed order)"""
+    return [task_score(rule, env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
+
+
 def median_scores(rule: WeightRule, records: Records, envs: Sequence[str], seeds: Sequence[int]) -> dict:
     """
     :param rule: the declared rule (its reference and candidates are scored)
@@ -96,9 +101,9 @@ def median_scores(rule: WeightRule, records: Records, envs: Sequence[str], seeds
     medians: dict[str, dict[str, float]] = {}
     for row in [rule.reference, *rule.candidates]:
         for env in envs:
-            runs = [run for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
-            if {run["seed"] for run in runs} >= set(seeds):
-                medians.setdefault(row, {})[env] = statistics.median(task_score(rule, env, run) for run in runs)
+            scores = seed_scores(rule, records, row, env, seeds)
+            if len(scores) == len(seeds):  # a seed's file is read once (study_records)
+                medians.setdefault(row, {})[env] = statistics.median(scores)
     return medians
 
 
@@ -170,7 +175,7 @@ def mujoco_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]],
 
 
 def _cell(rule: WeightRule, records: Records, row: str, env: str, seeds: Sequence[int]) -> str:
-    scores = [task_score(rule, env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
+    scores = seed_scores(rule, records, row, env, seeds)
     if not scores:
         return "…"
     value = statistics.median(scores)
@@ -246,13 +251,13 @@ def weight_figure(
     for ax, env in zip(axes.flat, envs):
         positions, medians = [], []
         for position, row in enumerate(weights):
-            values = [task_score(rule, env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
+            values = seed_scores(rule, records, row, env, seeds)
             ax.scatter([position] * len(values), values, color="tab:blue", s=14, alpha=0.6)
             if len(values) == len(seeds):
                 positions.append(position)
                 medians.append(statistics.median(values))
         ax.plot(positions, medians, color="tab:blue", marker="o", label="coupled, median")
-        detached = [task_score(rule, env, run) for run in records.get(rule.detached, {}).get(env, []) if run["seed"] in seeds]
+        detached = seed_scores(rule, records, rule.detached, env, seeds)
         if len(detached) == len(seeds):
             ax.axhline(statistics.median(detached), color="tab:red", linestyle="--", label=labels.get(rule.detached))
         ax.set_xticks(range(len(weights)), [f"{w:g}" for w in weights.values()])
