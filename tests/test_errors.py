@@ -1,3 +1,4 @@
+import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
@@ -49,6 +50,10 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(policy_kwargs=dict(next_state_indices=[0, 3])), r"next_state_indices \[3\] are outside .* size 3"),
         (dict(policy_kwargs=dict(next_state_indices=[1, 1])), "repeated"),
         (dict(policy_kwargs=dict(next_state_indices=[])), "at least one"),
+        (dict(policy_kwargs=dict(next_state_indices=[0.9, 2.7])), r"must be integers .* got \[0.9, 2.7\]"),
+        (dict(policy_kwargs=dict(next_state_indices=[True])), "must be integers"),
+        (dict(sequence_length=65), r"sequence_length \(65\) is longer than a rollout \(n_steps=64\)"),
+        (dict(batch_size=1, sequence_length=1), "batch_size must be > 1 with normalize_advantage=True"),
     ],
 )
 def test_bad_parameters_raise_value_error(kwargs, message):
@@ -120,3 +125,38 @@ def test_sequence_length_follows_a_small_batch_size_unless_given():
     assert AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, ais_batch_size=64).sequence_length == 32
     with pytest.raises(ValueError, match="sequence_length"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, sequence_length=32)
+
+
+@pytest.mark.parametrize(
+    "algorithm, kwargs, message",
+    [
+        (AISPPO, dict(sequence_length=0), "sequence_length must be >= 1"),
+        (AISPPO, dict(sequence_length="epsiode"), "sequence_length must be an int >= 1 or 'episode'"),
+        (AISPPO, dict(ais_batch_size=4), r"AIS minibatch size \(4"),
+        (AISPPO, dict(ais_kernel_bandwidth=0.5), "ais_kernel_bandwidth is read only by ais_ipm"),
+        (GRUPPO, dict(ais_lambda=0.5), r"\['ais_lambda'\] have no effect without the AIS loss"),
+        (GRUPPO, dict(ais_ipm="kl_gaussian"), r"\['ais_ipm'\] have no effect"),
+    ],
+)
+def test_load_checks_its_keyword_arguments_as_the_constructor_does(tmp_path, algorithm, kwargs, message):
+    # SB3's load sets its keyword arguments on the model without the constructor: they must fail as there.
+    algorithm("AISGRUPolicy", "Pendulum-v1", **FAST).save(tmp_path / "model")
+    env = gym.make("Pendulum-v1")
+    algorithm.load(tmp_path / "model", env=env)  # as saved: loads
+    with pytest.raises(ValueError, match=message):
+        algorithm.load(tmp_path / "model", env=env, **kwargs)
+
+
+def test_parameters_with_the_ais_optimizer_are_refused_by_a_model_without_the_ais_loss(tmp_path):
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **FAST).save(tmp_path / "ais")
+    gru_ppo = GRUPPO("AISGRUPolicy", "Pendulum-v1", **FAST)
+    with pytest.raises(ValueError, match=r"hold policy.ais_optimizer .* this GRUPPO has no AIS loss"):
+        gru_ppo.set_parameters(str(tmp_path / "ais.zip"), exact_match=False)
+
+
+def test_learn_refuses_minibatches_larger_than_the_rollout_of_the_env_a_model_was_loaded_with(tmp_path):
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **FAST).save(tmp_path / "model")
+    loaded = AISPPO.load(tmp_path / "model", env=gym.make("Pendulum-v1"), batch_size=10**6)  # loads: it may only act
+    loaded.predict(np.zeros(3, dtype=np.float32))
+    with pytest.raises(ValueError, match=r"batch_size \(1000000\) must be <= n_steps \* n_envs \(64 \* 1\)"):
+        loaded.learn(64)

@@ -99,7 +99,7 @@ def test_popgym_id_without_an_entry_gets_the_shared_entry_and_trains():
     eval_env = settings.make_env(n_envs=1, seed=1, eval_env=True)
     assert not eval_env.training and not eval_env.norm_reward and eval_env.num_envs == 1
     # A short training run with the entry (smaller rollout to keep it fast) and acting with the recurrent state.
-    model = settings.make_model(env, seed=0, n_steps=16, batch_size=64, n_epochs=1).learn(256)
+    model = settings.make_model(env, seed=0, n_steps=16, batch_size=64, n_epochs=1, sequence_length=16).learn(256)
     action, state = model.predict(eval_env.reset(), state=None, episode_start=np.ones(1, dtype=bool))
     assert eval_env.action_space.contains(action[0]) and state is not None
     # Continuous actions: the box-actions entry (no entropy bonus).

@@ -122,6 +122,20 @@ def test_optuna_parameters_convert_to_aisppo_arguments():
     AISPPO("AISGRUPolicy", "Pendulum-v1", **{**converted, "sequence_length": "episode"})  # a legal configuration
 
 
+def test_a_trial_keeps_the_entrys_policy_kwargs_and_fits_the_ais_minibatches_to_the_sampled_rollout():
+    from sb3_ais.zoo import with_entry_kept
+
+    # Hopper-v5's entry: actor_critic_input and an AIS minibatch of 512, which a sampled 256-step rollout cannot hold.
+    entry = {"ais_batch_size": 512, "policy_kwargs": {"actor_critic_input": "ais_and_observation", "gru_hidden_size": 256}}
+    sampled = {"n_steps": 256, "batch_size": 64, "policy_kwargs": {"gru_hidden_size": 64}}
+    kept = with_entry_kept(sampled, entry, use_ais_loss=True)
+    assert kept["policy_kwargs"] == {"actor_critic_input": "ais_and_observation", "gru_hidden_size": 64}
+    assert kept["ais_batch_size"] is None and kept["n_steps"] == 256
+    assert "ais_batch_size" not in with_entry_kept(sampled, entry, use_ais_loss=False)  # GRUPPO has no AIS minibatches
+    assert with_entry_kept(sampled, None, use_ais_loss=False)["policy_kwargs"] == {"gru_hidden_size": 64}
+    assert sampled["policy_kwargs"] == {"gru_hidden_size": 64}  # not changed in place
+
+
 @pytest.mark.parametrize("env_id, entry", [("CartPoleNoVel-v1", "popgym"), ("PendulumNoVel-v1", "popgym_box_actions")])
 def test_memory_entry_flag_trains_any_env_with_the_shared_memory_entry(tmp_path, env_id, entry):
     train = _zoo("train", "--algo", "ais_ppo", "--env", env_id, "--memory-entry", "-n", "256", "-f", "logs", "--seed", "0",

@@ -102,6 +102,9 @@ report:
 # The code each row's numbers depend on (benchmarks/code_identity.py). The PPO and RecurrentPPO rows read the
 # hyperparameter modules and their own config file, not sb3_ais's AISPPO / GRU-PPO entries (ais_ppo.yml, gru_ppo.yml),
 # which the AIS-weight study and this issue's selection may still change: they can run before those choose.
+# The RecurrentPPO row's first jobs ran at db7827d; sb3_ais/zoo changed after it (the Optuna sampler keeps the entry's
+# policy_kwargs; rl-zoo's train path is the same), so the row resumes at db7827d's snapshot until a rerun of one of its
+# jobs at a later commit gives the same numbers (then --allow-code-change, recorded here).
 code:
   default: [sb3_ais]
   ppo: &ppo_code

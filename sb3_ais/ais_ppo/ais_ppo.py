@@ -1,7 +1,6 @@
 """PPO with an approximate-information-state (AIS) history compressor trained by its own loss and optimiser."""
 
 import inspect
-import warnings
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -17,6 +16,8 @@ from stable_baselines3.common.vec_env import unwrap_vec_wrapper
 
 from sb3_ais.ais_ppo import losses
 from sb3_ais.ais_ppo.checks import (
+    check_load_arguments,
+    fitting_optimizer_states,
     AIS_LOSS_PARAMETERS,
     check_constructor_arguments,
     check_minibatches_fit,
@@ -31,7 +32,6 @@ from sb3_ais.ais_ppo.update import MinibatchLosses, update_mode
 from sb3_ais.common.actions import action_encoding_dim, check_action_space
 from sb3_ais.common.buffers import AISDictRolloutBuffer, AISRolloutBuffer, AISRolloutBufferSamples, PPOSamples
 from sb3_ais.common.ipm import TRANSITION_HEAD_FOR_IPM
-from sb3_ais.common.optimizer_steps import optimizer_state_fits
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.sequences import resolve_sequence_length
 from sb3_ais.common.wrappers import VecMultiDiscreteObservation
@@ -332,32 +332,18 @@ class AISPPO(RecurrentRolloutPPO):
         :param load_path_or_dict: a saved model's path, or the dictionary of its parameters' state dicts
         :param exact_match: whether every parameter object must be given
         :param device: device to load to
+        :raises ValueError: if the file holds AIS-optimiser state and this model has no AIS loss
         """
         params = load_path_or_dict
         if not isinstance(params, dict):
             _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
-        # What a saved optimiser state of an earlier coupled mode (detach_ais=False) no longer fits, and why.
-        changes = {
-            "policy.optimizer": "as a detach_ais=False model saved before the PPO optimiser held the GRU",
-            "policy.ais_optimizer": (
-                "as a detach_ais=False model saved by the two-optimiser coupled update, whose AIS optimiser stepped the "
-                "GRU as well; the GRU now takes one step of PPO's optimiser on L_PPO + ais_coef * L_AIS (ais_coef "
-                "None: 1.0) and the AIS optimiser holds the predictors only"
-            ),
-        }
-        for name, why in changes.items():
-            saved = params.get(name) if params else None
-            optimizer = getattr(self.policy, name.removeprefix("policy."))
-            if saved is None or optimizer is None:
-                continue
-            if not optimizer_state_fits(saved, optimizer):
-                warnings.warn(
-                    f"the saved {name} state does not fit this model's (its parameter groups or shapes differ, {why}): "
-                    "it starts afresh; the networks are loaded",
-                    stacklevel=2,
-                )
-                params = {**params, name: optimizer.state_dict()}
+        optimizers = {"policy.optimizer": self.policy.optimizer, "policy.ais_optimizer": self.policy.ais_optimizer}
+        params = fitting_optimizer_states(params, optimizers, type(self).__name__)
         super().set_parameters(params, exact_match=exact_match, device=device)
+
+    def _check_load_arguments(self, arguments: dict[str, Any]) -> None:
+        # An AIS-loss parameter given to load that nothing reads fails as in the constructor.
+        check_load_arguments(arguments, vars(self), _AIS_DEFAULTS)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
@@ -483,7 +469,11 @@ class AISPPO(RecurrentRolloutPPO):
         :param reset_num_timesteps: Whether or not to reset the current timestep number (used in logging)
         :param progress_bar: Display a progress bar using tqdm and rich
         :return: the trained model
+        :raises ValueError: if a minibatch is larger than a rollout (a model loaded with fewer envs than it trained on)
         """
+        # Here, not in load(): a model loaded with one env to be evaluated needs no minibatches of its rollout.
+        coupled = not (self.use_ais_loss and self.policy.detach_ais)
+        check_minibatches_fit(self.batch_size, self.batch_size if coupled else self.ais_batch_size, self.n_steps, self.n_envs)
         return super().learn(
             total_timesteps=total_timesteps,
             callback=callback,

@@ -3,17 +3,20 @@ AISPPO's argument checks, run by the constructor and again on ``load`` (``check_
 ``ValueError`` naming the parameter and the value given, before anything is built.
 """
 
-import numbers
 import math
+import numbers
+import warnings
 from typing import Any, NamedTuple
 
 import numpy as np
+import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.type_aliases import Schedule
 
 from sb3_ais.ais_ppo.sequence_passes import START_STATE_MODES
 from sb3_ais.common.ipm import IPM_NAMES
 from sb3_ais.common.next_state_targets import NEXT_STATE_TARGETS
+from sb3_ais.common.optimizer_steps import optimizer_state_fits
 from sb3_ais.common.policies import AISMultiInputActorCriticPolicy
 from sb3_ais.common.sequences import WHOLE_EPISODES, resolve_sequence_length
 from sb3_ais.common.wrappers import discrete_sizes
@@ -205,6 +208,9 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
     given = {name: a[name] for name in AIS_LOSS_PARAMETERS if a[name] != ais_defaults[name]}
     check_parameters_are_read(given, a["use_ais_loss"], a["ais_ipm"], a["ais_next_state_target"])
     check_counts(a["batch_size"], a["n_epochs"], a["ais_batch_size"], a["ais_n_epochs"])
+    if a["normalize_advantage"] and a["batch_size"] == 1:
+        # SB3's PPO asserts it; the advantages of one step have no spread to normalise by.
+        raise ValueError("batch_size must be > 1 with normalize_advantage=True (one step's advantage has no spread)")
     check_positive_rate("learning_rate", a["learning_rate"])
     check_positive_rate("ais_learning_rate", a["ais_learning_rate"])
     # SB3's schedules take Python floats only: a numpy number (a sweep's grid value) becomes one.
@@ -228,6 +234,8 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
         sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
     # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
     # is longer): there is no length for the minibatch sizes to hold.
+    if a["sequence_length"] is not None:
+        check_sequence_length(sequence_length, a["n_steps"])  # the default may exceed a short rollout: it is cut there
     checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, a["n_steps"])
     check_minibatch_parameters(
         batch_size, a["n_epochs"], ais_batch_size, a["ais_n_epochs"], checked_length, a["sequence_start_states"],
@@ -261,11 +269,32 @@ def check_ais_coef(ais_coef: Any, detach_ais: bool) -> None:
         raise ValueError(f"ais_coef must be a finite number >= 0 (0: GRU-PPO's update), got {ais_coef!r}")
 
 
+def check_sequence_length(sequence_length: int | str, n_steps: int) -> int:
+    """
+    :param sequence_length: an int >= 1, or ``"episode"``
+    :param n_steps: steps per environment per rollout
+    :return: the longest training sequence (``resolve_sequence_length``)
+    :raises ValueError: if it is neither, or an int longer than a rollout (sequences end at the rollout's ends, so
+        it would be cut to ``n_steps`` without a word)
+    """
+    length = resolve_sequence_length(sequence_length, n_steps)
+    if sequence_length != WHOLE_EPISODES and length > n_steps:
+        raise ValueError(
+            f"sequence_length ({length}) is longer than a rollout (n_steps={n_steps}): every sequence ends at the "
+            f"rollout's end, so none would be longer than {n_steps}; use sequence_length <= {n_steps}, or "
+            f"{WHOLE_EPISODES!r} for whole episode segments"
+        )
+    return length
+
+
 def check_model_settings(settings: dict[str, Any]) -> None:
     """
-    The settings of a built or loaded model (its attributes) checked as the constructor checks its arguments.
+    The settings of a built or loaded model (its attributes) checked as the constructor checks its arguments: SB3's
+    ``load`` sets its keyword arguments on the model without the constructor.
 
-    :param settings: the model's attributes (``vars(model)``)
+    :param settings: the model's attributes (``vars(model)``; whether its minibatches fit its rollout, which depends on
+        the env it is given, is checked by ``learn``; whether load's own arguments are read, by
+        ``check_load_arguments``)
     :raises ValueError: naming the first setting that is wrong
     """
     s = settings
@@ -276,11 +305,36 @@ def check_model_settings(settings: dict[str, Any]) -> None:
     )  # fmt: skip
     check_counts(s["batch_size"], s["n_epochs"], s["ais_batch_size"], s["ais_n_epochs"])
     check_sequence_start_states(s["sequence_start_states"])
+    detach_ais = s["policy_kwargs"].get("detach_ais", s["use_ais_loss"])
     # A model saved before ais_coef existed has none (its coupled mode then runs at the weight 1).
-    check_ais_coef(s.get("ais_coef"), s["policy_kwargs"].get("detach_ais", s["use_ais_loss"]))
+    check_ais_coef(s.get("ais_coef"), detach_ais)
     for name in ("ais_standardize_rewards", "use_ais_loss", "taped_gru_gradients"):
         if not isinstance(s[name], bool):
             raise ValueError(f"{name} must be True or False, got {s[name]!r}")
+    # Not check_sequence_length: the default (32) is stored as such and may exceed a short rollout, where it is cut.
+    length = resolve_sequence_length(s["sequence_length"], s["n_steps"])
+    # The coupled update reads batch_size alone (one GRU pass per minibatch for both losses).
+    ais_batch_size, ais_n_epochs = (s["ais_batch_size"], s["ais_n_epochs"]) if detach_ais else (None, None)
+    check_minibatch_parameters(
+        s["batch_size"], s["n_epochs"], ais_batch_size, ais_n_epochs, 1 if s["sequence_length"] == WHOLE_EPISODES else length,
+        s["sequence_start_states"], s["use_ais_loss"], detach_ais,
+    )  # fmt: skip
+
+
+def check_load_arguments(arguments: dict[str, Any], settings: dict[str, Any], ais_defaults: dict[str, Any]) -> None:
+    """
+    The AIS-loss parameters given to ``load`` checked as the constructor checks them: one that nothing reads is an
+    error. (Not the model's stored settings: a file saved before a default changed holds the former default.)
+
+    :param arguments: ``load``'s keyword arguments
+    :param settings: the loaded model's attributes (``vars(model)``)
+    :param ais_defaults: the defaults of the AIS loss's parameters (``AIS_LOSS_PARAMETERS``)
+    :raises ValueError: naming a given parameter that nothing reads with the model's settings
+    """
+    given = {
+        name: arguments[name] for name in AIS_LOSS_PARAMETERS if name in arguments and arguments[name] != ais_defaults[name]
+    }
+    check_parameters_are_read(given, settings["use_ais_loss"], settings["ais_ipm"], settings["ais_next_state_target"])
 
 
 def check_observation_space(
@@ -317,3 +371,47 @@ def check_minibatches_fit(batch_size: int, ais_batch_size: int, n_steps: int, n_
     for name, size in (("batch_size", batch_size), ("ais_batch_size", ais_batch_size)):
         if size > n_steps * n_envs:
             raise ValueError(f"{name} ({size}) must be <= n_steps * n_envs ({n_steps} * {n_envs})")
+
+
+# What a saved optimiser state of an earlier coupled mode (detach_ais=False) no longer fits, and why.
+OPTIMIZER_CHANGES = {
+    "policy.optimizer": "as a detach_ais=False model saved before the PPO optimiser held the GRU",
+    "policy.ais_optimizer": (
+        "as a detach_ais=False model saved by the two-optimiser coupled update, whose AIS optimiser stepped the "
+        "GRU as well; the GRU now takes one step of PPO's optimiser on L_PPO + ais_coef * L_AIS (ais_coef "
+        "None: 1.0) and the AIS optimiser holds the predictors only"
+    ),
+}
+
+
+def fitting_optimizer_states(
+    params: dict[str, Any], optimizers: dict[str, th.optim.Optimizer | None], algorithm: str
+) -> dict[str, Any]:
+    """
+    The saved parameters with each optimiser state that does not fit this model's optimiser (``optimizer_state_fits``:
+    an earlier coupled mode's) replaced by the fresh one, with a warning that says what changed.
+
+    :param params: a saved model's state dicts by name (``load_from_zip_file``'s)
+    :param optimizers: name -> this model's optimiser (None: the model has none of that name)
+    :param algorithm: the model's class name, for the error
+    :return: the parameters to load
+    :raises ValueError: if the file holds the state of an optimiser this model does not have (the AIS optimiser of a
+        model trained with the AIS loss, loaded into one without it)
+    """
+    params = params or {}
+    for name, optimizer in optimizers.items():
+        if optimizer is None and name in params:
+            raise ValueError(
+                f"the parameters hold {name} (a model trained with the AIS loss) and this {algorithm} has no AIS "
+                "loss: load them into AISPPO, or leave that entry out"
+            )
+    for name, optimizer in optimizers.items():
+        saved = params.get(name)
+        if saved is not None and optimizer is not None and not optimizer_state_fits(saved, optimizer):
+            warnings.warn(
+                f"the saved {name} state does not fit this model's (its parameter groups or shapes differ, "
+                f"{OPTIMIZER_CHANGES[name]}): it starts afresh; the networks are loaded",
+                stacklevel=3,
+            )
+            params = {**params, name: optimizer.state_dict()}
+    return params

@@ -4,6 +4,10 @@ from rollout to rollout, the AIS's fields in the buffer (h_{t-1}, a_{t-1}, raw r
 what acting from the environment needs besides (Tuple observations, the state's set-up and saving).
 """
 
+import io
+import pathlib
+from typing import Any, TypeVar
+
 import numpy as np
 import torch as th
 from gymnasium import spaces
@@ -18,6 +22,9 @@ from sb3_ais.common.buffers import AISDictRolloutBuffer, AISRolloutBuffer, next_
 from sb3_ais.common.history_encoder import reset_at_episode_starts
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.wrappers import VecMultiDiscreteObservation, is_discrete_space, tuple_observations_to_multidiscrete
+
+
+SelfRecurrentRolloutPPO = TypeVar("SelfRecurrentRolloutPPO", bound="RecurrentRolloutPPO")
 
 
 class RecurrentRolloutPPO(PPO):
@@ -37,6 +44,42 @@ class RecurrentRolloutPPO(PPO):
     tuple_observation_space: spaces.Space | None
     # (h, encoded previous action) of every env after the last step taken; None before learn() sets it up.
     _last_gru_state: tuple[th.Tensor, th.Tensor] | None
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfRecurrentRolloutPPO],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfRecurrentRolloutPPO:
+        """
+        SB3's ``load``, then ``_check_load_arguments`` of its keyword arguments: ``load`` sets them on the model
+        without the constructor that would check them.
+
+        :param path: path to the file (or a file-like) where to load the agent from
+        :param env: the new environment to run the loaded model on (None: only predict)
+        :param device: device on which the code should run
+        :param custom_objects: objects to replace upon loading (as SB3's)
+        :param print_system_info: whether to print the system info of the saved model and of this system
+        :param force_reset: force a call to ``reset()`` before training
+        :param kwargs: attributes to change on the model when loading
+        :return: the loaded model
+        """
+        model = super().load(
+            path, env=env, device=device, custom_objects=custom_objects, print_system_info=print_system_info,
+            force_reset=force_reset, **kwargs,
+        )  # fmt: skip
+        model._check_load_arguments(kwargs)
+        return model
+
+    def _check_load_arguments(self, arguments: dict[str, Any]) -> None:
+        """
+        :param arguments: the keyword arguments ``load`` set on this model (a subclass checks them; nothing here)
+        """
 
     @staticmethod
     def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:

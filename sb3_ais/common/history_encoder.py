@@ -39,14 +39,15 @@ def reset_at_episode_starts(
 
 class GRUState(NamedTuple):
     """
-    Recurrent state of the policy for n environments, as returned by ``predict``.
+    Recurrent state of the policy for n environments: numpy arrays as ``predict`` returns and takes it, torch tensors
+    inside the policy (``forward`` and the rollouts).
 
     :param hidden: GRU hidden state h_{t}, shape ``(n_envs, gru_hidden_size)``
     :param previous_action: encoded last action a_t, fed to the GRU at the next step, shape ``(n_envs, action_dim)``
     """
 
-    hidden: np.ndarray
-    previous_action: np.ndarray
+    hidden: np.ndarray | th.Tensor
+    previous_action: np.ndarray | th.Tensor
 
 
 def gru_cell(gru: nn.GRU, features: th.Tensor, hidden: th.Tensor, previous_action: th.Tensor) -> th.Tensor:

@@ -11,6 +11,8 @@ keeps its statistics, dropout is off).
 """
 
 import copy
+import numbers
+from collections.abc import Sequence
 
 import torch as th
 from gymnasium import spaces
@@ -35,6 +37,20 @@ def next_state_dim(target: str, features_dim: int, gru_hidden_size: int, indices
     if target == "latent":
         return gru_hidden_size
     return features_dim if indices is None else len(indices)
+
+
+def next_state_index_list(indices: Sequence[int] | None) -> list[int] | None:
+    """
+    :param indices: ``next_state_indices`` as given to the policy (a sequence of ints, numpy's too, or None: all)
+    :return: them as a list of Python ints
+    :raises ValueError: naming the entries that are not integers (a float would be truncated, a bool read as 0 or 1)
+    """
+    if indices is None:
+        return None
+    wrong = [index for index in indices if isinstance(index, bool) or not isinstance(index, numbers.Integral)]
+    if wrong:
+        raise ValueError(f"next_state_indices must be integers (entries of the next-state target), got {wrong}")
+    return [int(index) for index in indices]
 
 
 def check_next_state_indices(indices: list[int] | None, features_dim: int) -> None:
@@ -94,11 +110,6 @@ class ObservationTarget(_FrozenModule):
         self.normalize_images = normalize_images
         self.indices = indices
         self.train()  # the copy was taken in the online extractor's mode
-
-    @property
-    def has_weights(self) -> bool:
-        """Whether the copy has parameters (a trainable extractor's frozen copy, not a flattening)."""
-        return any(True for _ in self.features_extractor.parameters())
 
     def forward(
         self, next_obs: PyTorchObs, ais: th.Tensor | None = None, encoded_actions: th.Tensor | None = None

@@ -34,7 +34,13 @@ from torch import nn
 from sb3_ais.common.actions import ActionEncoder
 from sb3_ais.common.ais_predictors import AISPredictors
 from sb3_ais.common.history_encoder import GRUState, HistoryEncoder, reset_at_episode_starts
-from sb3_ais.common.next_state_targets import LatentTarget, ObservationTarget, check_next_state_indices, next_state_dim
+from sb3_ais.common.next_state_targets import (
+    LatentTarget,
+    ObservationTarget,
+    check_next_state_indices,
+    next_state_dim,
+    next_state_index_list,
+)
 from sb3_ais.common.policy_checks import check_policy_arguments
 from sb3_ais.common.recurrent_interface import RecurrentPolicyInterface
 
@@ -147,7 +153,7 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
         self.transition_head = transition_head
         self.n_mixture_components = n_mixture_components
         self.actor_critic_input = actor_critic_input
-        self.next_state_indices = None if next_state_indices is None else [int(index) for index in next_state_indices]
+        self.next_state_indices = next_state_index_list(next_state_indices)
         self.next_state_target_kind = next_state_target
         # ActorCriticPolicy's constructor, not RecurrentActorCriticPolicy's: that one builds LSTMs this policy does not use.
         ActorCriticPolicy.__init__(

@@ -56,6 +56,29 @@ def convert_ais_ppo_params(params: dict[str, Any]) -> dict[str, Any]:
     return hyperparams
 
 
+# The entry rl-zoo's objective starts a trial from (its ``_hyperparams``), while the trial's sampler runs: rl-zoo
+# replaces every key a sampler returns, so sampled policy_kwargs alone would drop the entry's (detach_ais,
+# actor_critic_input, next_state_indices).
+_TRIAL_ENTRY: dict[str, Any] = {}
+
+
+def with_entry_kept(sampled: dict[str, Any], entry: dict[str, Any] | None, use_ais_loss: bool) -> dict[str, Any]:
+    """
+    Sampled parameters made to keep what the entry sets and the sampler does not sample.
+
+    :param sampled: ``convert_ais_ppo_params``'s result
+    :param entry: the entry the trial starts from (None: none)
+    :param use_ais_loss: whether the algorithm trains the AIS loss (AISPPO)
+    :return: the sampled parameters with the entry's ``policy_kwargs`` beneath the sampled ones and, for AISPPO, the
+        AIS minibatches at PPO's sampled size (an entry's ``ais_batch_size`` can exceed a sampled rollout)
+    """
+    entry_policy_kwargs = dict((entry or {}).get("policy_kwargs") or {})
+    kept = {**sampled, "policy_kwargs": {**entry_policy_kwargs, **sampled["policy_kwargs"]}}
+    if use_ais_loss:
+        kept["ais_batch_size"] = None
+    return kept
+
+
 def _suggest_common_params(trial: Any) -> None:
     # The parameters GRU-PPO and AISPPO share: PPO's main ones, the GRU size and the sequence length.
     trial.suggest_int("n_steps_pow", 8, 11)
@@ -71,7 +94,8 @@ def _suggest_common_params(trial: Any) -> None:
 
 def sample_ais_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
     """
-    Optuna sampler for AISPPO: PPO's main parameters plus the AIS ones (λ, ais_learning_rate, IPM, hidden size).
+    Optuna sampler for AISPPO: PPO's main parameters plus the AIS ones (λ, ais_learning_rate, IPM, hidden size); the
+    entry's other ``policy_kwargs`` (its update mode among them) are kept (``with_entry_kept``).
 
     :param trial: Optuna trial
     :param n_actions: number of actions (unused, rl-zoo's sampler signature)
@@ -83,7 +107,7 @@ def sample_ais_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
     trial.suggest_float("ais_lambda", 0.0, 1.0)
     trial.suggest_float("ais_learning_rate", 1e-4, 5e-3, log=True)
     trial.suggest_categorical("ais_ipm", list(IPM_NAMES))
-    return convert_ais_ppo_params(trial.params)
+    return with_entry_kept(convert_ais_ppo_params(trial.params), _TRIAL_ENTRY.get("entry"), use_ais_loss=True)
 
 
 def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
@@ -97,7 +121,7 @@ def sample_gru_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_ar
     :return: keyword arguments of ``GRUPPO``
     """
     _suggest_common_params(trial)
-    return convert_ais_ppo_params(trial.params)
+    return with_entry_kept(convert_ais_ppo_params(trial.params), _TRIAL_ENTRY.get("entry"), use_ais_loss=False)
 
 
 # Set by ``python -m sb3_ais.zoo train --memory-entry`` (``use_memory_entry_for_any_env``).
@@ -150,6 +174,18 @@ def register_with_zoo() -> None:
     hyperparams_opt.HYPERPARAMS_CONVERTER.update(ais_ppo=convert_ais_ppo_params, gru_ppo=convert_ais_ppo_params)
 
     manager = exp_manager.ExperimentManager
+    if not getattr(manager.objective, "_exposes_entry", False):
+        objective = manager.objective
+
+        def objective_with_entry(self: Any, trial: Any) -> float:
+            _TRIAL_ENTRY["entry"] = self._hyperparams  # for the samplers (with_entry_kept)
+            try:
+                return objective(self, trial)
+            finally:
+                _TRIAL_ENTRY.pop("entry", None)
+
+        objective_with_entry._exposes_entry = True  # type: ignore[attr-defined]
+        manager.objective = objective_with_entry  # type: ignore[method-assign]
     if not getattr(manager.read_hyperparameters, "_adds_memory_entry", False):
         read_hyperparameters = manager.read_hyperparameters
 
