@@ -16,13 +16,13 @@ from stable_baselines3.common.vec_env import unwrap_vec_wrapper
 
 from sb3_ais.ais_ppo import losses
 from sb3_ais.ais_ppo.checks import (
-    check_load_arguments,
-    fitting_optimizer_states,
     AIS_LOSS_PARAMETERS,
     check_constructor_arguments,
+    check_load_arguments,
     check_minibatches_fit,
     check_model_settings,
     check_observation_space,
+    fitting_optimizer_states,
 )
 from sb3_ais.ais_ppo.policies import AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy
 from sb3_ais.ais_ppo.recurrent_rollouts import RecurrentRolloutPPO
@@ -472,8 +472,9 @@ class AISPPO(RecurrentRolloutPPO):
         :raises ValueError: if a minibatch is larger than a rollout (a model loaded with fewer envs than it trained on)
         """
         # Here, not in load(): a model loaded with one env to be evaluated needs no minibatches of its rollout.
-        coupled = not (self.use_ais_loss and self.policy.detach_ais)
-        check_minibatches_fit(self.batch_size, self.batch_size if coupled else self.ais_batch_size, self.n_steps, self.n_envs)
+        own_ais_minibatches = self.use_ais_loss and self.policy.detach_ais  # the coupled update reads batch_size alone
+        ais_batch_size = self.ais_batch_size if own_ais_minibatches else self.batch_size
+        check_minibatches_fit(self.batch_size, ais_batch_size, self.n_steps, self.n_envs)
         return super().learn(
             total_timesteps=total_timesteps,
             callback=callback,

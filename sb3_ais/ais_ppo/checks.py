@@ -232,10 +232,10 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
     batch_size, ais_batch_size, sequence_length = a["batch_size"], a["ais_batch_size"], a["sequence_length"]
     if sequence_length is None:
         sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
-    # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
-    # is longer): there is no length for the minibatch sizes to hold.
     if a["sequence_length"] is not None:
         check_sequence_length(sequence_length, a["n_steps"])  # the default may exceed a short rollout: it is cut there
+    # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
+    # is longer): there is no length for the minibatch sizes to hold.
     checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, a["n_steps"])
     check_minibatch_parameters(
         batch_size, a["n_epochs"], ais_batch_size, a["ais_n_epochs"], checked_length, a["sequence_start_states"],
