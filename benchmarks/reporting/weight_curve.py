@@ -244,7 +244,7 @@ def weight_figure(
 ) -> None:
     """
     One panel per task: each seed's score (dots) and the median (line) against the weight (0 = GRU-PPO, evenly spaced
-    positions), the detached mode's median as a dashed line.
+    positions); the detached mode's seeds as crosses right of the weights and its median as a dashed line.
     """
     weights = {rule.reference: 0.0, **rule.weights}
     figure, axes = panels(len(envs), min(5, len(envs)))
@@ -258,9 +258,10 @@ def weight_figure(
                 medians.append(statistics.median(values))
         ax.plot(positions, medians, color="tab:blue", marker="o", label="coupled, median")
         detached = seed_scores(rule, records, rule.detached, env, seeds)
+        ax.scatter([len(weights)] * len(detached), detached, color="tab:red", marker="x", s=20)
         if len(detached) == len(seeds):
             ax.axhline(statistics.median(detached), color="tab:red", linestyle="--", label=labels.get(rule.detached))
-        ax.set_xticks(range(len(weights)), [f"{w:g}" for w in weights.values()])
+        ax.set_xticks(range(len(weights) + 1), [*(f"{w:g}" for w in weights.values()), "detached"])
         ax.set_xlabel("ais_coef (0: GRU-PPO)")
         what = "MMER" if env.startswith("popgym-") else f"last {LAST} evaluations" if env in rule.novel_tolerance else "final"
         ax.set_ylabel(f"return ({what})")
