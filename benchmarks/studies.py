@@ -165,6 +165,11 @@ class Study:
     rule_check: Any = None
     code: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
+    @property
+    def labels(self) -> dict[str, str]:
+        """Row name -> its label in this study's tables and figures."""
+        return {row.name: row.label for row in self.rows}
+
     def row(self, name: str) -> Row:
         """:return: the row called ``name``"""
         for row in self.rows:

@@ -57,7 +57,7 @@ def full_task_lines(
     sources = {row: tuple(source) for row, source in settings["rows"].items()}
     if full is None:
         full = {name: study_records(STUDIES[name])[0] for name in {name for name, _ in sources.values()}}
-    labels = {row.name: row.label for row in study.rows}
+    labels = study.labels
     lines = [
         "Each row beside the same row on the full task (median final return over its seeds; kept: (partial − random) /"
         f" (full − random), random the uniform random policy's mean return, `{command}`):",

@@ -169,7 +169,7 @@ def memory_block(study: Study, folder: Path, novel_folder: Path, figures: Path) 
     """The memory study's section: the README's POPGym summary table, then ``memory_section``."""
     if not has_jobs(folder):
         return []
-    labels = {row.name: row.label for row in study.rows}
+    labels = study.labels
     return [
         f"## {study.title}",
         "",
@@ -193,7 +193,7 @@ def rerun_block(study: Study) -> list[str]:
     if not has_jobs(study.results):
         return []
     first = STUDIES[study.report["rerun_of"]].results
-    labels = {row.name: row.label for row in study.rows}
+    labels = study.labels
     rerun = rerun_section(study.results, first, labels)
     return [f"## {study.title}", "", *paragraph(study.description), "", *rerun, ""]
 

@@ -283,7 +283,7 @@ def popgym_tables(
     :return: Markdown lines (empty until a POPGym job has finished) and metric -> env -> algo -> median of the rows
         compared there
     """
-    labels = {row.name: row.label for row in study.rows}
+    labels = study.labels
     tasks = [task.env for task in study.tasks]
     lines: list[str] = []
     medians: dict[Metric, dict] = {}
@@ -322,7 +322,7 @@ def popgym_table_lines(study: Study, records: Records) -> list[str]:
     :param records: its rows' finished runs (row -> env -> runs)
     :return: Markdown lines (empty until a POPGym job has finished)
     """
-    labels = {row.name: row.label for row in study.rows}
+    labels = study.labels
     lines, medians = popgym_tables(study, records, seconds=True)
     if not lines:
         return []

@@ -41,7 +41,7 @@ class Section(NamedTuple):
     @property
     def labels(self) -> dict[str, str]:
         """Row -> its label in this study."""
-        return {row.name: row.label for row in self.study.rows}
+        return self.study.labels
 
 
 def _blank_after(lines: list[str]) -> list[str]:

@@ -311,6 +311,6 @@ def weight_readme_lines(study: Study, records: Records, count: str) -> list[str]
     rule = weight_rule(study)
     tasks = [task.env for task in study.tasks]
     medians = median_scores(rule, records, tasks, study.seeds)
-    labels = {row.name: row.label for row in study.rows}
+    labels = study.labels
     sentences = [line.removeprefix("- ") for line in outcome_lines(rule, medians, tasks, labels)]
     return textwrap.wrap(" ".join([count, *sentences]), width=120, break_long_words=False, break_on_hyphens=False)
