@@ -5,12 +5,12 @@ the row keeps, (partial − random) / (full − random), random being the unifor
 same on a task and its partially observed id: the wrappers change the observation only).
 """
 
-import statistics
 from collections.abc import Mapping, Sequence
 
 from .aggregate import read_random_scores
 from .aggregates import Records, final_return
 from .records import STUDIES, Study, study_records
+from .rules import median_over_seeds
 
 POMDP_SUFFIXES = ("-P-v5", "-V-v5")
 
@@ -37,7 +37,7 @@ def kept_share(partial: float, full: float, random: float) -> float | None:
 
 def _medians(records: Records, row: str, env: str, seeds: Sequence[int] | None) -> tuple[float, int] | None:
     runs = [run for run in records.get(row, {}).get(env, []) if seeds is None or run["seed"] in seeds]
-    return (statistics.median(final_return(run) for run in runs), len(runs)) if runs else None
+    return (median_over_seeds(runs, final_return), len(runs)) if runs else None
 
 
 def full_task_lines(

@@ -19,6 +19,7 @@ import numpy as np
 from .aggregates import LAST, Records, final_return, late_return, popgym_mmer
 from .figures import panels, save
 from .records import Study
+from .rules import relative_reading
 
 
 class WeightRule(NamedTuple):
@@ -85,6 +86,13 @@ def task_score(rule: WeightRule, env: str, run: dict) -> float:
     return late_return(run) if env in rule.novel_tolerance else final_return(run)
 
 
+def score_name(rule: WeightRule, env: str) -> str:
+    """What ``task_score`` reads on ``env``, in a table's or an axis's words."""
+    if env.startswith("popgym-"):
+        return "MMER"
+    return f"last {LAST} evaluations" if env in rule.novel_tolerance else "final"
+
+
 def seed_scores(rule: WeightRule, records: Records, row: str, env: str, seeds: Sequence[int]) -> list[float]:
     """:return: ``task_score`` of each of the row's runs on ``env`` whose seed is one of ``seeds`` (in seed order)"""
     return [task_score(rule, env, run) for run in records.get(row, {}).get(env, []) if run["seed"] in seeds]
@@ -105,11 +113,6 @@ def median_scores(rule: WeightRule, records: Records, envs: Sequence[str], seeds
             if len(scores) == len(seeds):  # a seed's file is read once (study_records)
                 medians.setdefault(row, {})[env] = statistics.median(scores)
     return medians
-
-
-def above(score: float, other: float, fraction: float) -> bool:
-    """Whether ``score`` is above ``other`` by more than ``fraction`` of ``other``'s magnitude."""
-    return score - other > fraction * abs(other)
 
 
 def memory_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]], popgym: Sequence[str]) -> dict:
@@ -166,11 +169,12 @@ def mujoco_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]],
     if shipped is None:
         takes = max(rule.candidates, key=score.__getitem__)
     else:
-        takes = best_weight if above(score[best_weight], score[shipped], rule.mujoco_above) else shipped
+        ahead = relative_reading(score[best_weight], score[shipped], rule.mujoco_above) == "ahead"
+        takes = best_weight if ahead else shipped
     return {
         "best_weight": best_weight,
         "takes": takes,
-        "above_reference": above(score[takes], score[rule.reference], rule.mujoco_above),
+        "above_reference": relative_reading(score[takes], score[rule.reference], rule.mujoco_above) == "ahead",
     }
 
 
@@ -194,9 +198,8 @@ def weight_table(rule: WeightRule, records: Records, envs: Sequence[str], seeds:
         "|---|" + "---|" * len(columns),
     ]
     for env in envs:
-        what = "MMER" if env.startswith("popgym-") else f"last {LAST}" if env in rule.novel_tolerance else "final"
-        name = env.removeprefix("popgym-")
-        lines.append(f"| {name} ({what}) | " + " | ".join(_cell(rule, records, row, env, seeds) for row in columns) + " |")
+        cells = " | ".join(_cell(rule, records, row, env, seeds) for row in columns)
+        lines.append(f"| {env.removeprefix('popgym-')} ({score_name(rule, env)}) | {cells} |")
     return lines
 
 
@@ -263,8 +266,7 @@ def weight_figure(
             ax.axhline(statistics.median(detached), color="tab:red", linestyle="--", label=labels.get(rule.detached))
         ax.set_xticks(range(len(weights) + 1), [*(f"{w:g}" for w in weights.values()), "detached"])
         ax.set_xlabel("ais_coef (0: GRU-PPO)")
-        what = "MMER" if env.startswith("popgym-") else f"last {LAST} evaluations" if env in rule.novel_tolerance else "final"
-        ax.set_ylabel(f"return ({what})")
+        ax.set_ylabel(f"return ({score_name(rule, env)})")
         ax.set_title(env.removeprefix("popgym-"))
         ax.legend(fontsize=7)
     save(figure, path)
