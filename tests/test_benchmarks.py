@@ -634,3 +634,37 @@ def test_random_scores_roll_the_uniform_policy_and_cover_every_mujoco_task():
     committed = json.loads(random_scores.OUTPUT.read_text())
     assert {"Ant-v5", "Hopper-v5"} <= set(random_scores.normalised_tasks()) <= set(committed["scores"])
     assert committed["command"].startswith("python benchmarks/random_scores.py")
+
+
+# What a memory table's rows may differ in: the memory itself (and, for the feed-forward rows, the layer of the memory's
+# width that stands where the recurrent rows have it), and the AIS loss's own keys.
+_MEMORY_KEYS = {"policy", "policy_kwargs", "frame_stack", "sequence_length", "ais_learning_rate", "ais_lambda",
+                "ais_standardize_rewards", "ais_coef"}  # fmt: skip
+
+
+def test_memory_equal_rows_take_one_settings_block_and_differ_in_memory_only():
+    # The declaration's claim, checked on the settings each job gets (its config entry with the row's overrides).
+    pytest.importorskip("popgym")
+    learning = _load_script("learning")
+    study = learning.load_studies()["memory_equal_500k"]
+    for task in study.tasks:
+        settings = {}
+        for row in study.rows:
+            zoo_algo, overrides = learning.variants.overrides_for(row.name, task.env)
+            settings[row.name] = evaluated_entry(learning.variants.config_entry(zoo_algo, task.env), overrides)
+        shared = [{k: v for k, v in entry.items() if k not in _MEMORY_KEYS} for entry in settings.values()]
+        assert all(entry == shared[0] for entry in shared), task.env
+        policy_kwargs = {name: entry["policy_kwargs"] for name, entry in settings.items()}
+        memory_width = policy_kwargs["gru_ppo"]["gru_hidden_size"]
+        heads = policy_kwargs["gru_ppo"]["net_arch"]
+        for name, kwargs in policy_kwargs.items():
+            # SB3's activation and initialisation everywhere: no row sets its own.
+            assert not {"activation_fn", "ortho_init", "log_std_init"} & set(kwargs), (task.env, name)
+            if name == "ppo_lstm_equal":
+                assert kwargs["lstm_hidden_size"] == memory_width and kwargs["net_arch"] == heads
+                assert kwargs["enable_critic_lstm"] and not kwargs.get("shared_lstm", False)
+            elif settings[name]["policy"] == "MlpPolicy":
+                assert kwargs["net_arch"] == {key: [memory_width, *layers] for key, layers in heads.items()}, name
+            else:
+                assert kwargs["gru_hidden_size"] == memory_width and kwargs["net_arch"] == heads, name
+                assert settings[name]["sequence_length"] == settings["gru_ppo"]["sequence_length"], name
