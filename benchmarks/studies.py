@@ -310,6 +310,8 @@ def load_study(path: Path) -> Study:
     uncovered = sorted(set(rows_data) - set(code)) if code and DEFAULT not in code else []
     if uncovered:
         raise ValueError(f"{where}: code declares no paths for rows {uncovered} (give them their own, or a default)")
+    rows = tuple(_row(name, row, tasks, where) for name, row in rows_data.items())
+    _check_aggregate_rows((data.get("report") or {}).get("aggregate"), rows, tasks, where)
     return Study(
         name=path.stem,
         kind=data["kind"],
@@ -317,7 +319,7 @@ def load_study(path: Path) -> Study:
         results=ROOT / data["results"],
         seeds=tuple(int(seed) for seed in data["seeds"]),
         tasks=tuple(_task(env, settings, defaults, where) for env, settings in data["tasks"].items()),
-        rows=tuple(_row(name, row, tasks, where) for name, row in rows_data.items()),
+        rows=rows,
         rule=_text(data.get("rule")),
         outcome=_text(data.get("outcome")),
         title=_text(data.get("title")) or path.stem,
@@ -325,6 +327,35 @@ def load_study(path: Path) -> Study:
         rule_check=data.get("rule_check"),
         code={row: tuple(str(path) for path in paths) for row, paths in code.items()},
     )
+
+
+def _check_aggregate_rows(aggregate: dict | None, rows: tuple[Row, ...], tasks: set[str], where: str) -> None:
+    """
+    The rows a ``report: aggregate`` compares run on every task of the study: the aggregate compares rows on the
+    tasks every one of them has, so a row of some tasks would shrink every row's aggregate to those.
+
+    :param aggregate: the declaration's ``report: aggregate`` (None: none)
+    :param rows: the study's rows
+    :param tasks: the study's tasks
+    :param where: the declaration, for the error
+    :raises ValueError: for an against or normalise_by row the study does not have, or one of some tasks only (``ours``
+        may be a row still to be declared: its verdict is declared before its jobs)
+    """
+    if not aggregate:
+        return
+    by_name = {row.name: row for row in rows}
+    named = [*aggregate.get("against", []), *([aggregate["normalise_by"]] if aggregate.get("normalise_by") else [])]
+    unknown = sorted({name for name in named if name not in by_name})
+    if unknown:
+        raise ValueError(f"{where}: report: aggregate names rows the study does not have: {unknown}")
+    partial = sorted(
+        {name for name in [aggregate.get("ours"), *named] if name in by_name and set(by_name[name].tasks or tasks) != tasks}
+    )
+    if partial:
+        raise ValueError(
+            f"{where}: report: aggregate compares rows on every task, but {partial} run on some tasks only "
+            "(aggregate them in a study of their tasks)"
+        )
 
 
 def load_studies(folder: Path = STUDIES) -> dict[str, Study]:

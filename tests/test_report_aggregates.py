@@ -208,7 +208,7 @@ def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_medi
         "ours": {
             "A": [_run(4.0, seed=3), _run(6.0, seed=4)],
             "B": [_run(3.0, seed=3)],
-            "C": [_run(1.0, seed=3), _run(1.0, seed=4)],
+            "C": [_run(-6.0, seed=3), _run(-7.0, seed=4)],
         },
         "base": {
             "A": [_run(2.0, seed=3), _run(2.0, seed=4)],
@@ -221,6 +221,10 @@ def test_aggregate_waits_for_every_declared_seed_and_leaves_out_a_reference_medi
     lines = aggregate.aggregate_lines(settings, records, ["A", "B", "C"], seeds=(3, 4))
     assert lines[0].startswith("Aggregate over 1 task(s) (A) (left out: C, where `base`'s median is not above 0)")
     assert "| `ours` | 2.50 (" in "\n".join(lines)  # 4 / 2 and 6 / 2
+    # C has no scale, but the probability needs none: ours above every base run on A, below on C, so 1/2 over A and C.
+    result = aggregate.aggregate_scores(settings, records, ["A", "B", "C"], seeds=(3, 4))
+    assert result.compared == ["A", "C"] and result.improvement["base"] == (0.5, 0.5, 0.5)
+    assert "the probability over 2 task(s), those left out included" in lines[0]
     assert aggregate.aggregate_lines(settings, records, ["B"], seeds=(3, 4))[0].startswith("Aggregate: no task yet")
 
 
@@ -228,6 +232,9 @@ def test_the_declared_reading_of_the_improvement_interval_is_ahead_level_or_behi
     assert aggregate.improvement_reading(0.51, 0.9) == "ahead of"
     assert aggregate.improvement_reading(0.3, 0.5) == "level with"  # the interval holds 0.5
     assert aggregate.improvement_reading(0.1, 0.49) == "behind"
+    # rliable's mean over tasks of U / (n m) lands a rounding off 0.5 (18, 14, 8, 16, 4, 15 of 25: 0.5000000000000001).
+    assert aggregate.improvement_reading(0.5000000000000001, 0.7) == "level with"
+    assert aggregate.improvement_reading(0.2, 0.49999999999999994) == "level with"
     # Every run of ours above every run of "low", below every run of "high", and runs of "same" equal to ours.
     records = {
         row: {env: [_run(value + task, seed=seed) for seed, value in enumerate(values)] for task, env in enumerate("AB")}
@@ -237,6 +244,11 @@ def test_the_declared_reading_of_the_improvement_interval_is_ahead_level_or_behi
         {"ours": "ours", "against": ["low", "high", "same"], "reading": "interval"}, records, ["A", "B"], seeds=(0, 1)
     )
     assert lines[-1].endswith("over 2 of 2 tasks: `ours` is ahead of `low`, behind `high`, level with `same`.")
+    # The verdict is declared over every task: with one of three still running there is none, whatever two say.
+    lines = aggregate.aggregate_lines(
+        {"ours": "ours", "against": ["low", "high", "same"], "reading": "interval"}, records, ["A", "B", "C"], seeds=(0, 1)
+    )
+    assert lines[-1].endswith("once every task has every declared seed (2 of 3).") and "ahead of" not in lines[-1]
 
 
 def test_time_to_result_reads_each_evaluation_time_off_the_job_wall_time(tmp_path):

@@ -124,3 +124,14 @@ def test_a_task_may_train_with_the_shared_memory_entry(tmp_path):
     path.write_text(text.replace("memory_entry: true", "memory_entry: 'yes'") + "rows:\n  full: {config: ppo}\n")
     with pytest.raises(ValueError, match="task A-v0's memory_entry must be true or false, got 'yes'"):
         _studies().load_study(path)
+
+
+def test_an_aggregate_compares_only_declared_rows_of_every_task(tmp_path):
+    rows = "  a: {config: ppo}\n  b: {config: ppo}\n  some: {config: ppo, tasks: [A-v0]}\n"
+    aggregate = "report:\n  aggregate: {{ours: {ours}, against: [{against}]}}\n"
+    # The verdict may be declared before ours's row is.
+    assert _load(tmp_path, rows, aggregate.format(ours="pending", against="a, b")).report["aggregate"]["ours"] == "pending"
+    with pytest.raises(ValueError, match=r"aggregate names rows the study does not have: \['c'\]"):
+        _load(tmp_path, rows, aggregate.format(ours="a", against="b, c"))
+    with pytest.raises(ValueError, match=r"\['some'\] run on some tasks only"):
+        _load(tmp_path, rows, aggregate.format(ours="a", against="some"))

@@ -85,6 +85,9 @@ def test_the_top_candidate_is_not_adopted_below_the_margin_or_outside_the_novel_
     assert below_margin["top"] == "c1" and not below_margin["adopted"]
     edge = _outcome(_records(MMERS, {"zero": 400, "c1": 350, "c3": 400, "detached": 400}))
     assert edge["adopted"]  # exactly the tolerance below: not "below by more than" it
+    # Exactly the margin above (0.03 against 0.01, which floats make 0.019999999999999993): "at least" the margin.
+    at_margin = {"zero": (0.01,) * 4, "c1": (0.03,) * 4, "c3": (0.0,) * 4, "detached": (0.0,) * 4}
+    assert _outcome(_records(at_margin, {"zero": 400, "c1": 400, "c3": 400, "detached": 400}))["adopted"]
 
 
 def test_no_memory_default_until_every_candidate_has_every_task_and_seed():

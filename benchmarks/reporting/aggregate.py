@@ -29,10 +29,12 @@ Interval = tuple[float, float, float]  # (estimate, low, high)
 
 class Aggregate(NamedTuple):
     """
-    :param tasks: the tasks aggregated (every row and the reference with every declared seed there), sorted
-    :param left_out: complete tasks left out, where the reference's median is not above the random policy's (or 0)
+    :param tasks: the tasks of the IQM (every row and the reference with every declared seed there), sorted
+    :param left_out: complete tasks left out of the IQM, where the reference's median is not above the random
+        policy's (or 0): no scale
     :param iqm: row -> its IQM with interval, ``ours`` first
-    :param improvement: row -> P(``ours`` ends above it) with interval (not for ``ours``)
+    :param improvement: row -> P(``ours`` scores above it) with interval (not for ``ours``), over every complete task
+        (``tasks`` and ``left_out``: the probability needs no scale, and is the same on normalised scores)
     :param scores: row -> its normalised scores, shape ``(runs, tasks)``
     """
 
@@ -41,6 +43,11 @@ class Aggregate(NamedTuple):
     iqm: dict[str, Interval]
     improvement: dict[str, Interval]
     scores: dict[str, np.ndarray]
+
+    @property
+    def compared(self) -> list[str]:
+        """The tasks of the probability of improvement: every complete task, sorted."""
+        return sorted([*self.tasks, *self.left_out])
 
 
 def read_random_scores(path: str | Path) -> tuple[dict[str, float], str]:
@@ -94,8 +101,16 @@ def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: t
         for row in (rows if tasks else [])
     }
     iqm = {row: iqm_interval(row_scores) for row, row_scores in scores.items()}
-    improvement = {row: improvement_interval(scores[ours], scores[row]) for row in scores if row != ours}
+    # On the scores as they are: a positive per-task rescaling changes no comparison of two runs, so the probability
+    # is that of the normalised scores, and a task without a scale still counts.
+    compared = sorted([*tasks, *left_out])
+    raw = {row: np.array([[score(r) for r in runs_on(records, row, env, seeds)] for env in compared]).T for row in rows}
+    improvement = {row: improvement_interval(raw[ours], raw[row]) for row in rows if row != ours} if compared else {}
     return Aggregate(tasks, left_out, iqm, improvement, scores)
+
+
+# Interval ends within this of 0.5 hold it: rliable's mean over tasks of U / (n m) lands a float's rounding off 0.5.
+_HOLDS_HALF = 1e-9
 
 
 def improvement_reading(low: float, high: float) -> str:
@@ -107,7 +122,7 @@ def improvement_reading(low: float, high: float) -> str:
     :param high: its upper end
     :return: the reading, as the words before the row's name
     """
-    return "ahead of" if low > 0.5 else "behind" if high < 0.5 else "level with"
+    return "ahead of" if low > 0.5 + _HOLDS_HALF else "behind" if high < 0.5 - _HOLDS_HALF else "level with"
 
 
 def normalisation_words(settings: dict) -> str:
@@ -154,57 +169,67 @@ def aggregate_lines(
         if aggregate.left_out
         else ""
     )
-    if not aggregate.tasks:
+    if not aggregate.compared:
         rows = [ours, *[row for row in settings["against"] if row != ours]]
         wanted = "every declared seed" if seeds is not None else "the same seeds"
         return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
+    compared = (
+        f"; the probability over {len(aggregate.compared)} task(s), those left out included" if aggregate.left_out else ""
+    )
     lines = [
         f"Aggregate over {len(aggregate.tasks)} task(s) ({', '.join(aggregate.tasks)}){skipped}: "
-        f"{normalisation_words(settings)}; rliable's IQM over tasks x seeds and probability that a run of `{ours}` ends "
+        f"{normalisation_words(settings)}; rliable's IQM over tasks x seeds and probability that a run of `{ours}` scores "
         "above one of the row on the same task (ties half, averaged over the tasks), each with a 95% stratified-bootstrap "
-        f"interval ({field_statistics.BOOTSTRAP_REPS} replications, seed {field_statistics.BOOTSTRAP_SEED}).",
+        f"interval ({field_statistics.BOOTSTRAP_REPS} replications, seed {field_statistics.BOOTSTRAP_SEED}){compared}.",
         "",
         f"| row | IQM (95% CI) | P(`{ours}` > row) (95% CI) |",
         "|---|---|---|",
     ]
-    for row, (value, low, high) in aggregate.iqm.items():
-        improvement = aggregate.improvement.get(row)
+    for row in [ours, *aggregate.improvement]:
+        iqm, improvement = aggregate.iqm.get(row), aggregate.improvement.get(row)
+        iqm_shown = "—" if iqm is None else "{:.2f} ({:.2f} to {:.2f})".format(*iqm)
         shown = "" if improvement is None else "{:.2f} ({:.2f} to {:.2f})".format(*improvement)
-        lines.append(f"| `{row}` | {value:.2f} ({low:.2f} to {high:.2f}) | {shown} |")
+        lines.append(f"| `{row}` | {iqm_shown} | {shown} |")
     if settings.get("reading") == "interval":
-        readings = [f"{improvement_reading(low, high)} `{row}`" for row, (_, low, high) in aggregate.improvement.items()]
-        lines += [
-            "",
+        declared = (
             f"Reading (declared: ahead where the interval of P(`{ours}` > row) lies above 0.5, behind where it lies below,"
-            f" level where it holds 0.5), over {len(aggregate.tasks)} of {len(envs)} tasks: `{ours}` is "
-            + ", ".join(readings)
-            + ".",
-        ]
-    if figure is not None:
-        profile_figure(aggregate, figure, labels)
+            " level where it holds 0.5)"
+        )
+        if len(aggregate.compared) < len(envs):
+            # The declared verdict is over every task: a part of them is no reading of it.
+            lines += ["", f"{declared}: once every task has every declared seed ({len(aggregate.compared)} of {len(envs)})."]
+        else:
+            readings = [f"{improvement_reading(low, high)} `{row}`" for row, (_, low, high) in aggregate.improvement.items()]
+            lines += ["", f"{declared}, over {len(envs)} of {len(envs)} tasks: `{ours}` is " + ", ".join(readings) + "."]
+    if figure is not None and aggregate.tasks:
+        profile_figure(aggregate, figure, labels, normalised=reference is not None)
         lines += ["", f"![performance profiles](figures/{figure.name})"]
     return lines
 
 
-def profile_figure(aggregate: Aggregate, path: Path, labels: dict[str, str] | None = None) -> None:
+def profile_figure(aggregate: Aggregate, path: Path, labels: dict[str, str] | None = None, normalised: bool = True) -> None:
     """
     The rows' performance profiles (rliable's score distributions): the fraction of runs, over every task, whose
-    normalised score is above each threshold, with its 95% interval shaded.
+    (normalised) score is above each threshold, with its 95% interval shaded.
 
     :param aggregate: ``aggregate_scores``'s result (with tasks)
     :param path: the PNG to write
     :param labels: the study's own row labels (``label``)
+    :param normalised: the scores are normalised by a reference row (else they are as the runs scored them)
     """
     every = np.concatenate([scores.reshape(-1) for scores in aggregate.scores.values()])
-    # Up to the 90th percentile of every score (at least 2): one task far above the others would squeeze the rest.
-    taus = np.linspace(min(0.0, every.min()), max(2.0, np.quantile(every, 0.9)), 101)
+    if normalised:
+        # Up to the 90th percentile of every score (at least 2): one task far above the others would squeeze the rest.
+        taus = np.linspace(min(0.0, every.min()), max(2.0, np.quantile(every, 0.9)), 101)
+    else:
+        taus = np.linspace(every.min(), every.max(), 101)
     profiles, intervals = performance_profiles(aggregate.scores, taus)
     figure, axes = panels(1, columns=1)
     ax = axes.flat[0]
     for row, profile in profiles.items():
         (line,) = ax.plot(taus, profile, color=COLORS.get(row), label=label(row, labels))
         ax.fill_between(taus, *intervals[row], color=line.get_color(), alpha=0.15)
-    ax.set_xlabel("normalised score τ (1: the reference row's median)")
+    ax.set_xlabel("normalised score τ (1: the reference row's median)" if normalised else "score τ")
     ax.set_ylabel("fraction of runs with score > τ")
     ax.set_title(f"performance profiles, {len(aggregate.tasks)} tasks")
     ax.legend(fontsize=7)

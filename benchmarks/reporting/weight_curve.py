@@ -22,6 +22,9 @@ from .records import Study
 from .rules import relative_reading
 
 
+_ROUNDING = 1e-12  # a score this far below the margin is at it (the medians' differences are floats)
+
+
 class WeightRule(NamedTuple):
     """
     The declared rule's settings (``report: weight_curve`` of the study).
@@ -144,7 +147,8 @@ def memory_outcome(rule: WeightRule, medians: Mapping[str, Mapping[str, float]],
             env: medians[top][env] >= medians[rule.reference][env] - tolerance
             for env, tolerance in rule.novel_tolerance.items()
         }
-    adopted = top is not None and scores[top] >= rule.margin and all(guard.values())
+    # "At least the margin" up to a float's rounding: 0.03 less 0.01 is 0.019999999999999993.
+    adopted = top is not None and scores[top] >= rule.margin - _ROUNDING and all(guard.values())
     return {"scores": scores, "complete": complete, "top": top, "guard": guard, "adopted": adopted}
 
 
