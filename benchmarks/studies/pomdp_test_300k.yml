@@ -89,6 +89,15 @@ report:
     normalise_by: gru_ppo
     random_scores: benchmarks/results/random_scores.json
     reading: interval
+  # Hopper's healthy reward (1 a step for not falling) pays ≈1000 for standing still, as on full Hopper-v5 (mujoco_fresh's
+  # band, declared there before its fresh jobs). Declared here on 2026-12-24 with three RecurrentPPO jobs finished (two
+  # of which ran 1000-step episodes near 990 at most evaluations) and none of the other rows: a description of which
+  # runs stood still, beside the verdict above (which it does not change).
+  stand_still:
+    Hopper-P-v5:
+      episode_length: 1000
+      returns: [950, 1050]
+      why: the healthy reward of 1 a step, earned by not falling and not moving
   # How much of the full task's return each row keeps, beside the same row of the fresh MuJoCo tables (seeds 3-5, run
   # at their own commits, which the table names; no rerun).
   full_task:
