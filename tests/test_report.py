@@ -430,10 +430,11 @@ def test_readme_mujoco_table_ends_with_the_declared_aggregate_over_the_complete_
     for seed in (3, 4, 5):
         fake_result(results, "ppo", seed, 100.0, env="A-v0")  # final returns 100.5
         fake_result(results, "ais_ppo", seed, 100.0 + 10.05 * seed, env="A-v0")  # 130.65, 140.7, 150.75
-    declaration = MUJOCO_FRESH.format(results=results) + "  aggregate: {ours: ais_ppo, against: [ppo], normalise_by: ppo}\n"
-    study = _study(tmp_path, declaration)
+    # An aggregate compares rows of every task (a row of some would shrink the others' aggregate to those).
+    declaration = MUJOCO_FRESH.format(results=results).replace(", tasks: [A-v0]", "")
+    study = _study(tmp_path, declaration + "  aggregate: {ours: ais_ppo, against: [ppo], normalise_by: ppo}\n")
     runs, _, _ = records_module.study_records(study)
-    # A-v0 is complete, B-v0 (PPO's only) is not: the IQM of PPO-normalised finals, AISPPO's 1.30, 1.40, 1.50.
+    # A-v0 is complete, B-v0 (no job yet) is not: the IQM of PPO-normalised finals, AISPPO's 1.30, 1.40, 1.50.
     assert readme.readme_return_table(study, runs)[-2:] == [
         "| **IQM** (1 of 2 tasks) | 1.00 [1.00, 1.00] | 1.40 [1.30, 1.50] |",
         "| **P(AISPPO ends above)** | 1.00 [1.00, 1.00] |  |",  # every run above every one of PPO's
