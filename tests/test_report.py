@@ -867,3 +867,33 @@ def test_the_readmes_recurrentppo_bullet_is_the_fresh_seeds_reading_from_the_com
     # Seeds 0-2 chose AISPPO's entries: their RecurrentPPO reading stays out of the README.
     assert "readme_line" not in records.STUDIES["mujoco_recurrent_300k"].report
     assert "mujoco_recurrent_300k.yml" not in text
+
+
+def test_the_readme_verdict_waits_for_every_task_then_reads_each_rows_interval(tmp_path, monkeypatch):
+    records_module = _reporting("records")
+    readme = _reporting("readme")
+    monkeypatch.setattr(_reporting("field_statistics"), "BOOTSTRAP_REPS", 200)  # the report's 2000 take a minute here
+    results = tmp_path / "results"
+    declaration = MUJOCO_FRESH.format(results=results).replace(", tasks: [A-v0]", "") + (
+        "  aggregate: {ours: ais_ppo, against: [ppo], reading: interval}\n"
+        "  readme_verdict: {lead: 'The probe', labels: {ppo: PPO}}\n"
+    )
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0, env="A-v0")
+        fake_result(results, "ais_ppo", seed, 200.0 + seed, env="A-v0")
+    study = _study(tmp_path, declaration)
+    runs, finished, declared = records_module.study_records(study)
+    # A-v0 alone is complete: however clear it is, the verdict is declared over both tasks.
+    assert readme.readme_verdict_line(study, runs, finished, declared) == [
+        "- The probe, 6 of its 12 jobs: the declared verdict once every task has every seed (1 of 2 so far)."
+    ]
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0 + seed, env="B-v0")
+        fake_result(results, "ais_ppo", seed, 90.0 + seed, env="B-v0")
+    runs, finished, declared = records_module.study_records(study)
+    # Every AISPPO run above every PPO run on A, below on B: P = 1/2 in every resample, and the interval holds 0.5.
+    assert readme.readme_verdict_line(study, runs, finished, declared) == [
+        "- The probe, 12 of its 12 jobs: by P(AISPPO > row) [95% CI], level with PPO (0.50 [0.50, 0.50])."
+    ]
+    with pytest.raises(ValueError, match="reading: interval"):
+        readme.readme_verdict_line(_study(tmp_path, declaration.replace(", reading: interval", "")), runs, 12, 12)

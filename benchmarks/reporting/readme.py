@@ -1,14 +1,15 @@
 """
 The README's generated parts, each between its markers (``markers.py``): per study that declares ``readme_table``
 its table (``readme_table: {labels}``: median final returns with the declared readings and aggregate; a study with
-``popgym_table``: median MMERs) and its job count, and per study that declares ``readme_line`` its bullet.
+``popgym_table``: median MMERs) and its job count, per study that declares ``readme_line`` its bullet, per study that
+declares ``readme_verdict`` the bullet of its declared verdict, and the AIS-weight study's computed rule.
 """
 
 import textwrap
 
 import numpy as np
 
-from .aggregate import aggregate_scores
+from .aggregate import aggregate_scores, improvement_reading
 from .aggregates import Records, final_returns
 from .markers import write_between_markers
 from .popgym import popgym_tables
@@ -171,6 +172,38 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 
+def readme_verdict_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
+    """
+    A README bullet of a study's declared verdict (``report: {readme_verdict: {lead, labels}}`` beside an
+    ``aggregate`` with ``reading: interval``): per row of ``against`` the reading of P(``ours`` > row) with its 95%
+    interval, once every task has every declared seed; until then how many tasks have.
+
+    :param study: a study that declares ``aggregate`` and ``readme_verdict``
+    :param records: its rows' finished runs
+    :param finished: its finished jobs
+    :param declared: its declared jobs
+    :return: the bullet, wrapped at 120 characters (continuation lines indented by two spaces)
+    """
+    settings, aggregate_settings = study.report["readme_verdict"], study.report["aggregate"]
+    if aggregate_settings.get("reading") != "interval":
+        raise ValueError(f"study {study.name}: readme_verdict reads an aggregate declared with reading: interval")
+    labels = {row.name: row.label for row in study.rows} | settings.get("labels", {})
+    name = lambda row: labels.get(row, row)  # noqa: E731
+    envs = [task.env for task in study.tasks]
+    aggregate = aggregate_scores(aggregate_settings, records, envs, study.seeds)
+    lead = f"- {settings['lead']}, {finished} of its {declared} jobs"
+    if len(aggregate.compared) < len(envs):
+        complete = f"{len(aggregate.compared)} of {len(envs)} so far"
+        text = f"{lead}: the declared verdict once every task has every seed ({complete})."
+    else:
+        readings = [
+            f"{improvement_reading(low, high)} {name(row)} ({value:.2f} [{low:.2f}, {high:.2f}])"
+            for row, (value, low, high) in aggregate.improvement.items()
+        ]
+        text = f"{lead}: by P({name(aggregate_settings['ours'])} > row) [95% CI], " + ", ".join(readings) + "."
+    return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
+
+
 def job_count(finished: int, declared: int) -> str:
     """:return: the README's count of a study's jobs, with the word that says whether every one has finished"""
     return (
@@ -185,7 +218,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     The README's generated parts by marker name: ``<study> table`` and ``<study> job count`` for each study that
     declares ``readme_table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
     ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``, ``<study> weight curve``
-    (its job count and computed rule, ``weight_readme_lines``) for each that declares ``readme_weight``.
+    (its job count and computed rule, ``weight_readme_lines``) for each that declares ``readme_weight``, ``<study>
+    verdict`` (``readme_verdict_line``) for each that declares ``readme_verdict``.
 
     :param studies: the declared studies
     :return: marker name -> content
@@ -193,7 +227,7 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     """
     parts = {}
     for study in studies.values():
-        if not {"readme_table", "readme_line", "readme_weight"} & set(study.report):
+        if not {"readme_table", "readme_line", "readme_weight", "readme_verdict"} & set(study.report):
             continue
         records, finished, declared = study_records(study)
         if "readme_table" in study.report:
@@ -208,6 +242,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
             parts[f"{study.name} job count"] = job_count(finished, declared)
         if "readme_line" in study.report:
             parts[f"{study.name} readings"] = "\n".join(readme_readings_line(study, records, finished, declared))
+        if "readme_verdict" in study.report:
+            parts[f"{study.name} verdict"] = "\n".join(readme_verdict_line(study, records, finished, declared))
         if study.report.get("readme_weight"):
             parts[f"{study.name} weight curve"] = "\n".join(weight_readme_lines(study, records, job_count(finished, declared)))
     return parts

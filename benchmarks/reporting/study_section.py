@@ -119,6 +119,7 @@ SETTINGS = {
     "readme_table": "readme.readme_parts",
     "readme_line": "readme.readme_parts",
     "readme_weight": "readme.readme_parts",
+    "readme_verdict": "readme.readme_parts",
     "section": "assemble (learning: the main table; memory, rerun: a section of their own)",
     "level_within": "assemble (the main table's win/loss lines)",
 }

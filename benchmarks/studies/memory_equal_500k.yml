@@ -77,6 +77,10 @@ report:
   # task, over the six tasks x five seeds, with its 95% stratified-bootstrap interval; AISPPO is ahead of a row where the
   # interval lies above 0.5, behind where it lies below, level where it holds 0.5. MMERs as they are (POPGym's returns
   # lie in [-1, 1]).
+  # The README's bullet of that verdict (the count of jobs, then the reading once every task has every seed).
+  readme_verdict:
+    lead: "[memory_equal_500k](benchmarks/studies/memory_equal_500k.yml) reruns it (5 seeds, equal rows, one code)"
+    labels: {ais_ppo_equal: AISPPO, ppo_lstm_equal: RecurrentPPO, ppo_frame_stack_16_equal: PPO 16 frames, ppo_equal: PPO}
   aggregate:
     ours: ais_ppo_equal
     against: [gru_ppo, ppo_lstm_equal, ppo_frame_stack_16_equal, ppo_equal]
