@@ -188,7 +188,6 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
     if aggregate_settings.get("reading") != "interval":
         raise ValueError(f"study {study.name}: readme_verdict reads an aggregate declared with reading: interval")
     labels = {row.name: row.label for row in study.rows} | settings.get("labels", {})
-    name = lambda row: labels.get(row, row)  # noqa: E731
     envs = [task.env for task in study.tasks]
     aggregate = aggregate_scores(aggregate_settings, records, envs, study.seeds)
     lead = f"- {settings['lead']}, {finished} of its {declared} jobs"
@@ -197,10 +196,11 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
         text = f"{lead}: the declared verdict once every task has every seed ({complete})."
     else:
         readings = [
-            f"{improvement_reading(low, high)} {name(row)} ({value:.2f} [{low:.2f}, {high:.2f}])"
+            f"{improvement_reading(low, high)} {labels.get(row, row)} ({value:.2f} [{low:.2f}, {high:.2f}])"
             for row, (value, low, high) in aggregate.improvement.items()
         ]
-        text = f"{lead}: by P({name(aggregate_settings['ours'])} > row) [95% CI], " + ", ".join(readings) + "."
+        ours = labels.get(aggregate_settings["ours"], aggregate_settings["ours"])
+        text = f"{lead}: by P({ours} > row) [95% CI], " + ", ".join(readings) + "."
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 
