@@ -497,7 +497,7 @@ def test_the_readmes_generated_parts_are_those_of_the_committed_results():
     parts = readme.readme_parts(records.STUDIES)
     assert set(parts) == {
         "mujoco_fresh table", "mujoco_fresh job count", "memory_test table", "memory_test job count",
-        "mujoco_recurrent_fresh readings", "ais_weight weight curve",
+        "mujoco_recurrent_fresh readings", "ais_weight weight curve", "memory_equal_500k verdict",
     }  # fmt: skip
     # memory_test declares readme_table: {mmer: false} (29 of its jobs lack training episodes): the deterministic
     # evaluation alone, a caption, a header, a rule, six test tasks and the mean.
