@@ -125,6 +125,19 @@ def improvement_reading(low: float, high: float) -> str:
     return "ahead of" if low > 0.5 + _HOLDS_HALF else "behind" if high < 0.5 - _HOLDS_HALF else "level with"
 
 
+def interval_readings(aggregate: Aggregate, envs: list[str]) -> dict[str, str] | None:
+    """
+    The declared reading (``improvement_reading``) of each row ``ours`` is compared with, over every task.
+
+    :param aggregate: ``aggregate_scores``'s result
+    :param envs: the study's tasks
+    :return: row -> its reading; None until every task has every declared seed (the verdict is declared over all)
+    """
+    if len(aggregate.compared) < len(envs):
+        return None
+    return {row: improvement_reading(low, high) for row, (_, low, high) in aggregate.improvement.items()}
+
+
 def normalisation_words(settings: dict) -> str:
     """:return: how the aggregate's scores are normalised, in words"""
     name = {"final": "final returns", "late": "means of the last evaluations", "popgym_mmer": "POPGym's MMERs"}
@@ -173,14 +186,14 @@ def aggregate_lines(
         rows = [ours, *[row for row in settings["against"] if row != ours]]
         wanted = "every declared seed" if seeds is not None else "the same seeds"
         return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
-    compared = (
+    compared_words = (
         f"; the probability over {len(aggregate.compared)} task(s), those left out included" if aggregate.left_out else ""
     )
     lines = [
         f"Aggregate over {len(aggregate.tasks)} task(s) ({', '.join(aggregate.tasks)}){skipped}: "
         f"{normalisation_words(settings)}; rliable's IQM over tasks x seeds and probability that a run of `{ours}` scores "
         "above one of the row on the same task (ties half, averaged over the tasks), each with a 95% stratified-bootstrap "
-        f"interval ({field_statistics.BOOTSTRAP_REPS} replications, seed {field_statistics.BOOTSTRAP_SEED}){compared}.",
+        f"interval ({field_statistics.BOOTSTRAP_REPS} replications, seed {field_statistics.BOOTSTRAP_SEED}){compared_words}.",
         "",
         f"| row | IQM (95% CI) | P(`{ours}` > row) (95% CI) |",
         "|---|---|---|",
@@ -195,12 +208,12 @@ def aggregate_lines(
             f"Reading (declared: ahead where the interval of P(`{ours}` > row) lies above 0.5, behind where it lies below,"
             " level where it holds 0.5)"
         )
-        if len(aggregate.compared) < len(envs):
-            # The declared verdict is over every task: a part of them is no reading of it.
+        readings = interval_readings(aggregate, envs)
+        if readings is None:
             lines += ["", f"{declared}: once every task has every declared seed ({len(aggregate.compared)} of {len(envs)})."]
         else:
-            readings = [f"{improvement_reading(low, high)} `{row}`" for row, (_, low, high) in aggregate.improvement.items()]
-            lines += ["", f"{declared}, over {len(envs)} of {len(envs)} tasks: `{ours}` is " + ", ".join(readings) + "."]
+            words = ", ".join(f"{reading} `{row}`" for row, reading in readings.items())
+            lines += ["", f"{declared}, over {len(envs)} of {len(envs)} tasks: `{ours}` is {words}."]
     if figure is not None and aggregate.tasks:
         profile_figure(aggregate, figure, labels, normalised=reference is not None)
         lines += ["", f"![performance profiles](figures/{figure.name})"]

@@ -9,7 +9,7 @@ import textwrap
 
 import numpy as np
 
-from .aggregate import aggregate_scores, improvement_reading
+from .aggregate import aggregate_scores, interval_readings
 from .aggregates import Records, final_returns
 from .markers import write_between_markers
 from .popgym import popgym_tables
@@ -187,20 +187,21 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
     settings, aggregate_settings = study.report["readme_verdict"], study.report["aggregate"]
     if aggregate_settings.get("reading") != "interval":
         raise ValueError(f"study {study.name}: readme_verdict reads an aggregate declared with reading: interval")
-    labels = {row.name: row.label for row in study.rows} | settings.get("labels", {})
+    labels = study.labels | settings.get("labels", {})
     envs = [task.env for task in study.tasks]
     aggregate = aggregate_scores(aggregate_settings, records, envs, study.seeds)
     lead = f"- {settings['lead']}, {finished} of its {declared} jobs"
-    if len(aggregate.compared) < len(envs):
+    readings = interval_readings(aggregate, envs)
+    if readings is None:
         complete = f"{len(aggregate.compared)} of {len(envs)} so far"
         text = f"{lead}: the declared verdict once every task has every seed ({complete})."
     else:
-        readings = [
-            f"{improvement_reading(low, high)} {labels.get(row, row)} ({value:.2f} [{low:.2f}, {high:.2f}])"
+        words = [
+            f"{readings[row]} {labels.get(row, row)} ({value:.2f} [{low:.2f}, {high:.2f}])"
             for row, (value, low, high) in aggregate.improvement.items()
         ]
         ours = labels.get(aggregate_settings["ours"], aggregate_settings["ours"])
-        text = f"{lead}: by P({ours} > row) [95% CI], " + ", ".join(readings) + "."
+        text = f"{lead}: by P({ours} > row) [95% CI], " + ", ".join(words) + "."
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 

@@ -234,12 +234,9 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
         sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
     if a["sequence_length"] is not None:
         check_sequence_length(sequence_length, a["n_steps"])  # the default may exceed a short rollout: it is cut there
-    # With whole episodes a minibatch holds at least one whole sequence (more steps than batch_size if a segment
-    # is longer): there is no length for the minibatch sizes to hold.
-    checked_length = 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, a["n_steps"])
     check_minibatch_parameters(
-        batch_size, a["n_epochs"], ais_batch_size, a["ais_n_epochs"], checked_length, a["sequence_start_states"],
-        a["use_ais_loss"], detach_ais,
+        batch_size, a["n_epochs"], ais_batch_size, a["ais_n_epochs"], minibatch_sequence_length(sequence_length, a["n_steps"]),
+        a["sequence_start_states"], a["use_ais_loss"], detach_ais,
     )  # fmt: skip
     check_ais_coef(a["ais_coef"], detach_ais)
     owned = [key for key in ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
@@ -267,6 +264,17 @@ def check_ais_coef(ais_coef: Any, detach_ais: bool) -> None:
         )
     if not is_real(ais_coef) or not math.isfinite(ais_coef) or ais_coef < 0:
         raise ValueError(f"ais_coef must be a finite number >= 0 (0: GRU-PPO's update), got {ais_coef!r}")
+
+
+def minibatch_sequence_length(sequence_length: int | str, n_steps: int) -> int:
+    """
+    :param sequence_length: an int >= 1, or ``"episode"``
+    :param n_steps: steps per environment per rollout
+    :return: the length a minibatch must hold whole sequences of: the longest training sequence, or 1 with whole
+        episodes (a minibatch then holds at least one whole sequence, more steps than its size if a segment is longer,
+        so there is no length for the minibatch sizes to hold)
+    """
+    return 1 if sequence_length == WHOLE_EPISODES else resolve_sequence_length(sequence_length, n_steps)
 
 
 def check_sequence_length(sequence_length: int | str, n_steps: int) -> int:
@@ -312,12 +320,12 @@ def check_model_settings(settings: dict[str, Any]) -> None:
         if not isinstance(s[name], bool):
             raise ValueError(f"{name} must be True or False, got {s[name]!r}")
     # Not check_sequence_length: the default (32) is stored as such and may exceed a short rollout, where it is cut.
-    length = resolve_sequence_length(s["sequence_length"], s["n_steps"])
+    length = minibatch_sequence_length(s["sequence_length"], s["n_steps"])
     # The coupled update reads batch_size alone (one GRU pass per minibatch for both losses).
     ais_batch_size, ais_n_epochs = (s["ais_batch_size"], s["ais_n_epochs"]) if detach_ais else (None, None)
     check_minibatch_parameters(
-        s["batch_size"], s["n_epochs"], ais_batch_size, ais_n_epochs, 1 if s["sequence_length"] == WHOLE_EPISODES else length,
-        s["sequence_start_states"], s["use_ais_loss"], detach_ais,
+        s["batch_size"], s["n_epochs"], ais_batch_size, ais_n_epochs, length, s["sequence_start_states"],
+        s["use_ais_loss"], detach_ais,
     )  # fmt: skip
 
 
