@@ -106,3 +106,25 @@ def reporting_module(name: str):
     if benchmarks not in sys.path:
         sys.path.insert(0, benchmarks)
     return importlib.import_module(f"reporting.{name}")
+
+
+def benchmark_script(name: str):
+    """A script of benchmarks/ (``learning``, ``throughput``, ...), imported from its file."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location(name, root / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def declared_study(tmp_path, text: str, name: str = "probe"):
+    """A study declared in ``text`` (YAML, with the budget of the fake job files), loaded as the runner loads it."""
+    reporting_module("records")  # puts benchmarks/ on the path
+    from studies import load_study
+
+    path = tmp_path / f"{name}.yml"
+    path.write_text(text)
+    return load_study(path)

@@ -1,21 +1,13 @@
 """A study row runs one code: the fingerprint of its declared paths, and the runner's refusal to mix codes."""
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
-from tests.helpers import fake_result
+from tests.helpers import benchmark_script, fake_result
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _load_script(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _study(tmp_path, code: str) -> str:
@@ -26,7 +18,7 @@ def _study(tmp_path, code: str) -> str:
 
 
 def test_fingerprint_follows_the_row_paths_content_and_the_library_versions():
-    code_identity = _load_script("code_identity")
+    code_identity = benchmark_script("code_identity")
     versions = code_identity.library_versions()
     one = code_identity.fingerprint(["benchmarks/hyperparams/ppo.yml"], versions)
     assert one == code_identity.fingerprint(["benchmarks/hyperparams/ppo.yml"], versions)
@@ -37,7 +29,7 @@ def test_fingerprint_follows_the_row_paths_content_and_the_library_versions():
 
 
 def test_the_runner_refuses_a_job_of_a_row_whose_recorded_jobs_ran_other_code(tmp_path, monkeypatch):
-    learning = _load_script("learning")
+    learning = benchmark_script("learning")
     (tmp_path / "s.yml").write_text(_study(tmp_path, "  ppo: [benchmarks/hyperparams/ppo.yml]\n"))
     study = learning.load_study(tmp_path / "s.yml")
     monkeypatch.setattr(learning, "load_studies", lambda: {"s": study})
@@ -73,7 +65,7 @@ def test_the_runner_refuses_a_job_of_a_row_whose_recorded_jobs_ran_other_code(tm
 
 
 def test_a_study_code_declaration_names_its_rows_and_lists_paths(tmp_path):
-    studies = _load_script("studies")
+    studies = benchmark_script("studies")
     (tmp_path / "s.yml").write_text(_study(tmp_path, "  gru_ppo: [sb3_ais]\n"))
     with pytest.raises(ValueError, match=r"code names rows the study does not have: \['gru_ppo'\]"):
         studies.load_study(tmp_path / "s.yml")
@@ -92,7 +84,7 @@ def test_a_study_code_declaration_names_its_rows_and_lists_paths(tmp_path):
 def test_the_partially_observed_tables_ant_ppo_rows_are_the_fresh_tables_ppo_on_aisppos_settings():
     # The same words in two tables must be the same configuration: pomdp_test_300k states its overrides inline (its
     # code rule then need not name variants.py), the fresh MuJoCo table's row is the ppo_ais_settings variant.
-    variants = _load_script("variants")
+    variants = benchmark_script("variants")
     study = variants.load_study(ROOT / "benchmarks" / "studies" / "pomdp_test_300k.yml")
     zoo_algo, fresh = variants.VARIANTS["ppo_ais_settings"]
     assert zoo_algo == study.row("ppo_on_ais_settings").config == "ppo"

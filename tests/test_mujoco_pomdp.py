@@ -21,19 +21,10 @@ from sb3_ais.envs.mujoco_pomdp import (
     PartialMuJoCoObservation,
     base_env_id,
 )
-from tests.helpers import evaluated_entry
+from tests.helpers import benchmark_script, evaluated_entry
 
 ROOT = Path(__file__).resolve().parents[1]
 IDS = list(PARTIALLY_OBSERVED_IDS)
-
-
-def _learning():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("learning", ROOT / "benchmarks" / "learning.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_the_ids_are_registered_with_the_base_tasks_time_limit():
@@ -176,7 +167,7 @@ def _rl_zoo_entry(zoo_algo: str, config: Path, env_id: str, tmp_path: Path) -> d
 
 
 def test_every_id_gets_its_base_tasks_entry_in_every_config_file(tmp_path):
-    learning = _learning()
+    learning = benchmark_script("learning")
     for name in CONFIGS:
         config = learning.CONFIG[name]
         zoo_algo = learning.ZOO_NAMES.get(name, name)
@@ -205,7 +196,7 @@ def test_every_id_gets_its_base_tasks_entry_in_every_config_file(tmp_path):
 
 def test_the_ant_ppo_rows_take_ants_overrides():
     # The fresh table's Ant PPO row is PPO with AISPPO's settings (-params overrides per env): the variants take them.
-    learning = _learning()
+    learning = benchmark_script("learning")
     for env_id in ("Ant-P-v5", "Ant-V-v5"):
         assert learning.overrides_for("ppo_ais_settings", env_id) == learning.overrides_for("ppo_ais_settings", "Ant-v5")
     with pytest.raises(ValueError, match="no overrides for Hopper-P-v5"):
@@ -220,7 +211,7 @@ def _row_command(row: str, env_id: str) -> tuple[str, list[str]]:
     The zoo algorithm and the config and ``-params`` arguments of a row of issue 50 on an id, as the fresh MuJoCo
     table configures the row (benchmarks/learning.py's configurations).
     """
-    learning = _learning()
+    learning = benchmark_script("learning")
     ant = base_env_id(env_id) == "Ant-v5"
     name, extra = {
         "ais_ppo": ("ais_ppo", []),
@@ -251,7 +242,7 @@ def _train_and_check(tmp_path: Path, row: str, env_id: str, steps: int, params: 
     assert result.returncode == 0, (row, env_id, result.stderr[-3000:])
     config = next((tmp_path / "logs").rglob(f"{env_id}_*/{env_id}/config.yml"))
     used = evaluated_entry(dict(yaml.unsafe_load(config.read_text())), [])
-    base_entry = yaml.safe_load(_learning().CONFIG[zoo_algo].read_text())[base_env_id(env_id)]
+    base_entry = yaml.safe_load(benchmark_script("learning").CONFIG[zoo_algo].read_text())[base_env_id(env_id)]
     given = arguments[arguments.index("-params") + 1 :] if "-params" in arguments else []
     assert used == evaluated_entry(base_entry, [*given, *params]), (row, env_id)
     return used
