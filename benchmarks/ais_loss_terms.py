@@ -46,6 +46,7 @@ def loss_terms(
     if not memory_default:
         kwargs["ais_learning_rate"] = FORMER_ENTRY["ais_learning_rate"]
         kwargs["policy_kwargs"] = {**kwargs["policy_kwargs"], "detach_ais": FORMER_ENTRY["detach_ais"]}
+        kwargs["ais_coef"] = None  # the coupled update's weight: refused with the AIS detached
         kwargs["ais_standardize_rewards"] = FORMER_ENTRY["ais_standardize_rewards"]
     if standardize_rewards is not None:
         kwargs["ais_standardize_rewards"] = standardize_rewards

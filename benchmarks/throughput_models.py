@@ -62,6 +62,7 @@ def make_memory_model(name: str, env: Any, seed: int):
         "AISPPO-episode": {"sequence_length": "episode"},
         "AISPPO-detached": {
             "policy_kwargs": {**kwargs["policy_kwargs"], "detach_ais": True},
+            "ais_coef": None,  # the coupled update's weight: refused with the AIS detached
             "ais_learning_rate": 1e-3,
             "ais_standardize_rewards": False,
         },

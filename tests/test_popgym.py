@@ -166,7 +166,7 @@ def test_zoo_trains_a_popgym_task_from_the_shipped_entry(popgym, tmp_path):
     # The shipped entry's wrapper (previous action, one-hot) and --gym-packages, added by sb3_ais.zoo.
     command = [sys.executable, "-m", "sb3_ais.zoo", "train", "--algo", "ais_ppo", "--env", "popgym-BattleshipEasy-v0",
                "-n", "2048", "-f", str(tmp_path), "--seed", "0", "--device", "cpu", "-params", "n_envs:2", "n_steps:64",
-               "batch_size:64", "n_epochs:1", "policy_kwargs:dict(gru_hidden_size=16)"]  # fmt: skip
+               "batch_size:64", "n_epochs:1", "policy_kwargs:dict(gru_hidden_size=16, detach_ais=False)"]  # fmt: skip
     completed = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600, check=False)
     assert completed.returncode == 0, completed.stderr[-3000:]
     model = AISPPO.load(next(tmp_path.rglob("popgym-BattleshipEasy-v0.zip")), device="cpu")
@@ -177,7 +177,9 @@ def test_popgym_entries_differ_between_benchmark_rows_only_by_their_memory():
     # PPO, frame-stacked PPO, RecurrentPPO, GRU-PPO and AISPPO get the same rollout, discount, optimiser and wrappers,
     # from one shared entry per file (and its continuous-action version), not one per POPGym id.
     entries = {name: yaml.safe_load(path.read_text()) for name, path in CONFIG_FILES.items()}
-    memory_keys = {"policy", "policy_kwargs", "sequence_length", "ais_learning_rate", "ais_lambda", "ais_standardize_rewards"}
+    memory_keys = {
+        "policy", "policy_kwargs", "sequence_length", "ais_coef", "ais_learning_rate", "ais_lambda", "ais_standardize_rewards"
+    }  # fmt: skip
     for name, file_entries in entries.items():
         assert not [env for env in file_entries if env.startswith("popgym-")], name
     for entry in (MEMORY_ENTRY, MEMORY_ENTRY_BOX_ACTIONS):

@@ -90,6 +90,23 @@ def test_the_top_candidate_is_not_adopted_below_the_margin_or_outside_the_novel_
     assert _outcome(_records(at_margin, {"zero": 400, "c1": 400, "c3": 400, "detached": 400}))["adopted"]
 
 
+def test_the_outcome_sentence_names_every_reason_the_top_candidate_is_not_adopted():
+    module = _module()
+
+    def sentence(novel: dict[str, float], rule) -> str:
+        medians = module.median_scores(rule, _records(MMERS, novel), [*POPGYM, NOVEL], (0, 1))
+        lines = module.outcome_lines(rule, medians, [*POPGYM, NOVEL], {})
+        return next(line for line in lines if line.startswith("- Memory default"))
+
+    both = sentence({"zero": 400, "c1": 349, "c3": 400, "detached": 400}, _rule(margin=0.2))
+    assert "the rule picks 0" in both and "below +0.2" in both and f"NoVel guard on {NOVEL}" in both
+    guard_only = sentence({"zero": 400, "c1": 349, "c3": 400, "detached": 400}, _rule())
+    assert "NoVel guard" in guard_only and "below" not in guard_only
+    margin_only = sentence({"zero": 400, "c1": 400, "c3": 400, "detached": 400}, _rule(margin=0.2))
+    assert "below +0.2" in margin_only and "NoVel guard" not in margin_only
+    assert "**c1**" in sentence({"zero": 400, "c1": 400, "c3": 400, "detached": 400}, _rule())
+
+
 def test_no_memory_default_until_every_candidate_has_every_task_and_seed():
     records = _records(MMERS, {"zero": 400, "c1": 390, "c3": 400, "detached": 400})
     records["c3"]["popgym-B"] = records["c3"]["popgym-B"][:1]  # seed 1 missing

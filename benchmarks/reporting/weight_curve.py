@@ -223,11 +223,13 @@ def outcome_lines(rule: WeightRule, medians: Mapping, envs: Sequence[str], label
         )
     else:
         failed = [env for env, holds in memory["guard"].items() if not holds]
-        why = (
-            f"its score {memory['scores'][top]:+.3f} is below +{rule.margin}"
-            if memory["scores"][top] < rule.margin
-            else f"it fails the NoVel guard on {', '.join(failed)}"
+        reasons = (
+            [f"its score {memory['scores'][top]:+.3f} is below +{rule.margin}"]
+            if memory["scores"][top] < rule.margin - _ROUNDING
+            else []
         )
+        reasons += [f"it fails the NoVel guard on {', '.join(failed)}"] if failed else []
+        why = " and ".join(reasons)
         lines.append(
             f"- Memory default: the rule picks 0 — **the AIS loss does not pay on these tasks**: the top candidate,"
             f" {labels.get(top, top)}, {why}; the AISPPO rows run {labels.get(top, top)}."

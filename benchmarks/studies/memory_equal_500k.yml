@@ -11,7 +11,8 @@ description: >
   continuous-action task), Adam at 3e-4, rewards normalised, observations not; SB3's defaults for activation (tanh)
   and initialisation (orthogonal); actor and critic heads of one layer of 64). The rows differ in memory only: GRU-PPO
   and AISPPO read z_t = GRU(s_t, a_{t-1}, z_{t-1}) of width 128 shared by actor and critic and trained by PPO's loss
-  (AISPPO also by the AIS loss at the weight the AIS-weight study chooses; its row joins once that study has chosen);
+  (AISPPO also by the AIS loss, in the coupled update at ais_coef 3: the AIS-weight study's top candidate, which its
+  rule gives AISPPO's rows although it picked 0, the AIS loss not paying on its tasks; the row joined then);
   RecurrentPPO reads an LSTM of 128 for the actor and one of its own for the critic (sb3-contrib's default
   arrangement; its shared_lstm option detaches the critic's gradient, so the value loss would never train the LSTM,
   unlike GRU-PPO's; no sb3-contrib arrangement has one LSTM trained by both losses); PPO and 16-frame PPO read s_t
@@ -53,6 +54,9 @@ rows:
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO
+  ais_ppo_equal:
+    config: ais_ppo
+    label: AISPPO
 # The code each row's numbers depend on (benchmarks/code_identity.py): a job records its fingerprint, and the runner
 # refuses a job of a row whose recorded jobs ran other code. The feed-forward and LSTM rows do not run the GRU code.
 # Their first jobs ran at 2f8ac1d; the split of issue 51 then changed sb3_ais/zoo and sb3_ais/hyperparams/__init__.py
@@ -69,6 +73,7 @@ code:
   ppo_frame_stack_16_equal: *feed_forward
   ppo_lstm_equal: [sb3_ais/zoo, sb3_ais/hyperparams/__init__.py, sb3_ais/common/wrappers.py, benchmarks/hyperparams/ppo_lstm.yml]
   gru_ppo: [sb3_ais]
+  ais_ppo_equal: [sb3_ais]
 report:
   mmer: true
   training_returns: true

@@ -152,8 +152,11 @@ MountainCarContinuousNoVel-v0:
 # 0.209 against 0.144), and the reward head's targets standardised (round 4: 0.203 alone; POPGym's rewards are
 # ±1/episode length, so the reward term was 0.3% of the AIS loss); together (round 5) 0.254, CountRecallEasy −0.30
 # against −0.83. GRU-PPO's entry is this one without the AIS keys. Those rounds ran the two-optimiser coupled update;
-# since issue 49 the coupled mode is one step on L_PPO + ais_coef * L_AIS, here at ais_coef 1 (the default) until the
-# AIS-weight study (benchmarks/studies/ais_weight.yml) chooses the weight by its declared rule.
+# since issue 49 the coupled mode is one step on L_PPO + ais_coef * L_AIS. Its weight, 3, is the AIS-weight study's
+# (benchmarks/studies/ais_weight.yml, seeds 0-1 of the same tasks): the AIS loss did not pay there. Its rule picks 0
+# (GRU-PPO) because no weight's mean MMER gain over GRU-PPO reached its +0.02 margin (3: +0.018, 1: +0.017, 0.3:
+# -0.001, 0.1: -0.012, detached: -0.039), and 3 also fails its CartPoleNoVel guard (309 against 481). Weight 3 is
+# the top candidate, which the rule gives AISPPO's rows, so that AISPPO stays the AIS loss at its best-scoring weight.
 # Every POPGym id without an entry of its own gets this one (sb3_ais.zoo; popgym_box_actions for continuous actions,
 # without the entropy bonus). Discrete observations are given to every row as one-hot vectors
 # (sb3_ais.common.wrappers.popgym_observation: what SB3 policies do with them anyway; frame-stacking and RecurrentPPO
@@ -176,6 +179,7 @@ popgym: &popgym
   ais_lambda: 0.7
   ais_standardize_rewards: true
   sequence_length: 32
+  ais_coef: 3.0
   policy_kwargs: "dict(gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"
   env_wrapper:
     - sb3_ais.common.wrappers.popgym_observation

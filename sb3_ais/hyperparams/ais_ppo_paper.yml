@@ -118,6 +118,7 @@ popgym: &popgym
   ais_lambda: 0.7
   ais_standardize_rewards: true
   sequence_length: 32
+  ais_coef: 3.0
   policy_kwargs: "dict(gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64]), detach_ais=False)"
   env_wrapper:
     - sb3_ais.common.wrappers.popgym_observation
