@@ -9,6 +9,15 @@
 # 59% at 3 and 87% at 10, so 0.01 is GRU-PPO in all but name and the grid spans 0.1 to 3 instead. The rule's last
 # sentence of the memory part (what the popgym entries take if the rule picks 0) was made explicit with 14 NoVel jobs
 # run and no POPGym job, without changing what it decides.
+# The memory part, decided on 2026-12-24 once every memory job was in (the report computes it; the study's outcome is
+# written when the MuJoCo jobs are in too): the rule picks 0, the AIS loss does not pay on these tasks. Memory scores
+# (mean over the six POPGym tasks of the median MMER less GRU-PPO's): ais_coef 3 +0.018, 1 +0.017, 0.3 -0.001, 0.1
+# -0.012, detached -0.039; the top one, ais_coef 3, is short of the +0.02 margin and also fails the CartPoleNoVel-v1
+# guard (309 against GRU-PPO's 481, more than 50 below). Its gains come from two tasks (CountRecallEasy -0.50 against
+# -0.57, NoisyPositionOnlyPendulumEasy 0.84 against 0.81); on PositionOnlyCartPole, Autoencode and Battleship every weight
+# is within 0.01 of GRU-PPO, and the detached mode is behind on RepeatPrevious (0.85 against 0.96) and CountRecall
+# (-0.70). As the rule says, ais_ppo.yml's popgym entries take ais_coef 3 and memory_equal_500k's AISPPO row runs it.
+# MuJoCo entries: not yet (the Ant-v5 and Humanoid-v5 jobs run at 18be1e0's snapshot).
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
 kind: selection
 description: >
@@ -77,15 +86,6 @@ rule: >
   highest score. Either entry's note says whether its candidate is above GRU-PPO's score by more than 10%.
 code:
   default: [sb3_ais]
-outcome: >
-  Memory default (every memory job complete, 96 of the 120): the rule picks 0, the AIS loss does not pay on these
-  tasks. Memory scores (mean over the six POPGym tasks of the median MMER less GRU-PPO's): ais_coef 3 +0.018, 1 +0.017,
-  0.3 -0.001, 0.1 -0.012, detached -0.039; the top one, ais_coef 3, is short of the +0.02 margin and also fails the
-  CartPoleNoVel-v1 guard (309 against GRU-PPO's 481, more than 50 below). Its gains come from two tasks (CountRecallEasy
-  -0.50 against -0.57, NoisyPositionOnlyPendulumEasy 0.84 against 0.81); on PositionOnlyCartPole, Autoencode and
-  Battleship every row is within 0.01 of GRU-PPO, and the detached mode is behind on RepeatPrevious (0.85 against 0.96)
-  and CountRecall (-0.70). As the rule says, ais_ppo.yml's popgym entries take ais_coef 3 and memory_equal_500k's AISPPO
-  row runs it. MuJoCo entries: not yet (the Ant-v5 and Humanoid-v5 jobs run at 18be1e0's snapshot).
 report:
   # The rule above, as the report computes it (benchmarks/reporting/weight_curve.py); the weights are the rows'.
   weight_curve:
