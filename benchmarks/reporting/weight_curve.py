@@ -213,7 +213,9 @@ def outcome_lines(rule: WeightRule, medians: Mapping, envs: Sequence[str], label
     memory = memory_outcome(rule, medians, popgym)
     scores = "; ".join(f"{labels.get(row, row)} {score:+.3f}" for row, score in memory["scores"].items())
     reference = labels.get(rule.reference, rule.reference)
-    lines = [f"- Memory score (mean over the POPGym tasks of the median MMER less {reference}'s): {scores}."] if scores else []
+    lines = (
+        [f"- Memory score (mean over the POPGym tasks of the median MMER gain on {reference}): {scores}."] if scores else []
+    )
     top = memory["top"]
     if top is None:
         lines.append("- Memory default: not yet.")
@@ -223,16 +225,12 @@ def outcome_lines(rule: WeightRule, medians: Mapping, envs: Sequence[str], label
         )
     else:
         failed = [env for env, holds in memory["guard"].items() if not holds]
-        reasons = (
-            [f"its score {memory['scores'][top]:+.3f} is below +{rule.margin}"]
-            if memory["scores"][top] < rule.margin - _ROUNDING
-            else []
-        )
-        reasons += [f"it fails the NoVel guard on {', '.join(failed)}"] if failed else []
-        why = " and ".join(reasons)
+        below = memory["scores"][top] < rule.margin - _ROUNDING
+        reasons = [f"{memory['scores'][top]:+.3f}, below +{rule.margin}"] if below else []
+        reasons += [f"fails the NoVel guard on {', '.join(failed)}"] if failed else []
         lines.append(
-            f"- Memory default: the rule picks 0 — **the AIS loss does not pay on these tasks**: the top candidate,"
-            f" {labels.get(top, top)}, {why}; the AISPPO rows run {labels.get(top, top)}."
+            f"- Memory default: the rule picks 0, **the AIS loss does not pay on these tasks** (top candidate"
+            f" {labels.get(top, top)}: {'; '.join(reasons)}); the AISPPO rows run {labels.get(top, top)}."
         )
     for env in rule.mujoco_entries:
         outcome = mujoco_outcome(rule, medians, env) if env in envs else None
@@ -308,7 +306,7 @@ def weight_curve_lines(study: Study, records: Records, envs: Sequence[str], figu
 
 def weight_readme_lines(study: Study, records: Records, count: str) -> list[str]:
     """
-    The README's part of the study (``readme_weight``): its job count and the rule computed, as one paragraph (the
+    The README's part of the study (``readme_weight``): its job count and the rule's outcome, as one paragraph (the
     figure shows the table).
 
     :param study: the study
@@ -320,5 +318,7 @@ def weight_readme_lines(study: Study, records: Records, count: str) -> list[str]
     tasks = [task.env for task in study.tasks]
     medians = median_scores(rule, records, tasks, study.seeds)
     labels = study.labels
-    sentences = [line.removeprefix("- ") for line in outcome_lines(rule, medians, tasks, labels)]
+    # Every candidate's memory score stays in RESULTS.md (the figure shows the curve): the README has no lines to spare.
+    lines = [line for line in outcome_lines(rule, medians, tasks, labels) if not line.startswith("- Memory score")]
+    sentences = [line.removeprefix("- ") for line in lines]
     return textwrap.wrap(" ".join([count, *sentences]), width=120, break_long_words=False, break_on_hyphens=False)
