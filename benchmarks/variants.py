@@ -103,8 +103,9 @@ _SWIMMER_PPO_SETTINGS = [
 ]  # fmt: skip
 # The networks of the shared POPGym entry (ais_ppo.yml, gru_ppo.yml; both add detach_ais=False); a test checks them.
 _POPGYM_NET = "gru_hidden_size=128, net_arch=dict(pi=[64], vf=[64])"
-# The AIS values of ais_ppo.yml's memory entry before selection round 5 (with policy_kwargs dict(_POPGYM_NET): detached).
-_FORMER_MEMORY_AIS = ["ais_learning_rate:0.001", "ais_standardize_rewards:False"]
+# The AIS values of ais_ppo.yml's memory entry before selection round 5 (with policy_kwargs dict(_POPGYM_NET): detached),
+# and without the weight it took from the AIS-weight study (refused detached; unset it is 1 in the coupled mode).
+_FORMER_MEMORY_AIS = ["ais_learning_rate:0.001", "ais_standardize_rewards:False", "ais_coef:None"]
 # The rows' configurations. What each row asks, and for a probe its rule and outcome, are in the study declarations
 # under benchmarks/studies/ (named after each entry; `grep -l NAME benchmarks/studies/*.yml`).
 VARIANTS = {

@@ -5,15 +5,17 @@ diagnostics of the paper's theorem (ε, δ) logged during training, acting with 
 ``popgym-RepeatPreviousEasy-v0``: each step shows a card's suit; the reward is for naming the suit shown 4 steps ago,
 so a memoryless policy is at chance. The values below are the shipped POPGym entry of
 ``sb3_ais/hyperparams/ais_ppo.yml`` (a test checks that they are; ``sb3_ais.make_shipped("ais_ppo", env_id)`` builds
-the same model and environment in one call): PPO's gradients reach the GRU too, the AIS at PPO's rate, the reward head
+the same model and environment in one call): PPO's gradients reach the GRU too, one step on L_PPO + 3 L_AIS (the
+AIS-weight study's top weight, although by its rule the loss did not pay), the predictors at PPO's rate, the reward head
 on standardised targets (the memory default of the selection in benchmarks/RESULTS.md). With them AISPPO reaches
-POPGym's MMER 1.00 here at 500k steps on seeds 0-1 (the selection's seeds).
+POPGym's MMER 0.97 and 0.96 here at 500k steps on seeds 0-1 (the AIS-weight study's seeds; GRU-PPO 0.96 and 0.95).
 
     python examples/memory_task.py                                   # 200k steps, a few minutes on one core
     python examples/memory_task.py --env popgym-CountRecallEasy-v0 --detached   # PPO's gradients stop at z_t
     tensorboard --logdir memory_task_output/tensorboard               # train/ais_* losses, ais/epsilon, ais/delta
 
-``--detached`` changes ``detach_ais`` alone: the GRU is trained by the AIS loss only, as in the paper's Algorithm 1,
+``--detached`` changes ``detach_ais`` (and drops the weight, which only the coupled update reads): the GRU is trained
+by the AIS loss only, as in the paper's Algorithm 1,
 but the AIS optimiser stays at PPO's rate (3e-4), not on the paper's faster AIS time scale (1.5e-3 against 3.5e-4).
 
 Needs the memory extra: ``pip install 'sb3-ais[memory]'``.
@@ -50,6 +52,7 @@ HYPERPARAMETERS = {
     "ais_lambda": 0.7,
     "ais_standardize_rewards": True,
     "sequence_length": 32,
+    "ais_coef": 3.0,
 }
 POLICY_KWARGS = {"gru_hidden_size": 128, "net_arch": {"pi": [64], "vf": [64]}, "detach_ais": False}
 N_ENVS = 8
@@ -102,13 +105,15 @@ def main() -> None:
     diagnostics = AISDiagnosticsCallback(diagnostics_env, n_steps=500, eval_freq=args.diagnostics_every, verbose=1)
 
     policy_kwargs = {**POLICY_KWARGS, "detach_ais": args.detached}
+    # The weight belongs to the coupled update: AISPPO refuses it with the AIS detached.
+    hyperparameters = {**HYPERPARAMETERS, "ais_coef": None} if args.detached else HYPERPARAMETERS
     model = AISPPO(
         "AISGRUPolicy",
         env,
         seed=args.seed,
         policy_kwargs=policy_kwargs,
         tensorboard_log=str(args.output / "tensorboard"),
-        **HYPERPARAMETERS,
+        **hyperparameters,
     )
     model.learn(args.timesteps, callback=diagnostics, progress_bar=True)
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import torch
 
-from tests.helpers import benchmark_script, fake_result
+from tests.helpers import benchmark_script, evaluated_entry, fake_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -193,6 +193,26 @@ def test_every_declared_job_has_a_configuration():
         for row, task in {(row.name, task.env): (row, task) for row, task, _ in study.jobs()}.values():
             zoo_algo, overrides = learning.overrides_for(row.name, task.env, task.memory_entry)
             assert zoo_algo in learning.CONFIG and all(isinstance(o, str) for o in overrides), (study.name, row.name)
+
+
+def test_every_declared_aisppo_job_gets_a_weight_only_in_the_coupled_mode():
+    # AISPPO refuses ais_coef with the AIS detached: a row that detaches the AIS on an entry that sets the weight (the
+    # memory entry's 3) unsets it, or its jobs could not run again.
+    from sb3_ais.ais_ppo.checks import check_ais_coef
+
+    learning = benchmark_script("learning")
+    refused = []
+    for study in benchmark_script("studies").load_studies().values():
+        for row, task in {(row.name, task.env): (row, task) for row, task, _ in study.jobs()}.values():
+            zoo_algo, overrides = learning.overrides_for(row.name, task.env, task.memory_entry)
+            if zoo_algo not in ("ais_ppo", "ais_ppo_paper"):
+                continue
+            entry = evaluated_entry(learning.variants.config_entry(zoo_algo, task.env, task.memory_entry), overrides)
+            try:
+                check_ais_coef(entry.get("ais_coef"), entry.get("policy_kwargs", {}).get("detach_ais", True))
+            except ValueError:
+                refused.append((study.name, row.name, task.env))
+    assert not refused, refused
 
 
 def test_shipped_rows_are_read_from_the_six_task_declaration():

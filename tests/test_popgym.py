@@ -226,7 +226,7 @@ for env_id in [e for e in gym.registry if e.startswith("popgym-")]:
     try:
         main(["train", "--algo", algo, "--env", env_id, "-n", "128", "-f", folder, "--seed", "0", "--device", "cpu",
               "--verbose", "0", "-params", "n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
-              "policy_kwargs:dict(gru_hidden_size=8)"])
+              "policy_kwargs:dict(gru_hidden_size=8, detach_ais=False)"])
     except BaseException:
         failed.append((env_id, traceback.format_exc()[-1500:]))
 print("trained", len([e for e in gym.registry if e.startswith("popgym-")]), "ids; failed:", failed)

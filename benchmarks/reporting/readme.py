@@ -219,8 +219,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     The README's generated parts by marker name: ``<study> table`` and ``<study> job count`` for each study that
     declares ``readme_table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
     ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``, ``<study> weight curve``
-    (its job count and computed rule, ``weight_readme_lines``) for each that declares ``readme_weight``, ``<study>
-    verdict`` (``readme_verdict_line``) for each that declares ``readme_verdict``.
+    (its job count and the computed rule's outcome, ``weight_readme_lines``) for each that declares ``readme_weight``,
+    ``<study> verdict`` (``readme_verdict_line``) for each that declares ``readme_verdict``.
 
     :param studies: the declared studies
     :return: marker name -> content

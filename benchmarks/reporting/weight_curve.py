@@ -63,7 +63,7 @@ def weight_rule(study: Study) -> WeightRule:
     weights = {}
     for row in study.rows:
         coefs = [item.split(":", 1)[1] for item in row.overrides if item.startswith("ais_coef:")]
-        if coefs:
+        if coefs and coefs[-1] != "None":  # None: no weight (the detached mode)
             weights[row.name] = float(coefs[-1])
     unknown = {settings["reference"], settings["detached"]} - names
     if unknown or not weights:
@@ -207,15 +207,18 @@ def weight_table(rule: WeightRule, records: Records, envs: Sequence[str], seeds:
     return lines
 
 
-def outcome_lines(rule: WeightRule, medians: Mapping, envs: Sequence[str], labels: dict) -> list[str]:
-    """The rule computed from the results: the memory scores and default, and each MuJoCo entry's verdict."""
+def outcome_lines(rule: WeightRule, medians: Mapping, envs: Sequence[str], labels: dict, scores: bool = True) -> list[str]:
+    """
+    The rule computed from the results: the memory scores (unless ``scores`` is False) and default, and each MuJoCo
+    entry's verdict.
+    """
     popgym = [env for env in envs if env.startswith("popgym-")]
     memory = memory_outcome(rule, medians, popgym)
-    scores = "; ".join(f"{labels.get(row, row)} {score:+.3f}" for row, score in memory["scores"].items())
+    listed = "; ".join(f"{labels.get(row, row)} {score:+.3f}" for row, score in memory["scores"].items())
     reference = labels.get(rule.reference, rule.reference)
-    lines = (
-        [f"- Memory score (mean over the POPGym tasks of the median MMER gain on {reference}): {scores}."] if scores else []
-    )
+    lines = []
+    if listed and scores:
+        lines.append(f"- Memory score (mean over the POPGym tasks of the median MMER gain on {reference}): {listed}.")
     top = memory["top"]
     if top is None:
         lines.append("- Memory default: not yet.")
@@ -319,6 +322,5 @@ def weight_readme_lines(study: Study, records: Records, count: str) -> list[str]
     medians = median_scores(rule, records, tasks, study.seeds)
     labels = study.labels
     # Every candidate's memory score stays in RESULTS.md (the figure shows the curve): the README has no lines to spare.
-    lines = [line for line in outcome_lines(rule, medians, tasks, labels) if not line.startswith("- Memory score")]
-    sentences = [line.removeprefix("- ") for line in lines]
+    sentences = [line.removeprefix("- ") for line in outcome_lines(rule, medians, tasks, labels, scores=False)]
     return textwrap.wrap(" ".join([count, *sentences]), width=120, break_long_words=False, break_on_hyphens=False)

@@ -12,12 +12,13 @@
 # The memory part, decided on 2026-12-24 once every memory job was in (the report computes it; the study's outcome is
 # written when the MuJoCo jobs are in too): the rule picks 0, the AIS loss does not pay on these tasks. Memory scores
 # (mean over the six POPGym tasks of the median MMER less GRU-PPO's): ais_coef 3 +0.018, 1 +0.017, 0.3 -0.001, 0.1
-# -0.012, detached -0.039; the top one, ais_coef 3, is short of the +0.02 margin and also fails the CartPoleNoVel-v1
-# guard (309 against GRU-PPO's 481, more than 50 below). Its gains come from two tasks (CountRecallEasy -0.50 against
-# -0.57, NoisyPositionOnlyPendulumEasy 0.84 against 0.81); on PositionOnlyCartPole, Autoencode and Battleship every weight
-# is within 0.01 of GRU-PPO, and the detached mode is behind on RepeatPrevious (0.85 against 0.96) and CountRecall
-# (-0.70). As the rule says, ais_ppo.yml's popgym entries take ais_coef 3 and memory_equal_500k's AISPPO row runs it.
-# MuJoCo entries: not yet (the Ant-v5 and Humanoid-v5 jobs run at 18be1e0's snapshot).
+# -0.012, detached -0.039 (3 and 1 are 0.0001 apart, and 1 passes the guard); the top one, ais_coef 3, is short of the
+# +0.02 margin and also fails the CartPoleNoVel-v1 guard (309 against GRU-PPO's 481, more than 50 below). Its gains
+# come from two tasks (CountRecallEasy -0.50 against -0.57, NoisyPositionOnlyPendulumEasy 0.84 against 0.81); on
+# PositionOnlyCartPole, Autoencode and Battleship every weight is about 0.01 from GRU-PPO, and the detached mode is
+# behind on RepeatPrevious (0.85 against 0.96) and CountRecall (-0.70). As the rule says, ais_ppo.yml's popgym entries
+# take ais_coef 3 and memory_equal_500k's AISPPO row runs it. MuJoCo entries: not yet (the Ant-v5 and Humanoid-v5 jobs
+# run at 18be1e0's snapshot).
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
 kind: selection
 description: >
@@ -69,7 +70,9 @@ rows:
   ais_detached:
     config: ais_ppo
     label: detached (Algorithm 1)
-    overrides: ["policy_kwargs.detach_ais:True"]
+    # ais_coef unset: the memory entry's weight (3, set by this study) is refused with the AIS detached; at 18be1e0,
+    # where its jobs ran, the entry had none, so the row's settings are the same.
+    overrides: ["policy_kwargs.detach_ais:True", "ais_coef:None"]
 rule: >
   Memory default. A candidate is each of the four weights and the detached mode. On each POPGym task its score is the
   median over seeds 0-1 of POPGym's MMER (the maximum over the run of the mean return of the training episodes that
