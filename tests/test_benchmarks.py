@@ -185,14 +185,20 @@ def test_every_job_of_a_finished_study_has_its_file():
     assert not missing, missing
 
 
+def _declared_rows_on_tasks():
+    """(study, row, task) for each row of each declared study on each task it runs on, once whatever its seeds."""
+    for study in benchmark_script("studies").load_studies().values():
+        for row, task in {(row.name, task.env): (row, task) for row, task, _ in study.jobs()}.values():
+            yield study, row, task
+
+
 def test_every_declared_job_has_a_configuration():
     # Each job a study runs resolves to an rl-zoo algorithm and overrides (a VARIANTS name, a frame stack or a row
     # declared with its config and overrides), on every task it runs on.
     learning = benchmark_script("learning")
-    for study in benchmark_script("studies").load_studies().values():
-        for row, task in {(row.name, task.env): (row, task) for row, task, _ in study.jobs()}.values():
-            zoo_algo, overrides = learning.overrides_for(row.name, task.env, task.memory_entry)
-            assert zoo_algo in learning.CONFIG and all(isinstance(o, str) for o in overrides), (study.name, row.name)
+    for study, row, task in _declared_rows_on_tasks():
+        zoo_algo, overrides = learning.overrides_for(row.name, task.env, task.memory_entry)
+        assert zoo_algo in learning.CONFIG and all(isinstance(o, str) for o in overrides), (study.name, row.name)
 
 
 def test_every_declared_aisppo_job_gets_a_weight_only_in_the_coupled_mode():
@@ -202,16 +208,15 @@ def test_every_declared_aisppo_job_gets_a_weight_only_in_the_coupled_mode():
 
     learning = benchmark_script("learning")
     refused = []
-    for study in benchmark_script("studies").load_studies().values():
-        for row, task in {(row.name, task.env): (row, task) for row, task, _ in study.jobs()}.values():
-            zoo_algo, overrides = learning.overrides_for(row.name, task.env, task.memory_entry)
-            if zoo_algo not in ("ais_ppo", "ais_ppo_paper"):
-                continue
-            entry = evaluated_entry(learning.variants.config_entry(zoo_algo, task.env, task.memory_entry), overrides)
-            try:
-                check_ais_coef(entry.get("ais_coef"), entry.get("policy_kwargs", {}).get("detach_ais", True))
-            except ValueError:
-                refused.append((study.name, row.name, task.env))
+    for study, row, task in _declared_rows_on_tasks():
+        zoo_algo, overrides = learning.overrides_for(row.name, task.env, task.memory_entry)
+        if zoo_algo not in ("ais_ppo", "ais_ppo_paper"):
+            continue
+        entry = evaluated_entry(learning.variants.config_entry(zoo_algo, task.env, task.memory_entry), overrides)
+        try:
+            check_ais_coef(entry.get("ais_coef"), entry.get("policy_kwargs", {}).get("detach_ais", True))
+        except ValueError:
+            refused.append((study.name, row.name, task.env))
     assert not refused, refused
 
 
