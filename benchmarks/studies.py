@@ -312,6 +312,7 @@ def load_study(path: Path) -> Study:
         raise ValueError(f"{where}: code declares no paths for rows {uncovered} (give them their own, or a default)")
     rows = tuple(_row(name, row, tasks, where) for name, row in rows_data.items())
     _check_aggregate_rows((data.get("report") or {}).get("aggregate"), rows, tasks, where)
+    _check_rule_rows(data.get("rule_check"), set(rows_data), where)
     return Study(
         name=path.stem,
         kind=data["kind"],
@@ -327,6 +328,27 @@ def load_study(path: Path) -> Study:
         rule_check=data.get("rule_check"),
         code={row: tuple(str(path) for path in paths) for row, paths in code.items()},
     )
+
+
+RULE_ROW_FIELDS = ("entry", "shipped", "guard_reference")  # a rule_check's fields that name one row
+RULE_ROWS_FIELDS = ("candidates", "factors", "beside")  # and those that name several
+
+
+def _check_rule_rows(rule_check: dict | None, rows: set[str], where: str) -> None:
+    """
+    A ``rule_check`` names rows of its study: a misspelt one would leave the rule waiting for a row that never runs.
+
+    :param rule_check: the declaration's ``rule_check`` (None: none)
+    :param rows: the study's row names
+    :param where: the declaration's path, for the error
+    """
+    if rule_check is None:
+        return
+    named = [rule_check[key] for key in RULE_ROW_FIELDS if rule_check.get(key) is not None]
+    named += [row for key in RULE_ROWS_FIELDS for row in rule_check.get(key) or ()]
+    unknown = sorted(set(named) - rows)
+    if unknown:
+        raise ValueError(f"{where}: rule_check names rows the study does not have: {unknown} (rows: {sorted(rows)})")
 
 
 def _check_aggregate_rows(aggregate: dict | None, rows: tuple[Row, ...], tasks: set[str], where: str) -> None:

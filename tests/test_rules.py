@@ -127,3 +127,50 @@ def test_an_incomplete_factor_is_out_of_reach_only_if_its_best_case_misses_the_m
     lines = rules.rule_check_lines(check, records, ["popgym-A", "popgym-B"])
     assert any(line.startswith("`hopeless` cannot be adopted") and "at most 0.550" in line for line in lines)
     assert not any(line.startswith("`open` cannot") for line in lines)
+
+
+def test_one_change_choice_adopts_a_candidate_at_least_level_everywhere_and_ahead_somewhere():
+    rules = _rules()
+
+    def row(a_final: float, b_final: float, seeds=(0, 1)) -> dict:
+        # seed 0 ends at the value, seed 1 at twice it, seed 2 (not declared) far off: the median of two is their mean
+        return {
+            "A": [_run(s, [0.0, a_final * (1 + s)]) for s in seeds],
+            "B": [_run(s, [0.0, b_final * (1 + s)]) for s in seeds],
+        }
+
+    records = {
+        "entry": row(1000.0, 2000.0),
+        "ahead_on_a": row(1200.0, 2000.0),  # 1.2 and 1.0: adopted
+        "ahead_on_both": row(1150.0, 2300.0),  # 1.15 and 1.15: adopted, higher mean (1.15 > 1.1)
+        "behind_on_b": row(1500.0, 1980.0),  # 1.5 but 0.99 on B: not adopted
+        "level": row(1100.0, 2200.0),  # exactly 1.1 is not above 1.1
+        "incomplete": row(5000.0, 5000.0, seeds=(0,)),
+        "gru": row(500.0, 1000.0),  # beside: scored, never adopted
+    }
+    records["entry"]["A"].append(_run(2, [0.0, -1e6]))  # an undeclared seed is ignored
+    candidates = ["ahead_on_a", "ahead_on_both", "behind_on_b", "level", "incomplete"]
+    outcome = rules.one_change_choice(records, "entry", candidates, [0, 1], ["A", "B"], beside=["gru"])
+    assert outcome["medians"]["entry"] == {"A": 1500.0, "B": 3000.0}
+    assert outcome["scores"]["ahead_on_a"] == pytest.approx({"A": 1.2, "B": 1.0})
+    assert outcome["scores"]["gru"] == pytest.approx({"A": 0.5, "B": 0.5})
+    assert outcome["adopted"] == ["ahead_on_both", "ahead_on_a"] and outcome["chosen"] == "ahead_on_both"
+    assert "incomplete" not in outcome["complete"] and outcome["undefined"] == []
+    records["entry"]["B"] = [_run(s, [0.0, -10.0]) for s in (0, 1)]  # a fraction of a negative median means nothing
+    outcome = rules.one_change_choice(records, "entry", candidates, [0, 1], ["A", "B"])
+    assert outcome["undefined"] == ["B"] and outcome["scores"] == {} and outcome["chosen"] is None
+
+
+def test_one_change_lines_show_fractions_what_is_missing_and_the_choice():
+    rules = _rules()
+    records = {
+        "entry": {"A": [_run(s, [100.0]) for s in (0, 1)]},
+        "longer": {"A": [_run(s, [120.0]) for s in (0, 1)]},
+        "gru": {"A": [_run(0, [90.0])]},
+    }
+    check = dict(function="one_change_choice", entry="entry", candidates=["longer", "later"], seeds=[0, 1], beside=["gru"])
+    lines = rules.rule_check_lines(check, records, ["A"])
+    assert "| `longer` | 120 (1.20) |" in lines and "| `entry` | 100 (1.00) |" in lines
+    assert "Not complete yet: `later`, `gru`." in lines and "Adopted so far: `longer`." in lines
+    records["longer"]["A"] = [_run(s, [105.0]) for s in (0, 1)]  # 1.05: level, not above 1.1
+    assert "Adopted so far: none (the entry stays)." in rules.rule_check_lines(check, records, ["A"])

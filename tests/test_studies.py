@@ -78,6 +78,13 @@ def test_a_misspelt_report_setting_is_named(tmp_path):
         _load(tmp_path, "  r: {config: ppo}\n", extra="report: {popgym_tabel: true}\n")
 
 
+def test_a_rule_check_that_names_a_row_the_study_lacks_is_refused(tmp_path):
+    check = "rule_check: {function: one_change_choice, entry: r, candidates: [r, r_longer], seeds: [0]}\n"
+    with pytest.raises(ValueError, match=r"rule_check names rows the study does not have: \['r_longer'\]"):
+        _load(tmp_path, "  r: {config: ppo}\n", extra=check)
+    assert _load(tmp_path, "  r: {config: ppo}\n  r_longer: {config: ppo}\n", extra=check).rule_check["entry"] == "r"
+
+
 def test_a_probe_row_carries_its_rule_and_a_probe_needs_one(tmp_path):
     probe_row = "  p: {config: ppo, rule: 'adopted if ahead.', outcome: 'adopted.'}\n"
     study = _load(tmp_path, probe_row, extra="report: {mmer: true}\ntitle: A probe\n")

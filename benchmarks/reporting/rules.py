@@ -122,19 +122,70 @@ def memory_default_choice(
     }
 
 
-def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Sequence[str]) -> list[str]:
+def one_change_choice(
+    records: Records,
+    entry: str,
+    candidates: Sequence[str],
+    seeds: Sequence[int],
+    tasks: Sequence[str],
+    at_least: float = 1.0,
+    above: float = 1.1,
+    beside: Sequence[str] = (),
+) -> dict:
     """
-    The Markdown lines of a declared ``rule_check`` evaluated on the results so far.
+    A one-change selection's rule on returns of either sign of scale: a candidate's score on a task is its median over
+    ``seeds`` of the last evaluation's mean return as a fraction of the entry's median there. A candidate is adopted if
+    its score is at least ``at_least`` on every task and above ``above`` on at least one; of several, the one with the
+    higher mean score (candidates are not combined). A fraction of a median that is not positive means nothing, so a
+    task where the entry's median is at most 0 leaves the rule undecided. Only complete rows (every task, every seed)
+    are judged.
 
-    :param rule_check: ``{"function": name, **arguments}`` (a function of this module)
     :param records: row -> env -> finished runs
-    :param tasks: the study's declared tasks (every judged row must have them all)
-    :return: the scores, the guard values and what the rule adopts (only complete rows are judged)
+    :param entry: the row of the entry every candidate changes one thing of
+    :param candidates: the one-change rows
+    :param seeds: the seeds every (row, task) must have
+    :param tasks: the tasks every judged row must have and is scored on
+    :param at_least: the score a candidate must reach on every task
+    :param above: the score a candidate must pass on at least one task
+    :param beside: rows scored the same way that choose nothing (e.g. the same GRU without the AIS loss)
+    :return: ``{"medians": row -> env -> median final, "scores": row -> env -> fraction, "complete": [rows],
+        "adopted": [rows passing, best first], "chosen": the adopted row or None, "undefined": [tasks where the
+        entry's median is not positive]}``
     """
-    arguments = dict(rule_check)
-    function = arguments.pop("function")
-    if function != "memory_default_choice":
-        raise ValueError(f"rule_check function {function!r} is not one of benchmarks/reporting/rules.py's")
+
+    def complete(row: str) -> bool:
+        by_env = records.get(row, {})
+        return all({run["seed"] for run in by_env.get(env, [])} >= set(seeds) for env in tasks)
+
+    rows = [row for row in dict.fromkeys([entry, *candidates, *beside]) if complete(row)]
+    medians = {
+        row: {env: median_over_seeds([r for r in records[row][env] if r["seed"] in seeds], final_return) for env in tasks}
+        for row in rows
+    }
+    undefined = [env for env in tasks if entry in medians and medians[entry][env] <= 0]
+    scores = {}
+    if entry in medians and not undefined:
+        scores = {row: {env: medians[row][env] / medians[entry][env] for env in tasks} for row in rows}
+    passing = [
+        row
+        for row in candidates
+        if row in scores
+        and all(score >= at_least for score in scores[row].values())
+        and any(score > above for score in scores[row].values())
+    ]
+    adopted = sorted(passing, key=lambda row: -float(np.mean(list(scores[row].values()))))
+    return {
+        "medians": medians,
+        "scores": scores,
+        "complete": rows,
+        "adopted": adopted,
+        "chosen": adopted[0] if adopted else None,
+        "undefined": undefined,
+    }
+
+
+def _memory_default_lines(arguments: Mapping[str, Any], records: Records, tasks: Sequence[str]) -> list[str]:
+    """The lines of ``memory_default_choice``: scores, guard values, what is adopted and what is out of reach."""
     outcome = memory_default_choice(records, **arguments, tasks=tasks)
     shipped, guard = arguments["shipped"], list(arguments["novel_tolerance"])
     lines = [
@@ -160,6 +211,54 @@ def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Seq
         adopted = ", ".join(f"`{row}`" for row in outcome["adopted"]) or "none"
         lines += ["", f"Adopted so far: {adopted}."]
     return lines
+
+
+def _one_change_lines(arguments: Mapping[str, Any], records: Records, tasks: Sequence[str]) -> list[str]:
+    """The lines of ``one_change_choice``: each complete row's median final and fraction of the entry's, and the choice."""
+    outcome = one_change_choice(records, **arguments, tasks=tasks)
+    entry = arguments["entry"]
+    lines = [
+        f"Computed from the results (median final return over seeds {list(arguments['seeds'])}, and as a fraction of"
+        f" `{entry}`'s; only rows with every task and seed are judged):",
+        "",
+        "| row | " + " | ".join(tasks) + " |",
+        "|---|" + "---|" * len(tasks),
+    ]
+    for row in outcome["complete"]:
+        cells = [
+            f"{outcome['medians'][row][env]:.0f}" + (f" ({outcome['scores'][row][env]:.2f})" if outcome["scores"] else "")
+            for env in tasks
+        ]
+        lines.append(f"| `{row}` | " + " | ".join(cells) + " |")
+    waiting = [row for row in [entry, *arguments["candidates"], *arguments.get("beside", ())] if row not in outcome["complete"]]
+    if waiting:
+        lines += ["", f"Not complete yet: {', '.join(f'`{row}`' for row in waiting)}."]
+    if outcome["undefined"]:
+        lines += ["", f"Undecided: `{entry}`'s median is not positive on {', '.join(outcome['undefined'])}."]
+    elif entry in outcome["complete"] and set(arguments["candidates"]) & set(outcome["complete"]):
+        chosen = f"`{outcome['chosen']}`" if outcome["chosen"] else "none (the entry stays)"
+        lines += ["", f"Adopted so far: {chosen}."]
+    return lines
+
+
+_RULE_LINES = {"memory_default_choice": _memory_default_lines, "one_change_choice": _one_change_lines}
+
+
+def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Sequence[str]) -> list[str]:
+    """
+    The Markdown lines of a declared ``rule_check`` evaluated on the results so far.
+
+    :param rule_check: ``{"function": name, **arguments}`` (a rule of this module: ``memory_default_choice`` or
+        ``one_change_choice``)
+    :param records: row -> env -> finished runs
+    :param tasks: the study's declared tasks (every judged row must have them all)
+    :return: the scores, the guard values and what the rule adopts (only complete rows are judged)
+    """
+    arguments = dict(rule_check)
+    function = arguments.pop("function")
+    if function not in _RULE_LINES:
+        raise ValueError(f"rule_check function {function!r} is not one of benchmarks/reporting/rules.py's: {sorted(_RULE_LINES)}")
+    return _RULE_LINES[function](arguments, records, tasks)
 
 
 def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str]:

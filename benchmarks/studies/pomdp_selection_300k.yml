@@ -41,5 +41,15 @@ rule: >
   mean score; adopted candidates are not combined (each is one change). The partially observed ids then get an entry
   of their own in ais_ppo.yml (the base entry with the adopted change), else they keep the base task's. GRU-PPO's row
   chooses nothing: it says whether the AIS loss adds on these tasks at the selection seeds.
+# The rule as the report computes it (benchmarks/reporting/rules.py), added before any job; the coupled row joins the
+# candidates when it is added.
+rule_check:
+  function: one_change_choice
+  entry: ais_ppo
+  candidates: [ais_ppo_latent_target, ais_ppo_sequence_64]
+  seeds: [0, 1]
+  at_least: 1.0
+  above: 1.1
+  beside: [gru_ppo]
 code:
   default: [sb3_ais]
