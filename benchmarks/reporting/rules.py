@@ -230,7 +230,8 @@ def _one_change_lines(arguments: Mapping[str, Any], records: Records, tasks: Seq
             for env in tasks
         ]
         lines.append(f"| `{row}` | " + " | ".join(cells) + " |")
-    waiting = [row for row in [entry, *arguments["candidates"], *arguments.get("beside", ())] if row not in outcome["complete"]]
+    named = [entry, *arguments["candidates"], *arguments.get("beside", ())]
+    waiting = [row for row in named if row not in outcome["complete"]]
     if waiting:
         lines += ["", f"Not complete yet: {', '.join(f'`{row}`' for row in waiting)}."]
     if outcome["undefined"]:
@@ -257,7 +258,8 @@ def rule_check_lines(rule_check: Mapping[str, Any], records: Records, tasks: Seq
     arguments = dict(rule_check)
     function = arguments.pop("function")
     if function not in _RULE_LINES:
-        raise ValueError(f"rule_check function {function!r} is not one of benchmarks/reporting/rules.py's: {sorted(_RULE_LINES)}")
+        known = ", ".join(sorted(_RULE_LINES))
+        raise ValueError(f"rule_check function {function!r} is not one of benchmarks/reporting/rules.py's ({known})")
     return _RULE_LINES[function](arguments, records, tasks)
 
 
