@@ -2,7 +2,8 @@
 # a time from the base task's shipped entry, on two of the partially observed tasks, seeds 0-1. Declared on 2026-12-24
 # with its rule, before any of its jobs. The coupled row runs at the weight ais_weight scores best on Ant-v5 (whose
 # entry is the MuJoCo default, as HalfCheetah-v5's is), whether or not Ant-v5's entry adopts it; it is added here (its
-# overrides only) once that study's outcome is declared, before its first job here.
+# overrides only) once every Ant-v5 job of that study is in (the weight is read from them alone; until 2026-12-24, with
+# no job of this study run, this said "once that study's outcome is declared", which waits for Humanoid-v5 too).
 title: Partially observed MuJoCo, selection (HalfCheetah-P, Walker2d-V; seeds 0-1; 300k)
 kind: selection
 description: >
