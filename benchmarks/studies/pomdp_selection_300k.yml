@@ -32,6 +32,12 @@ rows:
     config: ais_ppo
     label: sequences of 64 steps
     overrides: ["sequence_length:64"]
+  # Added on 2026-12-24 once ais_weight's Ant-v5 jobs were in (12 of 12; before any of this row's jobs): its best
+  # coupled weight there is 0.3 (median final over seeds 0-1: 0.1 2387, 0.3 3346, 1 3191, 3 2346; GRU-PPO 1434).
+  ais_ppo_coupled_0.3:
+    config: ais_ppo
+    label: coupled, ais_coef 0.3 (ais_weight's best on Ant-v5)
+    overrides: ["policy_kwargs.detach_ais:False", "ais_coef:0.3"]
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO (base task's entry)
@@ -42,12 +48,12 @@ rule: >
   mean score; adopted candidates are not combined (each is one change). The partially observed ids then get an entry
   of their own in ais_ppo.yml (the base entry with the adopted change), else they keep the base task's. GRU-PPO's row
   chooses nothing: it says whether the AIS loss adds on these tasks at the selection seeds.
-# The rule as the report computes it (benchmarks/reporting/rules.py), added before any job; the coupled row joins the
-# candidates when it is added.
+# The rule as the report computes it (benchmarks/reporting/rules.py), added before any job; the coupled row joined the
+# candidates when it was added.
 rule_check:
   function: one_change_choice
   entry: ais_ppo
-  candidates: [ais_ppo_latent_target, ais_ppo_sequence_64]
+  candidates: [ais_ppo_latent_target, ais_ppo_sequence_64, ais_ppo_coupled_0.3]
   seeds: [0, 1]
   at_least: 1.0
   above: 1.1
