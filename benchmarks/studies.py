@@ -330,25 +330,13 @@ def load_study(path: Path) -> Study:
     )
 
 
-RULE_ROW_FIELDS = ("entry", "shipped", "guard_reference")  # a rule_check's fields that name one row
-RULE_ROWS_FIELDS = ("candidates", "factors", "beside")  # and those that name several
-
-
 def _check_rule_rows(rule_check: dict | None, rows: set[str], where: str) -> None:
-    """
-    A ``rule_check`` names rows of its study: a misspelt one would leave the rule waiting for a row that never runs.
-
-    :param rule_check: the declaration's ``rule_check`` (None: none)
-    :param rows: the study's row names
-    :param where: the declaration's path, for the error
-    """
-    if rule_check is None:
-        return
-    named = [rule_check[key] for key in RULE_ROW_FIELDS if rule_check.get(key) is not None]
-    named += [row for key in RULE_ROWS_FIELDS for row in rule_check.get(key) or ()]
-    unknown = sorted(set(named) - rows)
-    if unknown:
-        raise ValueError(f"{where}: rule_check names rows the study does not have: {unknown} (rows: {sorted(rows)})")
+    """A ``rule_check`` names rows of its study (a misspelt one would leave the rule waiting for a row that never runs)."""
+    check = rule_check or {}
+    named = [check[key] for key in ("entry", "shipped", "guard_reference") if check.get(key) is not None]
+    named += [row for key in ("candidates", "factors", "beside") for row in check.get(key) or ()]
+    if set(named) - rows:
+        raise ValueError(f"{where}: rule_check names rows the study does not have: {sorted(set(named) - rows)}")
 
 
 def _check_aggregate_rows(aggregate: dict | None, rows: tuple[Row, ...], tasks: set[str], where: str) -> None:

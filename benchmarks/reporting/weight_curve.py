@@ -34,7 +34,7 @@ class WeightRule(NamedTuple):
     :param detached: the detached mode's row (a candidate without a weight)
     :param margin: how far above the reference's a memory score must be to be adopted
     :param novel_tolerance: non-POPGym memory task -> how far below the reference's median a candidate may be
-    :param mujoco_entries: MuJoCo task -> the row its shipped entry is now (None: a mode no row runs)
+    :param mujoco_entries: MuJoCo task -> the row of its shipped entry when the rule was declared (None: a mode no row runs)
     :param mujoco_above: how far above (a fraction of its magnitude) a coupled weight must be to replace the entry
     """
 

@@ -17,8 +17,10 @@
 # come from two tasks (CountRecallEasy -0.50 against -0.57, NoisyPositionOnlyPendulumEasy 0.84 against 0.81); on
 # PositionOnlyCartPole, Autoencode and Battleship every weight is about 0.01 from GRU-PPO, and the detached mode is
 # behind on RepeatPrevious (0.85 against 0.96) and CountRecall (-0.70). As the rule says, ais_ppo.yml's popgym entries
-# take ais_coef 3 and memory_equal_500k's AISPPO row runs it. MuJoCo entries: not yet (the Ant-v5 and Humanoid-v5 jobs
-# run at 18be1e0's snapshot).
+# take ais_coef 3 and memory_equal_500k's AISPPO row runs it. Ant-v5, decided on 2026-12-24 once its 12 jobs were in:
+# median finals over seeds 0-1 GRU-PPO 1434, ais_coef 0.1 2387, 0.3 3346, 1 3191, 3 2346, detached 2405 (its seeds
+# 1434 and 3377); the best weight, 0.3, is more than 10% above the detached entry, so ais_ppo.yml's Ant-v5 entry takes
+# it (and it is more than 10% above GRU-PPO). Humanoid-v5: not yet (its jobs run at 18be1e0's snapshot).
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
 kind: selection
 description: >
@@ -96,7 +98,7 @@ report:
     detached: ais_detached
     margin: 0.02
     novel_tolerance: {CartPoleNoVel-v1: 50, PendulumNoVel-v1: 150}
-    mujoco_entries: {Ant-v5: ais_detached, Humanoid-v5: null}  # Humanoid-v5's two-optimiser mode no row runs
+    mujoco_entries: {Ant-v5: ais_detached, Humanoid-v5: null}  # the entries the rule started from (Humanoid-v5's: no row)
     mujoco_above: 0.10
   readme_weight: true
   mmer: true

@@ -3,10 +3,10 @@
 # and AIS settings (GRU 256, AIS Adam 1.5e-3, lambda 0.3, MMD energy) with VecNormalize (observations and rewards) and
 # tuned PPO's policy settings (initial log-std -2, 256-256 ReLU actor and critic, no orthogonal init); on Hopper-v5 also
 # tuned PPO's rollout, minibatch, discount and optimiser values (rl-zoo's Hopper entry), the actor and critic reading
-# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0, on
-# Humanoid-v5 PPO's gradients into the GRU and a next-state target of qpos and qvel only, on Swimmer-v5 tuned PPO's
-# values (their entries below say why). The paper's exact configuration is ais_ppo_paper.yml
-# (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
+# (z_t, s_t), and the AIS on its own 512-step minibatches for 12 epochs; on Walker2d-v5 initial log-std 0, on Ant-v5
+# the AIS loss in PPO's step at weight 0.3, on Humanoid-v5 PPO's gradients into the GRU and a next-state target of
+# qpos and qvel only, on Swimmer-v5 tuned PPO's values (their entries below say why). The paper's exact configuration
+# is ais_ppo_paper.yml (--conf-file sb3_ais/hyperparams/ais_ppo_paper.yml).
 default: &mujoco
   policy: 'AISGRUPolicy'
   n_timesteps: !!float 1e6
@@ -34,8 +34,14 @@ HalfCheetah-v5:
 Walker2d-v5:
   <<: *mujoco
   policy_kwargs: "dict(log_std_init=0.0, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+# Ant-v5: the default with the AIS loss in PPO's step (detach_ais=False, one step on L_PPO + 0.3 L_AIS): ais_weight's
+# rule (benchmarks/studies/ais_weight.yml; seeds 0-1, 300k, median final return) took its best coupled weight, 0.3
+# (3346), over the detached default (2405; more than 10% above), and it is more than 10% above GRU-PPO's 1434. Two
+# seeds that chose it, with seeds far apart (detached 1434 and 3377): not yet measured on fresh seeds.
 Ant-v5:
   <<: *mujoco
+  ais_coef: 0.3
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), detach_ais=False)"
 # Swimmer-v5: tuned PPO's values (rl-zoo's Swimmer entry on SB3's PPO defaults: 4 envs x 1024 steps, minibatch 256,
 # 10 epochs, lr 6e-4, γ 0.9999, GAE λ 0.98, 64-64 tanh nets, initial log-std 0) with the default's GRU and AIS (its AIS
 # update on 512-step minibatches for 12 epochs). With the default AISPPO reached 96 at 300k against tuned PPO's 346;

@@ -30,8 +30,11 @@ HalfCheetah-v5:
 Walker2d-v5:
   <<: *mujoco
   policy_kwargs: "dict(log_std_init=0.0, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+# Ant-v5: ais_ppo.yml's Ant entry without the AIS keys; detach_ais=False is GRU-PPO's own default, written out as on
+# Humanoid-v5.
 Ant-v5:
   <<: *mujoco
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), detach_ais=False)"
 # Swimmer-v5: ais_ppo.yml's Swimmer entry (tuned PPO's values with the default's GRU) without the AIS keys.
 Swimmer-v5:
   <<: *mujoco
