@@ -133,7 +133,7 @@ def one_change_choice(
     beside: Sequence[str] = (),
 ) -> dict:
     """
-    A one-change selection's rule on returns of either sign of scale: a candidate's score on a task is its median over
+    A one-change selection's rule on MuJoCo-scale returns: a candidate's score on a task is its median over
     ``seeds`` of the last evaluation's mean return as a fraction of the entry's median there. A candidate is adopted if
     its score is at least ``at_least`` on every task and above ``above`` on at least one; of several, the one with the
     higher mean score (candidates are not combined). A fraction of a median that is not positive means nothing, so a
