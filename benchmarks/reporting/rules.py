@@ -4,7 +4,7 @@ The rules selections are judged by, as functions of the committed results: a stu
 """
 
 import statistics
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -35,6 +35,22 @@ def relative_reading(ours: float, theirs: float, level_within: float) -> str:
 def median_over_seeds(runs: Sequence[dict], metric: Callable[[dict], float]) -> float:
     """:return: the median of ``metric`` over the runs (NaN without runs)"""
     return statistics.median(metric(run) for run in runs) if runs else float("nan")
+
+
+def has_every_seed(records: Records, row: str, envs: Collection[str], seeds: Sequence[int]) -> bool:
+    """:return: whether ``row`` has a finished run of every one of ``seeds`` on every one of ``envs``"""
+    by_env = records.get(row, {})
+    return all({run["seed"] for run in by_env.get(env, [])} >= set(seeds) for env in envs)
+
+
+def of_seeds(runs: Sequence[dict], seeds: Sequence[int]) -> list[dict]:
+    """:return: the runs of ``seeds`` (a selection reads its declared seeds only)"""
+    return [run for run in runs if run["seed"] in seeds]
+
+
+def median_final(runs: Sequence[dict], seeds: Sequence[int]) -> float:
+    """:return: the median over ``seeds`` of the last evaluation's mean return (NaN without runs)"""
+    return median_over_seeds(of_seeds(runs, seeds), final_return)
 
 
 def popgym_score(by_env: Mapping[str, Sequence[dict]]) -> float:
@@ -79,25 +95,17 @@ def memory_default_choice(
         not clear the margin, so that the rule's verdict on them is known before their last jobs run
     """
     envs = set(tasks) if tasks is not None else set(records.get(shipped, {})) | set(novel_tolerance)
-
-    def complete(row: str) -> bool:
-        by_env = records.get(row, {})
-        return set(by_env) >= envs and all({r["seed"] for r in by_env[env]} >= set(seeds) for env in envs)
-
-    def kept(runs: Sequence[dict]) -> list[dict]:
-        return [run for run in runs if run["seed"] in seeds]
-
     reference = shipped if guard_reference is None else guard_reference
     rows = list(dict.fromkeys([shipped, reference, *factors]))
-    judged = [row for row in rows if complete(row)]
-    scores = {row: popgym_score({env: kept(records[row][env]) for env in envs}) for row in judged}
-    novel = {row: {env: median_over_seeds(kept(records[row][env]), final_return) for env in novel_tolerance} for row in judged}
+    judged = [row for row in rows if has_every_seed(records, row, envs, seeds)]
+    scores = {row: popgym_score({env: of_seeds(records[row][env], seeds) for env in envs}) for row in judged}
+    novel = {row: {env: median_final(records[row][env], seeds) for env in novel_tolerance} for row in judged}
     popgym_envs = sorted(env for env in envs if env.startswith("popgym-"))
 
     def best_case(row: str) -> float:
         medians = []
         for env in popgym_envs:
-            values = [best_evaluation(run) for run in kept(records.get(row, {}).get(env, []))]
+            values = [best_evaluation(run) for run in of_seeds(records.get(row, {}).get(env, []), seeds)]
             medians.append(statistics.median(values + [MMER_MAX] * (len(seeds) - len(values))))
         return float(np.mean(medians))
 
@@ -152,16 +160,8 @@ def one_change_choice(
         "adopted": [rows passing, best first], "chosen": the adopted row or None, "undefined": [tasks where the
         entry's median is not positive]}``
     """
-
-    def complete(row: str) -> bool:
-        by_env = records.get(row, {})
-        return all({run["seed"] for run in by_env.get(env, [])} >= set(seeds) for env in tasks)
-
-    rows = [row for row in dict.fromkeys([entry, *candidates, *beside]) if complete(row)]
-    medians = {
-        row: {env: median_over_seeds([r for r in records[row][env] if r["seed"] in seeds], final_return) for env in tasks}
-        for row in rows
-    }
+    rows = [row for row in dict.fromkeys([entry, *candidates, *beside]) if has_every_seed(records, row, tasks, seeds)]
+    medians = {row: {env: median_final(records[row][env], seeds) for env in tasks} for row in rows}
     undefined = [env for env in tasks if entry in medians and medians[entry][env] <= 0]
     scores = {}
     if entry in medians and not undefined:
