@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-memory-time benchmark-mujoco-fresh benchmark-mujoco-recurrent benchmark-mujoco-1m benchmark-memory-equal benchmark-ais-weight benchmark-pomdp report four-state clean
+.PHONY: install demo test test-slow lint format benchmark-throughput benchmark-learning benchmark-factors benchmark-mujoco benchmark-walker2d-seeds benchmark-memory benchmark-memory-selection benchmark-memory-probes benchmark-memory-rerun benchmark-memory-default benchmark-memory-test benchmark-memory-time benchmark-mujoco-fresh benchmark-mujoco-recurrent benchmark-mujoco-1m benchmark-memory-equal benchmark-ais-weight benchmark-mujoco-entries-fresh benchmark-pomdp report four-state clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -124,6 +124,9 @@ benchmark-memory-equal: $(STAMP)
 # The AIS-weight curve: the coupled mode at weights 0 (GRU-PPO) to 3 and the detached mode, on the selection tasks.
 benchmark-ais-weight: $(STAMP)
 	$(PY) benchmarks/learning.py --study ais_weight $(STUDY_ARGS)
+# The Ant-v5 and Humanoid-v5 entries that the AIS-weight study chose, against GRU-PPO on fresh seeds 3-5.
+benchmark-mujoco-entries-fresh: $(STAMP)
+	$(PY) benchmarks/learning.py --study mujoco_entries_fresh $(STUDY_ARGS)
 # Partially observed MuJoCo (-P: positions only, -V: velocities only): the selection, then the test table, whose
 # RecurrentPPO jobs are the longest (run them first: STUDY_ARGS="--algos ppo_lstm_ais_settings").
 benchmark-pomdp: $(STAMP)
