@@ -137,7 +137,7 @@ report: $(STAMP)
 	$(PY) benchmarks/report.py --readme README.md
 
 four-state: $(STAMP)
-	$(PY) -m sb3_ais.experiments.four_state
+	$(PY) -m sb3_ais.experiments.four_state --output benchmarks/results/four_state.json
 
 clean:
 	rm -rf demo_output logs .pytest_cache

@@ -54,6 +54,11 @@ from tests.helpers import NaNRewardEnv, SpaceEnv
         (dict(policy_kwargs=dict(next_state_indices=[True])), "must be integers"),
         (dict(sequence_length=65), r"sequence_length \(65\) is longer than a rollout \(n_steps=64\)"),
         (dict(batch_size=1, sequence_length=1), "batch_size must be > 1 with normalize_advantage=True"),
+        (dict(use_ais_loss="no"), "use_ais_loss must be True or False, got 'no'"),
+        (dict(policy_kwargs=dict(detach_ais="False")), "detach_ais must be True or False, got 'False'"),
+        (dict(policy_kwargs=dict(detach_ais=False, detach_critic=1)), "detach_critic must be True or False, got 1"),
+        (dict(policy_kwargs=dict(gru_hidden_size=8.0)), r"gru_hidden_size must be an int >= 1, got 8.0"),
+        (dict(policy_kwargs=dict(gru_hidden_size=True)), r"gru_hidden_size must be an int >= 1, got True"),
     ],
 )
 def test_bad_parameters_raise_value_error(kwargs, message):
@@ -73,6 +78,27 @@ def test_numpy_numbers_are_numbers():
         ais_kernel_bandwidth=np.float32(2.0),
     )
     assert model.ais_lambda == 0.5 and model.n_epochs == 2
+    # numpy's ints and bools for the policy too, built and saved as Python's.
+    policy_kwargs = dict(gru_hidden_size=np.int64(8), detach_ais=np.bool_(False), detach_critic=np.bool_(True))
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", **{**FAST, "policy_kwargs": policy_kwargs})
+    assert type(model.policy.gru_hidden_size) is int and model.policy.gru.hidden_size == 8
+    assert model.policy.detach_ais is False and model.policy.detach_critic is True
+
+
+@pytest.mark.parametrize(
+    "policy_kwargs, message",
+    [
+        (dict(detach_ais="False"), "detach_ais must be True or False"),
+        (dict(gru_hidden_size=8.0), "gru_hidden_size must be an int"),
+        (dict(detach_critic=True), "detach_ais=True already does"),
+    ],
+)
+def test_policy_arguments_are_checked_before_the_env_is_built(policy_kwargs, message):
+    # The env id does not exist: an error about the policy's arguments comes before gymnasium's about the env.
+    with pytest.raises(ValueError, match=message):
+        AISPPO("AISGRUPolicy", "NoSuchEnv-v0", **{**FAST, "policy_kwargs": policy_kwargs})
+    with pytest.raises(ValueError, match=message):  # the image policy takes them from its base class's defaults
+        AISPPO("CnnAISGRUPolicy", "NoSuchEnv-v0", **{**FAST, "policy_kwargs": policy_kwargs})
 
 
 def test_an_unknown_policy_name_lists_the_ones_there_are():
@@ -121,8 +147,9 @@ def test_nan_in_ais_loss_only():
 
 def test_sequence_length_follows_a_small_batch_size_unless_given():
     model = AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16)
-    assert model.sequence_length == 16
-    assert AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, ais_batch_size=64).sequence_length == 32
+    assert model.sequence_length is None and model.resolved_sequence_length == model.training_sequence_length == 16
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, ais_batch_size=64)
+    assert model.resolved_sequence_length == 32
     with pytest.raises(ValueError, match="sequence_length"):
         AISPPO("AISGRUPolicy", "Pendulum-v1", n_steps=64, batch_size=16, sequence_length=32)
 
@@ -152,6 +179,11 @@ def test_parameters_with_the_ais_optimizer_are_refused_by_a_model_without_the_ai
     gru_ppo = GRUPPO("AISGRUPolicy", "Pendulum-v1", **FAST)
     with pytest.raises(ValueError, match=r"hold policy.ais_optimizer .* this GRUPPO has no AIS loss"):
         gru_ppo.set_parameters(str(tmp_path / "ais.zip"), exact_match=False)
+    # An AISPPO without the AIS loss: the error names the setting, not another class to load them into.
+    without = AISPPO("AISGRUPolicy", "Pendulum-v1", use_ais_loss=False, **FAST)
+    message = r"this AISPPO has no AIS loss \(use_ais_loss=False\): load them into a model with use_ais_loss=True"
+    with pytest.raises(ValueError, match=message):
+        without.set_parameters(str(tmp_path / "ais.zip"), exact_match=False)
 
 
 def test_learn_refuses_minibatches_larger_than_the_rollout_of_the_env_a_model_was_loaded_with(tmp_path):

@@ -152,6 +152,10 @@ def test_vec_multidiscrete_observation_encodes_terminal_observations_too():
         observation, _, _, infos = wrapped.step(np.zeros(2, dtype=np.int64))
         terminal = next((info["terminal_observation"] for info in infos if "terminal_observation" in info), terminal)
     assert terminal is not None and wrapped.observation_space.contains(terminal)
+    # A terminal observation is checked as the observations are: one outside the space is refused, not encoded.
+    assert wrapped.encode((1, np.array([2, 3]))).tolist() == [1, 2, 3]
+    with pytest.raises(ValueError, match=r"component 2 is 4, must be in \[0, 4\)"):
+        wrapped.encode((1, np.array([2, 4])))
 
 
 def test_gym_packages_are_added_for_popgym_ids_only(popgym):

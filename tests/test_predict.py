@@ -141,6 +141,12 @@ def test_predict_rejects_bad_state():
     _, state = model.predict(np.zeros((3, 4), dtype=np.float32))
     with pytest.raises(ValueError, match=r"state has shapes \(3, 16\) and \(3, 2\), expected \(2, 16\)"):
         model.predict(np.zeros((2, 4), dtype=np.float32), state=state)
+    # The right number of entries in another shape (transposed) is not reshaped into other envs' states.
+    _, state = model.predict(np.zeros((2, 4), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"state has shapes \(16, 2\) and \(2, 2\), expected \(2, 16\) and \(2, 2\)"):
+        model.predict(np.zeros((2, 4), dtype=np.float32), state=(state.hidden.T, state.previous_action))
+    with pytest.raises(ValueError, match=r"state has shapes \(16,\) and \(2,\), expected \(1, 16\) and \(1, 2\)"):
+        model.predict(np.zeros(4, dtype=np.float32), state=(state.hidden[0], state.previous_action[0]))
     with pytest.raises(ValueError, match=r"state must be the GRUState.* got ndarray"):  # the hidden state alone
         model.predict(np.zeros((2, 4), dtype=np.float32), state=np.zeros((2, 16)))
     with pytest.raises(ValueError, match="episode_start has 3 entries for 2 observation"):

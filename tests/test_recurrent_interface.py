@@ -4,7 +4,6 @@ from inspect import getattr_static
 from pathlib import Path
 
 import numpy as np
-import pytest
 import torch as th
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from stable_baselines3.common.callbacks import BaseCallback
@@ -93,11 +92,10 @@ def test_model_saved_before_the_recurrent_interface_loads_and_acts_the_same():
     action, state = model.predict(np.ones((1, 3), dtype=np.float32), deterministic=True)
     expected = np.load(DATA / "aisppo_pendulum_d89f46d_expected.npy")
     assert np.allclose(np.concatenate([action.ravel(), state.hidden.ravel()]), expected, atol=1e-6)
-    # And trains on, once its AIS minibatches fit the rollout: it was saved with ais_batch_size 512 for rollouts of 64
-    # steps, which learn now refuses rather than train on one short minibatch.
-    with pytest.raises(ValueError, match=r"ais_batch_size \(512\) must be <= n_steps \* n_envs \(64 \* 1\)"):
-        model.learn(FAST["n_steps"], reset_num_timesteps=False)
-    model.ais_batch_size = 64
+    # And trains on. Saved before ais_batch_size and ais_n_epochs existed, it has them at None: its own batch_size and
+    # n_epochs (32 and 1), not the constructor's defaults (512 and 12, more than its rollout).
+    assert (model.ais_batch_size, model.ais_n_epochs) == (None, None)
+    assert (model.resolved_ais_batch_size, model.resolved_ais_n_epochs) == (32, 1)
     model.learn(FAST["n_steps"], reset_num_timesteps=False)
 
 

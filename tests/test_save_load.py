@@ -249,3 +249,52 @@ def test_every_flat_state_dict_name_of_earlier_policies_loads_into_its_part():
     )
     fresh.policy.load_state_dict(flat)  # strict: every name found its part
     _assert_same_state_dict(state, fresh.policy.state_dict())
+
+
+def test_load_with_a_new_batch_size_or_n_epochs_moves_the_defaults_derived_from_them(tmp_path):
+    # Left at None, ais_batch_size, ais_n_epochs and sequence_length are saved as None and follow what load sets.
+    kwargs = {**FAST, "sequence_length": None}
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **kwargs).save(tmp_path / "derived")
+    loaded = AISPPO.load(tmp_path / "derived", batch_size=16, n_epochs=5)
+    assert (loaded.ais_batch_size, loaded.ais_n_epochs, loaded.sequence_length) == (None, None, None)
+    assert (loaded.resolved_ais_batch_size, loaded.resolved_ais_n_epochs, loaded.resolved_sequence_length) == (16, 5, 16)
+    # Given explicitly (as every file saved before they were kept as None stores them), they stay.
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **{**kwargs, "ais_batch_size": 32, "ais_n_epochs": 2, "sequence_length": 8}).save(
+        tmp_path / "explicit"
+    )
+    loaded = AISPPO.load(tmp_path / "explicit", batch_size=16, n_epochs=5)
+    assert (loaded.resolved_ais_batch_size, loaded.resolved_ais_n_epochs, loaded.resolved_sequence_length) == (32, 2, 8)
+    assert loaded.training_sequence_length == 8
+
+
+@pytest.mark.parametrize(
+    "saved, given",
+    [
+        (dict(), dict(ais_ipm="kl_mixture")),
+        (dict(), dict(ais_next_state_target="latent")),
+        (dict(ais_ipm="kl_mixture"), dict(ais_mixture_components=3)),
+        (dict(), dict(use_ais_loss=False)),
+    ],
+)
+def test_load_refuses_a_setting_that_changes_the_network_naming_it(tmp_path, saved, given):
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **FAST, **saved).save(tmp_path / "model")
+    ((name, value),) = given.items()
+    with pytest.raises(ValueError, match=rf"^{name}={value!r} changes the network .* leave {name} out of load"):
+        AISPPO.load(tmp_path / "model", **given)
+
+
+def test_load_takes_a_setting_that_builds_the_same_network(tmp_path):
+    # mmd_gaussian and kl_gaussian both predict a diagonal Gaussian: the saved weights fit.
+    model = AISPPO("AISGRUPolicy", "Pendulum-v1", ais_ipm="mmd_gaussian", **FAST)
+    model.save(tmp_path / "model")
+    loaded = AISPPO.load(tmp_path / "model", ais_ipm="kl_gaussian")
+    assert loaded.ais_ipm == "kl_gaussian"
+    _assert_same_state_dict(model.policy.state_dict(), loaded.policy.state_dict())
+
+
+def test_load_takes_numpy_numbers_as_the_constructor_does(tmp_path):
+    AISPPO("AISGRUPolicy", "Pendulum-v1", **FAST).save(tmp_path / "model")
+    loaded = AISPPO.load(tmp_path / "model", ais_learning_rate=np.float32(1e-3), learning_rate=np.float32(2e-4))
+    assert type(loaded.ais_learning_rate) is float and type(loaded.learning_rate) is float
+    # The schedules train reads (the optimisers hold the saved rates until then).
+    assert loaded.ais_lr_schedule(1.0) == pytest.approx(1e-3) and loaded.lr_schedule(1.0) == pytest.approx(2e-4)

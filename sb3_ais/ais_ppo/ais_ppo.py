@@ -1,4 +1,4 @@
-"""PPO with an approximate-information-state (AIS) history compressor trained by its own loss and optimiser."""
+"""PPO on an approximate-information-state (AIS) history compressor: a GRU trained by the AIS loss (and PPO's, coupled)."""
 
 import inspect
 from typing import Any, ClassVar, TypeVar
@@ -9,7 +9,6 @@ from gymnasium import spaces
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
-from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, update_learning_rate
 from stable_baselines3.common.vec_env import unwrap_vec_wrapper
@@ -18,12 +17,14 @@ from sb3_ais.ais_ppo import losses
 from sb3_ais.ais_ppo.checks import (
     AIS_LOSS_PARAMETERS,
     check_constructor_arguments,
-    check_load_arguments,
     check_minibatches_fit,
     check_model_settings,
     check_observation_space,
-    fitting_optimizer_states,
+    derived_policy_kwargs,
+    policy_detach_ais,
+    sequence_length_or_default,
 )
+from sb3_ais.ais_ppo.load_checks import check_load_arguments, check_network_settings
 from sb3_ais.ais_ppo.policies import AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy
 from sb3_ais.ais_ppo.recurrent_rollouts import RecurrentRolloutPPO
 from sb3_ais.ais_ppo.sequence_passes import START_STATE_MODES, SequenceStartStates
@@ -31,7 +32,6 @@ from sb3_ais.ais_ppo.statistics import NonFiniteLossError, TrainStatistics
 from sb3_ais.ais_ppo.update import MinibatchLosses, update_mode
 from sb3_ais.common.actions import action_encoding_dim, check_action_space
 from sb3_ais.common.buffers import AISDictRolloutBuffer, AISRolloutBuffer, AISRolloutBufferSamples, PPOSamples
-from sb3_ais.common.ipm import TRANSITION_HEAD_FOR_IPM
 from sb3_ais.common.policies import AISActorCriticPolicy
 from sb3_ais.common.sequences import resolve_sequence_length
 from sb3_ais.common.wrappers import VecMultiDiscreteObservation
@@ -47,7 +47,8 @@ class AISPPO(RecurrentRolloutPPO):
     controlling Markov decision processes").
 
     A GRU compresses the history (s_t, a_{t-1}) into the AIS z_t. Reward and next-state predictors on (z_t, a_t)
-    train the GRU with the AIS loss ``λ (r̂ - r)² + (1 - λ) d(P̂, s_{t+1})²`` and its own (faster) Adam; actor and
+    train the GRU with the AIS loss ``λ (r̂ - r)² + (1 - λ) d(P̂, s_{t+1})²``: with the AIS detached (the default), by
+    the AIS's own Adam at its own (faster) rate; with ``detach_ais=False``, within PPO's step (below). Actor and
     critic on z_t are trained by PPO. Defaults are the paper's table "Hyperparameters" where it has a value and SB3's
     PPO's otherwise (``gae_lambda``, ``vf_coef``, ``max_grad_norm``); its "Episode Length 2048", which its text calls
     the longest episode, is read as the rollout length ``n_steps`` (the paper names no other).
@@ -97,12 +98,13 @@ class AISPPO(RecurrentRolloutPPO):
         optimiser alone trains the GRU
     :param ais_max_grad_norm: Gradient clipping norm of the AIS optimiser's parameters (None: no clipping, as the
         paper)
-    :param ais_batch_size: Steps per AIS minibatch (whole sequences; None: ``batch_size``). With the AIS detached
+    :param ais_batch_size: Steps per AIS minibatch (whole sequences; None: ``batch_size``, resolved where it is read,
+        ``resolved_ais_batch_size``, so that a ``load`` that changes ``batch_size`` moves it). With the AIS detached
         from PPO (the default), the AIS and PPO updates run on their own minibatches: PPO's are single steps drawn
         like SB3's PPO, reading z_t recomputed by the current GRU without gradient at the start of every epoch. With
         ``detach_ais=False`` one minibatch feeds both losses: leave it at ``batch_size``
-    :param ais_n_epochs: Passes of the AIS update over the rollout (None: ``n_epochs``; with ``detach_ais=False``
-        leave it at ``n_epochs``)
+    :param ais_n_epochs: Passes of the AIS update over the rollout (None: ``n_epochs``, resolved where it is read,
+        ``resolved_ais_n_epochs``; with ``detach_ais=False`` leave it at ``n_epochs``)
     :param sequence_start_states: Hidden state at the start of a training sequence that begins mid-episode (the AIS
         minibatches' sequences with the AIS detached, every minibatch's with ``detach_ais=False``). With the AIS
         detached, one no-grad GRU pass over the rollout at the start of every epoch recomputes z_t for PPO and, except
@@ -113,7 +115,8 @@ class AISPPO(RecurrentRolloutPPO):
         trail the current GRU by at most the epochs since the rollout; GRU depth ``sequence_length``); ``"exact"``
         runs over whole episode segments (the states the current GRU produces, as the paper's training from the
         trajectory start; GRU depth up to ``n_steps``, much slower on a CPU); ``"stored"`` keeps the states of the
-        rollout for all epochs (sb3-contrib's RecurrentPPO; they go stale as the AIS optimiser moves the GRU)
+        rollout for all epochs (sb3-contrib's RecurrentPPO; they go stale as the GRU trains: by the AIS optimiser
+        with the AIS detached, by PPO's with ``detach_ais=False``)
     :param ais_lambda: λ in [0, 1], the weight of the reward loss in the AIS loss
     :param ais_ipm: Distance d between P̂ and the next state: ``"mmd_energy"`` (paper's default), ``"mmd_gaussian"``,
         ``"mmd_laplace"``, ``"kl_gaussian"`` or ``"kl_mixture"`` (KL surrogate of the Wasserstein distance)
@@ -137,7 +140,8 @@ class AISPPO(RecurrentRolloutPPO):
     :param sequence_length: Longest training sequence (truncated backpropagation through time); sequences also
         end at episode starts. ``"episode"``: no cut but at episode starts and rollout ends (up to ``n_steps`` steps; a
         minibatch then holds at least one whole sequence, so more than ``batch_size`` steps where one is longer).
-        None: 32, or the size of the minibatches of sequences if that is smaller
+        None: 32, or the size of the minibatches of sequences if that is smaller (resolved where it is read,
+        ``resolved_sequence_length``)
     :param taped_gru_gradients: How the GRU's weight gradients are computed. True: by one hand-written backward
         recurrence over a pass kept without an autograd graph (``sb3_ais.common.gru_gradients``; the same gradients as
         autograd's, in less time on small shapes), wherever
@@ -205,9 +209,9 @@ class AISPPO(RecurrentRolloutPPO):
         _init_setup_model: bool = True,
     ):
         # Checks that need no environment come first, so a wrong value fails before any env is built.
-        checked = check_constructor_arguments(locals(), _AIS_DEFAULTS)
-        learning_rate, ais_learning_rate, clip_range, clip_range_vf = checked[:4]
-        sequence_length, policy_kwargs = checked.sequence_length, checked.policy_kwargs
+        policy_class = self._get_policy_from_name(policy) if isinstance(policy, str) else policy
+        checked = check_constructor_arguments(locals(), _AIS_DEFAULTS, policy_class)
+        learning_rate, ais_learning_rate, clip_range, clip_range_vf, ais_coef, policy_kwargs = checked
 
         # Made here (as BaseAlgorithm would) so that an unsupported action space is a ValueError, not an assert.
         env = maybe_make_env(env, verbose)
@@ -215,10 +219,11 @@ class AISPPO(RecurrentRolloutPPO):
             check_action_space(env.action_space)
 
         self.ais_learning_rate = ais_learning_rate
-        self.ais_coef = None if ais_coef is None else float(ais_coef)
+        self.ais_coef = ais_coef
         self.ais_max_grad_norm = ais_max_grad_norm
-        self.ais_batch_size = batch_size if ais_batch_size is None else ais_batch_size
-        self.ais_n_epochs = n_epochs if ais_n_epochs is None else ais_n_epochs
+        # None kept (and saved) as given: the defaults follow batch_size and n_epochs where they are read (resolved_*).
+        self.ais_batch_size = ais_batch_size
+        self.ais_n_epochs = ais_n_epochs
         self.sequence_start_states = sequence_start_states
         self.ais_lambda = ais_lambda
         self.ais_ipm = ais_ipm
@@ -267,14 +272,30 @@ class AISPPO(RecurrentRolloutPPO):
         if self.env is not None:
             given = self.tuple_observation_space or self.observation_space  # the env's own space, as the user knows it
             check_observation_space(self.observation_space, self.policy_class, given, type(self).__name__)
-            check_minibatches_fit(batch_size, self.ais_batch_size, self.n_steps, self.n_envs)
+            check_minibatches_fit(batch_size, self.resolved_ais_batch_size, self.n_steps, self.n_envs)
         if _init_setup_model:
             self._setup_model()
 
     @property
+    def resolved_ais_batch_size(self) -> int:
+        """Steps per AIS minibatch: ``ais_batch_size``, or ``batch_size`` where it is None."""
+        return self.batch_size if self.ais_batch_size is None else self.ais_batch_size
+
+    @property
+    def resolved_ais_n_epochs(self) -> int:
+        """Passes of the AIS update over the rollout: ``ais_n_epochs``, or ``n_epochs`` where it is None."""
+        return self.n_epochs if self.ais_n_epochs is None else self.ais_n_epochs
+
+    @property
+    def resolved_sequence_length(self) -> int | str:
+        """``sequence_length``, or where it is None its default (``checks.sequence_length_or_default``)."""
+        detach_ais = policy_detach_ais(self.policy_kwargs, self.use_ais_loss)
+        return sequence_length_or_default(self.sequence_length, self.batch_size, self.ais_batch_size, detach_ais)
+
+    @property
     def training_sequence_length(self) -> int:
         """The longest training sequence in steps (``n_steps`` for ``sequence_length="episode"``)."""
-        return resolve_sequence_length(self.sequence_length, self.n_steps)
+        return resolve_sequence_length(self.resolved_sequence_length, self.n_steps)
 
     def _get_policy_from_name(self, policy_name: str) -> type[BasePolicy]:
         # SB3's error names no alternative, and an SB3 user tries "MlpPolicy" first.
@@ -287,20 +308,11 @@ class AISPPO(RecurrentRolloutPPO):
 
     def _setup_model(self) -> None:
         # Checked again here: SB3's load() sets its keyword arguments (and custom_objects) on the model without the
-        # constructor, and a value that is wrong there must fail as it does in the constructor.
-        check_model_settings(vars(self))
+        # constructor, and a value that is wrong there must fail as it does in the constructor (and convert as there).
+        vars(self).update(check_model_settings(vars(self)))
+        check_network_settings(vars(self))  # a loaded model's settings against the network its weights fit
         # The policy's predictor shapes and the buffer's extra fields follow from the algorithm's parameters.
-        self.policy_kwargs = {
-            **self.policy_kwargs,
-            "use_ais_loss": self.use_ais_loss,
-            "transition_head": TRANSITION_HEAD_FOR_IPM[self.ais_ipm],
-            "n_mixture_components": self.ais_mixture_components,
-            "next_state_target": self.ais_next_state_target,
-        }
-        if not self.use_ais_loss:
-            # Here rather than in __init__, so that a loaded model gets it from its saved policy_kwargs too; with the
-            # AIS loss the policy's default (True) applies and policy_kwargs stay as saved models have them.
-            self.policy_kwargs.setdefault("detach_ais", False)
+        self.policy_kwargs = derived_policy_kwargs(vars(self))
         is_dict = isinstance(self.observation_space, spaces.Dict)
         self.rollout_buffer_class = AISDictRolloutBuffer if is_dict else AISRolloutBuffer
         self.rollout_buffer_kwargs = dict(
@@ -317,40 +329,9 @@ class AISPPO(RecurrentRolloutPPO):
             update_learning_rate(self.policy.ais_optimizer, self.ais_lr_schedule(1.0))
         self._last_gru_state = None
 
-    def set_parameters(
-        self,
-        load_path_or_dict: str | dict[str, Any],
-        exact_match: bool = True,
-        device: th.device | str = "auto",
-    ) -> None:
-        """
-        Load parameters (as SB3's ``set_parameters``). An optimiser state saved by an earlier coupled mode
-        (``detach_ais=False``: before PPO's optimiser held the GRU, or by the two-optimiser update before ``ais_coef``)
-        does not fit the current optimisers: it is left fresh, with a warning that says what changed, and the rest is
-        loaded.
-
-        :param load_path_or_dict: a saved model's path, or the dictionary of its parameters' state dicts
-        :param exact_match: whether every parameter object must be given
-        :param device: device to load to
-        :raises ValueError: if the file holds AIS-optimiser state and this model has no AIS loss
-        """
-        params = load_path_or_dict
-        if not isinstance(params, dict):
-            _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
-        optimizers = {"policy.optimizer": self.policy.optimizer, "policy.ais_optimizer": self.policy.ais_optimizer}
-        params = fitting_optimizer_states(params, optimizers, type(self).__name__)
-        super().set_parameters(params, exact_match=exact_match, device=device)
-
     def _check_load_arguments(self, arguments: dict[str, Any]) -> None:
         # An AIS-loss parameter given to load that nothing reads fails as in the constructor.
         check_load_arguments(arguments, vars(self), _AIS_DEFAULTS)
-
-    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
-        names = ["policy", "policy.optimizer"]
-        if self.policy.ais_optimizer is not None:
-            names.append("policy.ais_optimizer")
-        return names, []
 
     @property
     def sequence_start_mode(self) -> SequenceStartStates:
@@ -434,7 +415,7 @@ class AISPPO(RecurrentRolloutPPO):
 
         ppo_running = True
         # Only a detached AIS has epochs of its own (the coupled one trains in PPO's minibatches, and stops with them).
-        ais_epochs = self.ais_n_epochs if self.use_ais_loss and self.policy.detach_ais else 0
+        ais_epochs = self.resolved_ais_n_epochs if self.use_ais_loss and self.policy.detach_ais else 0
         for epoch in range(max(self.n_epochs, ais_epochs)):
             # target_kl stops PPO's epochs; a detached AIS goes on with its own.
             train_ppo = ppo_running and epoch < self.n_epochs
@@ -473,7 +454,7 @@ class AISPPO(RecurrentRolloutPPO):
         """
         # Here, not in load(): a model loaded with one env to be evaluated needs no minibatches of its rollout.
         own_ais_minibatches = self.use_ais_loss and self.policy.detach_ais  # the coupled update reads batch_size alone
-        ais_batch_size = self.ais_batch_size if own_ais_minibatches else self.batch_size
+        ais_batch_size = self.resolved_ais_batch_size if own_ais_minibatches else self.batch_size
         check_minibatches_fit(self.batch_size, ais_batch_size, self.n_steps, self.n_envs)
         return super().learn(
             total_timesteps=total_timesteps,

@@ -1,23 +1,22 @@
 """
-AISPPO's argument checks, run by the constructor and again on ``load`` (``check_model_settings``): each raises a
-``ValueError`` naming the parameter and the value given, before anything is built.
+AISPPO's argument checks, run by the constructor and again on ``load`` (``check_model_settings``; ``load_checks`` has
+those of ``load`` alone): each raises a ``ValueError`` naming the parameter and the value given, before anything is
+built. Also the settings' defaults that follow from others (``sequence_length_or_default``), resolved where they are
+read, so that a load that changes ``batch_size`` or ``n_epochs`` moves them.
 """
 
 import math
-import numbers
-import warnings
 from typing import Any, NamedTuple
 
 import numpy as np
-import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.type_aliases import Schedule
 
 from sb3_ais.ais_ppo.sequence_passes import START_STATE_MODES
-from sb3_ais.common.ipm import IPM_NAMES
+from sb3_ais.common.ipm import IPM_NAMES, TRANSITION_HEAD_FOR_IPM
 from sb3_ais.common.next_state_targets import NEXT_STATE_TARGETS
-from sb3_ais.common.optimizer_steps import optimizer_state_fits
 from sb3_ais.common.policies import AISMultiInputActorCriticPolicy
+from sb3_ais.common.policy_checks import check_policy_kwargs, is_int, is_real
 from sb3_ais.common.sequences import WHOLE_EPISODES, resolve_sequence_length
 from sb3_ais.common.wrappers import discrete_sizes
 
@@ -37,17 +36,10 @@ AIS_LOSS_PARAMETERS = (
     *IPM_SPECIFIC_PARAMETERS,
     *("ais_next_state_target", "ais_target_tau", "ais_standardize_rewards"),
 )
-
-
-def is_real(value: Any) -> bool:
-    """:return: whether ``value`` is a real number (numpy's too), not a bool"""
-    # numbers.Real takes numpy's floats and ints too; a bool is an int to Python, never a rate or a size here.
-    return isinstance(value, numbers.Real) and not isinstance(value, bool)
-
-
-def is_int(value: Any) -> bool:
-    """:return: whether ``value`` is an integer (numpy's too), not a bool"""
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+# The settings kept as Python floats where they are numbers: SB3's schedules (FloatSchedule) take no numpy number.
+FLOAT_SETTINGS = ("learning_rate", "ais_learning_rate", "clip_range", "clip_range_vf", "ais_coef")
+# The settings that must be True or False: a string such as "False" would be truthy.
+BOOL_SETTINGS = ("ais_standardize_rewards", "use_ais_loss", "taped_gru_gradients")
 
 
 def check_positive_rate(name: str, value: float | Schedule) -> None:
@@ -74,8 +66,15 @@ def check_ais_parameters(
     ais_target_tau: float,
 ) -> None:
     """
-    :raises ValueError: naming the first AIS-loss parameter outside its range (λ in [0, 1], a known IPM and target,
-        a positive bandwidth or ``"median"``, a target rate in (0, 1], counts of at least 2 samples and 1 component)
+    :param ais_lambda: the reward loss's weight, in [0, 1]
+    :param ais_ipm: the IPM, one of ``IPM_NAMES``
+    :param ais_kernel_bandwidth: a positive finite float, or ``"median"``
+    :param ais_max_grad_norm: the AIS optimiser's clipping norm, positive, or None
+    :param ais_mmd_samples: samples of P̂ per step, an int >= 2
+    :param ais_mixture_components: Gaussians of a mixture P̂, an int >= 1
+    :param ais_next_state_target: what P̂ predicts, one of ``NEXT_STATE_TARGETS``
+    :param ais_target_tau: the latent target's Polyak rate, in (0, 1]
+    :raises ValueError: naming the first AIS-loss parameter outside its range
     """
     if ais_next_state_target not in NEXT_STATE_TARGETS:
         raise ValueError(f"ais_next_state_target must be one of {NEXT_STATE_TARGETS}, got {ais_next_state_target!r}")
@@ -98,6 +97,10 @@ def check_ais_parameters(
 
 def check_counts(batch_size: int, n_epochs: int, ais_batch_size: int | None, ais_n_epochs: int | None) -> None:
     """
+    :param batch_size: steps per PPO minibatch
+    :param n_epochs: PPO's passes over the rollout per update
+    :param ais_batch_size: steps per AIS minibatch (None: ``batch_size``)
+    :param ais_n_epochs: the AIS update's passes (None: ``n_epochs``)
     :raises ValueError: if a minibatch size or epoch count is not an int >= 1 (the AIS ones may be None: PPO's)
     """
     for name, value, optional in (
@@ -149,6 +152,14 @@ def check_minibatch_parameters(
     detach_ais: bool,
 ) -> None:
     """
+    :param batch_size: steps per PPO minibatch
+    :param n_epochs: PPO's passes over the rollout per update
+    :param ais_batch_size: steps per AIS minibatch (None: ``batch_size``)
+    :param ais_n_epochs: the AIS update's passes (None: ``n_epochs``)
+    :param sequence_length: the length the minibatches of sequences must hold (``minibatch_sequence_length``)
+    :param sequence_start_states: where a sequence that starts mid-episode takes its GRU state from
+    :param use_ais_loss: whether the AIS loss is trained
+    :param detach_ais: the policy's update mode
     :raises ValueError: if the sequences do not fit the minibatches that hold them, the start-state mode is unknown,
         or ``detach_ais=False`` (one GRU pass for both losses) is given separate AIS minibatches or epochs
     """
@@ -175,6 +186,56 @@ def check_minibatch_parameters(
         )
 
 
+def policy_detach_ais(policy_kwargs: dict[str, Any], use_ais_loss: bool) -> bool:
+    """
+    :param policy_kwargs: the policy's keyword arguments
+    :param use_ais_loss: whether the AIS loss is trained
+    :return: the update mode the policy has, or will have: ``derived_policy_kwargs`` gives it detach_ais=False without
+        the AIS loss, and the policy's own default is True
+    """
+    return policy_kwargs.get("detach_ais", use_ais_loss)
+
+
+def derived_policy_kwargs(settings: dict[str, Any]) -> dict[str, Any]:
+    """
+    The policy's keyword arguments with those AISPPO derives from its own settings (``ALGORITHM_OWNED_POLICY_KWARGS``):
+    the predictors' shapes follow from the AIS loss's parameters.
+
+    :param settings: the algorithm's settings by name (``use_ais_loss``, ``ais_ipm``, ``ais_mixture_components``,
+        ``ais_next_state_target``, ``policy_kwargs``)
+    :return: the keyword arguments the policy is built with
+    """
+    s = settings
+    derived = {
+        **s["policy_kwargs"],
+        "use_ais_loss": s["use_ais_loss"],
+        "transition_head": TRANSITION_HEAD_FOR_IPM[s["ais_ipm"]],
+        "n_mixture_components": s["ais_mixture_components"],
+        "next_state_target": s["ais_next_state_target"],
+    }
+    if not s["use_ais_loss"]:
+        # Derived here rather than stored by __init__, so that a loaded model gets it from its saved policy_kwargs too;
+        # with the AIS loss the policy's default (True) applies and policy_kwargs stay as saved models have them.
+        derived.setdefault("detach_ais", False)
+    return derived
+
+
+def sequence_length_or_default(
+    sequence_length: int | str | None, batch_size: int, ais_batch_size: int | None, detach_ais: bool
+) -> int | str:
+    """
+    :param sequence_length: the setting: an int, ``"episode"``, or None for its default
+    :param batch_size: steps per PPO minibatch
+    :param ais_batch_size: steps per AIS minibatch (None: ``batch_size``)
+    :param detach_ais: the policy's update mode
+    :return: ``sequence_length``, or for None 32, or the size of the minibatches of sequences if that is smaller (the
+        AIS's with the AIS detached, PPO's otherwise)
+    """
+    if sequence_length is not None:
+        return sequence_length
+    return min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
+
+
 class CheckedArguments(NamedTuple):
     """
     The constructor's arguments that ``check_constructor_arguments`` changes.
@@ -183,7 +244,7 @@ class CheckedArguments(NamedTuple):
     :param ais_learning_rate: as given, a Python float where it was a number
     :param clip_range: as given, a Python float where it was a number
     :param clip_range_vf: as given, a Python float where it was a number
-    :param sequence_length: as given, or its default for None
+    :param ais_coef: as given, a Python float where it was a number
     :param policy_kwargs: a copy (an empty dict for None)
     """
 
@@ -191,47 +252,63 @@ class CheckedArguments(NamedTuple):
     ais_learning_rate: float | Schedule
     clip_range: float | Schedule
     clip_range_vf: float | Schedule | None
-    sequence_length: int | str
+    ais_coef: float | None
     policy_kwargs: dict[str, Any]
 
 
-def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[str, Any]) -> CheckedArguments:
+def check_settings(settings: dict[str, Any]) -> dict[str, Any]:
+    """
+    The checks the constructor's arguments and a built or loaded model's settings share, by name.
+
+    :param settings: the constructor's arguments, or the model's attributes
+    :return: the ``FLOAT_SETTINGS`` that ``settings`` has (a model saved before ``ais_coef`` has none), numbers as
+        Python floats (a sweep's numpy grid value: SB3's schedules take Python floats only)
+    :raises ValueError: naming the first setting that is wrong
+    """
+    s = settings
+    check_positive_rate("ais_learning_rate", s["ais_learning_rate"])
+    check_ais_parameters(
+        s["ais_lambda"], s["ais_ipm"], s["ais_kernel_bandwidth"], s["ais_max_grad_norm"], s["ais_mmd_samples"],
+        s["ais_mixture_components"], s["ais_next_state_target"], s["ais_target_tau"],
+    )  # fmt: skip
+    check_counts(s["batch_size"], s["n_epochs"], s["ais_batch_size"], s["ais_n_epochs"])
+    if s["normalize_advantage"] and s["batch_size"] == 1:
+        # SB3's PPO asserts it; the advantages of one step have no spread to normalise by.
+        raise ValueError("batch_size must be > 1 with normalize_advantage=True (one step's advantage has no spread)")
+    check_sequence_start_states(s["sequence_start_states"])
+    for name in BOOL_SETTINGS:
+        if not isinstance(s[name], bool):
+            raise ValueError(f"{name} must be True or False, got {s[name]!r}")
+    return {name: float(s[name]) if is_real(s[name]) else s[name] for name in FLOAT_SETTINGS if name in s}
+
+
+def check_constructor_arguments(
+    arguments: dict[str, Any], ais_defaults: dict[str, Any], policy_class: type
+) -> CheckedArguments:
     """
     AISPPO's checks that need no environment, run before any env is built.
 
     :param arguments: the constructor's arguments by name (its ``locals()``)
     :param ais_defaults: the defaults of the AIS loss's parameters (``AIS_LOSS_PARAMETERS``)
-    :return: the arguments it changes (numbers as Python floats, the default sequence length)
+    :param policy_class: the policy class (its defaults complete ``policy_kwargs`` for ``check_policy_kwargs``)
+    :return: the arguments it changes (numbers as Python floats, a copy of ``policy_kwargs``)
     :raises ValueError: naming the first parameter that is wrong or has no effect
     """
     a = arguments
     given = {name: a[name] for name in AIS_LOSS_PARAMETERS if a[name] != ais_defaults[name]}
     check_parameters_are_read(given, a["use_ais_loss"], a["ais_ipm"], a["ais_next_state_target"])
-    check_counts(a["batch_size"], a["n_epochs"], a["ais_batch_size"], a["ais_n_epochs"])
-    if a["normalize_advantage"] and a["batch_size"] == 1:
-        # SB3's PPO asserts it; the advantages of one step have no spread to normalise by.
-        raise ValueError("batch_size must be > 1 with normalize_advantage=True (one step's advantage has no spread)")
+    # Not in check_settings: a model is loaded at learning_rate 0 to be evaluated (rl-zoo's enjoy, by custom_objects).
     check_positive_rate("learning_rate", a["learning_rate"])
-    check_positive_rate("ais_learning_rate", a["ais_learning_rate"])
-    # SB3's schedules take Python floats only: a numpy number (a sweep's grid value) becomes one.
-    learning_rate, ais_learning_rate, clip_range, clip_range_vf = (
-        float(a[name]) if is_real(a[name]) else a[name]
-        for name in ("learning_rate", "ais_learning_rate", "clip_range", "clip_range_vf")
-    )
-    check_ais_parameters(
-        a["ais_lambda"], a["ais_ipm"], a["ais_kernel_bandwidth"], a["ais_max_grad_norm"], a["ais_mmd_samples"],
-        a["ais_mixture_components"], a["ais_next_state_target"], a["ais_target_tau"],
-    )  # fmt: skip
-    for name in ("ais_standardize_rewards", "taped_gru_gradients"):
-        if not isinstance(a[name], bool):
-            raise ValueError(f"{name} must be True or False, got {a[name]!r}")
+    floats = check_settings(a)
     policy_kwargs = dict(a["policy_kwargs"] or {})
-    # The update mode the policy will have: AISPPO._setup_model gives it detach_ais=False without the AIS loss, and
-    # the policy's own default is True.
-    detach_ais = policy_kwargs.get("detach_ais", a["use_ais_loss"])
-    batch_size, ais_batch_size, sequence_length = a["batch_size"], a["ais_batch_size"], a["sequence_length"]
-    if sequence_length is None:
-        sequence_length = min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
+    owned = [key for key in ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
+    if owned and a["_init_setup_model"]:
+        raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
+    # The policy's arguments before the env: detach_ais="False" (truthy) must not choose the update mode below.
+    check_policy_kwargs(policy_class, derived_policy_kwargs({**a, "policy_kwargs": policy_kwargs}))
+    detach_ais = policy_detach_ais(policy_kwargs, a["use_ais_loss"])
+    batch_size, ais_batch_size = a["batch_size"], a["ais_batch_size"]
+    sequence_length = sequence_length_or_default(a["sequence_length"], batch_size, ais_batch_size, detach_ais)
     if a["sequence_length"] is not None:
         check_sequence_length(sequence_length, a["n_steps"])  # the default may exceed a short rollout: it is cut there
     check_minibatch_parameters(
@@ -239,10 +316,7 @@ def check_constructor_arguments(arguments: dict[str, Any], ais_defaults: dict[st
         a["sequence_start_states"], a["use_ais_loss"], detach_ais,
     )  # fmt: skip
     check_ais_coef(a["ais_coef"], detach_ais)
-    owned = [key for key in ALGORITHM_OWNED_POLICY_KWARGS if key in policy_kwargs]
-    if owned and a["_init_setup_model"]:
-        raise ValueError(f"policy_kwargs {owned} are set by AISPPO itself (use use_ais_loss, ais_ipm, ...)")
-    return CheckedArguments(learning_rate, ais_learning_rate, clip_range, clip_range_vf, sequence_length, policy_kwargs)
+    return CheckedArguments(**floats, policy_kwargs=policy_kwargs)
 
 
 def check_ais_coef(ais_coef: Any, detach_ais: bool) -> None:
@@ -295,54 +369,33 @@ def check_sequence_length(sequence_length: int | str, n_steps: int) -> int:
     return length
 
 
-def check_model_settings(settings: dict[str, Any]) -> None:
+def check_model_settings(settings: dict[str, Any]) -> dict[str, Any]:
     """
     The settings of a built or loaded model (its attributes) checked as the constructor checks its arguments: SB3's
     ``load`` sets its keyword arguments on the model without the constructor.
 
     :param settings: the model's attributes (``vars(model)``; whether its minibatches fit its rollout, which depends on
         the env it is given, is checked by ``learn``; whether load's own arguments are read, by
-        ``check_load_arguments``)
+        ``load_checks.check_load_arguments``; whether they change the network, by ``load_checks.check_network_settings``)
+    :return: the settings to set on the model: ``check_settings``'s, numbers as Python floats
     :raises ValueError: naming the first setting that is wrong
     """
     s = settings
-    check_positive_rate("ais_learning_rate", s["ais_learning_rate"])
-    check_ais_parameters(
-        s["ais_lambda"], s["ais_ipm"], s["ais_kernel_bandwidth"], s["ais_max_grad_norm"], s["ais_mmd_samples"],
-        s["ais_mixture_components"], s["ais_next_state_target"], s["ais_target_tau"],
-    )  # fmt: skip
-    check_counts(s["batch_size"], s["n_epochs"], s["ais_batch_size"], s["ais_n_epochs"])
-    check_sequence_start_states(s["sequence_start_states"])
-    detach_ais = s["policy_kwargs"].get("detach_ais", s["use_ais_loss"])
+    floats = check_settings(s)
+    detach_ais = policy_detach_ais(s["policy_kwargs"], s["use_ais_loss"])
     # A model saved before ais_coef existed has none (its coupled mode then runs at the weight 1).
     check_ais_coef(s.get("ais_coef"), detach_ais)
-    for name in ("ais_standardize_rewards", "use_ais_loss", "taped_gru_gradients"):
-        if not isinstance(s[name], bool):
-            raise ValueError(f"{name} must be True or False, got {s[name]!r}")
-    # Not check_sequence_length: the default (32) is stored as such and may exceed a short rollout, where it is cut.
-    length = minibatch_sequence_length(s["sequence_length"], s["n_steps"])
+    # Not check_sequence_length: the default may exceed a short rollout, where it is cut (a model saved before the
+    # default was resolved where it is read stores it as a number).
+    sequence_length = sequence_length_or_default(s["sequence_length"], s["batch_size"], s["ais_batch_size"], detach_ais)
+    length = minibatch_sequence_length(sequence_length, s["n_steps"])
     # The coupled update reads batch_size alone (one GRU pass per minibatch for both losses).
     ais_batch_size, ais_n_epochs = (s["ais_batch_size"], s["ais_n_epochs"]) if detach_ais else (None, None)
     check_minibatch_parameters(
         s["batch_size"], s["n_epochs"], ais_batch_size, ais_n_epochs, length, s["sequence_start_states"],
         s["use_ais_loss"], detach_ais,
     )  # fmt: skip
-
-
-def check_load_arguments(arguments: dict[str, Any], settings: dict[str, Any], ais_defaults: dict[str, Any]) -> None:
-    """
-    The AIS-loss parameters given to ``load`` checked as the constructor checks them: one that nothing reads is an
-    error. (Not the model's stored settings: a file saved before a default changed holds the former default.)
-
-    :param arguments: ``load``'s keyword arguments
-    :param settings: the loaded model's attributes (``vars(model)``)
-    :param ais_defaults: the defaults of the AIS loss's parameters (``AIS_LOSS_PARAMETERS``)
-    :raises ValueError: naming a given parameter that nothing reads with the model's settings
-    """
-    given = {
-        name: arguments[name] for name in AIS_LOSS_PARAMETERS if name in arguments and arguments[name] != ais_defaults[name]
-    }
-    check_parameters_are_read(given, settings["use_ais_loss"], settings["ais_ipm"], settings["ais_next_state_target"])
+    return floats
 
 
 def check_observation_space(
@@ -374,52 +427,12 @@ def check_observation_space(
 
 def check_minibatches_fit(batch_size: int, ais_batch_size: int, n_steps: int, n_envs: int) -> None:
     """
+    :param batch_size: steps per PPO minibatch
+    :param ais_batch_size: steps per AIS minibatch (resolved: ``batch_size`` where it was None)
+    :param n_steps: steps per environment per rollout
+    :param n_envs: number of environments
     :raises ValueError: if a minibatch size exceeds the rollout (``n_steps * n_envs`` steps)
     """
     for name, size in (("batch_size", batch_size), ("ais_batch_size", ais_batch_size)):
         if size > n_steps * n_envs:
             raise ValueError(f"{name} ({size}) must be <= n_steps * n_envs ({n_steps} * {n_envs})")
-
-
-# What a saved optimiser state of an earlier coupled mode (detach_ais=False) no longer fits, and why.
-OPTIMIZER_CHANGES = {
-    "policy.optimizer": "as a detach_ais=False model saved before the PPO optimiser held the GRU",
-    "policy.ais_optimizer": (
-        "as a detach_ais=False model saved by the two-optimiser coupled update, whose AIS optimiser stepped the "
-        "GRU as well; the GRU now takes one step of PPO's optimiser on L_PPO + ais_coef * L_AIS (ais_coef "
-        "None: 1.0) and the AIS optimiser holds the predictors only"
-    ),
-}
-
-
-def fitting_optimizer_states(
-    params: dict[str, Any], optimizers: dict[str, th.optim.Optimizer | None], algorithm: str
-) -> dict[str, Any]:
-    """
-    The saved parameters with each optimiser state that does not fit this model's optimiser (``optimizer_state_fits``:
-    an earlier coupled mode's) replaced by the fresh one, with a warning that says what changed.
-
-    :param params: a saved model's state dicts by name (``load_from_zip_file``'s)
-    :param optimizers: name -> this model's optimiser (None: the model has none of that name)
-    :param algorithm: the model's class name, for the error
-    :return: the parameters to load
-    :raises ValueError: if the file holds the state of an optimiser this model does not have (the AIS optimiser of a
-        model trained with the AIS loss, loaded into one without it)
-    """
-    params = params or {}
-    for name, optimizer in optimizers.items():
-        if optimizer is None and name in params:
-            raise ValueError(
-                f"the parameters hold {name} (a model trained with the AIS loss) and this {algorithm} has no AIS "
-                "loss: load them into AISPPO, or leave that entry out"
-            )
-    for name, optimizer in optimizers.items():
-        saved = params.get(name)
-        if saved is not None and optimizer is not None and not optimizer_state_fits(saved, optimizer):
-            warnings.warn(
-                f"the saved {name} state does not fit this model's (its parameter groups or shapes differ, "
-                f"{OPTIMIZER_CHANGES[name]}): it starts afresh; the networks are loaded",
-                stacklevel=3,
-            )
-            params = {**params, name: optimizer.state_dict()}
-    return params

@@ -14,10 +14,12 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
 from stable_baselines3.common.utils import obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
 
+from sb3_ais.ais_ppo.load_checks import fitting_optimizer_states
 from sb3_ais.common.buffers import AISDictRolloutBuffer, AISRolloutBuffer, next_observations_from_step, select_observations
 from sb3_ais.common.history_encoder import reset_at_episode_starts
 from sb3_ais.common.policies import AISActorCriticPolicy
@@ -29,8 +31,8 @@ SelfRecurrentRolloutPPO = TypeVar("SelfRecurrentRolloutPPO", bound="RecurrentRol
 
 class RecurrentRolloutPPO(PPO):
     """
-    PPO's rollout collection for a policy with a GRU state (``AISActorCriticPolicy``); ``AISPPO`` adds its set-up and
-    its update. Not meant to be used on its own.
+    PPO's rollout collection for a policy with a GRU state (``AISActorCriticPolicy``), and its saving and loading (both
+    optimisers' states); ``AISPPO`` adds its set-up and its update. Not meant to be used on its own.
 
     At every step the state before it (h_{t-1}, encoded a_{t-1}, zero at an episode start) goes into the buffer with
     the reward as the environment gave it and the true next observation (the terminal one at an episode end); time-outs
@@ -80,6 +82,37 @@ class RecurrentRolloutPPO(PPO):
         """
         :param arguments: the keyword arguments ``load`` set on this model (a subclass checks them; nothing here)
         """
+
+    def set_parameters(
+        self,
+        load_path_or_dict: str | dict[str, Any],
+        exact_match: bool = True,
+        device: th.device | str = "auto",
+    ) -> None:
+        """
+        Load parameters (as SB3's ``set_parameters``). An optimiser state saved by an earlier coupled mode
+        (``detach_ais=False``: before PPO's optimiser held the GRU, or by the two-optimiser update before ``ais_coef``)
+        does not fit the current optimisers: it is left fresh, with a warning that says what changed, and the rest is
+        loaded.
+
+        :param load_path_or_dict: a saved model's path, or the dictionary of its parameters' state dicts
+        :param exact_match: whether every parameter object must be given
+        :param device: device to load to
+        :raises ValueError: if the file holds AIS-optimiser state and this model has no AIS loss
+        """
+        params = load_path_or_dict
+        if not isinstance(params, dict):
+            _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
+        optimizers = {"policy.optimizer": self.policy.optimizer, "policy.ais_optimizer": self.policy.ais_optimizer}
+        params = fitting_optimizer_states(params, optimizers, type(self).__name__)
+        super().set_parameters(params, exact_match=exact_match, device=device)
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        # The AIS optimiser's state is saved too, so that learn(reset_num_timesteps=False) continues it.
+        names = ["policy", "policy.optimizer"]
+        if self.policy.ais_optimizer is not None:
+            names.append("policy.ais_optimizer")
+        return names, []
 
     @staticmethod
     def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:

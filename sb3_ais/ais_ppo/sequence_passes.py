@@ -11,7 +11,8 @@ z_t of every step with the current GRU and, depending on ``sequence_start_states
 * ``"exact"`` runs over whole episode segments (the states the current GRU produces, as the paper's training from the
   trajectory start; GRU depth up to ``n_steps``);
 * ``"stored"`` runs over the training sequences from the states stored during the rollout and keeps those for all
-  epochs (sb3-contrib's RecurrentPPO; they go stale as the AIS optimiser moves the GRU).
+  epochs (sb3-contrib's RecurrentPPO; they go stale as the GRU trains: by the AIS optimiser with the AIS detached, by
+  PPO's with ``detach_ais=False``).
 """
 
 from typing import NamedTuple, Protocol

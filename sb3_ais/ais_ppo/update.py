@@ -33,7 +33,6 @@ class UpdateHost(Protocol):
     rollout_buffer: AISRolloutBuffer | AISDictRolloutBuffer
     device: th.device
     batch_size: int
-    ais_batch_size: int
     target_kl: float | None
     max_grad_norm: float
     ais_max_grad_norm: float | None
@@ -44,23 +43,48 @@ class UpdateHost(Protocol):
     verbose: int
 
     @property
+    def resolved_ais_batch_size(self) -> int:
+        """
+        :return: steps per AIS minibatch (``ais_batch_size``, or ``batch_size`` where it is None)
+        """
+
+    @property
     def training_sequence_length(self) -> int:
-        """The longest training sequence in steps."""
+        """
+        :return: the longest training sequence in steps
+        """
 
     @property
     def sequence_start_mode(self) -> SequenceStartStates:
-        """Where sequences that start mid-episode take their state from."""
+        """
+        :return: where sequences that start mid-episode take their state from
+        """
 
     def encode_rollout(self) -> tuple[th.Tensor, th.Tensor]:
-        """z_t and features of every rollout step, without gradient; refreshes the start states."""
+        """
+        z_t and features of every rollout step, without gradient; refreshes the start states.
+
+        :return: ``(ais, features)``, one row per rollout step (flat, env-major)
+        """
 
     def ppo_losses(
         self, ais: th.Tensor, features: th.Tensor, samples: PPOSamples, clip_range: float, clip_range_vf: float | None
     ) -> tuple[th.Tensor, ...]:
-        """PPO's ``(loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio)`` of a minibatch."""
+        """
+        :param ais: z_t of the minibatch's steps
+        :param features: features of s_t of the same steps
+        :param samples: the minibatch's PPO fields
+        :param clip_range: policy clipping parameter
+        :param clip_range_vf: value clipping parameter (None: no value clipping)
+        :return: PPO's ``(loss, policy_loss, value_loss, entropy_loss, ratio, log_ratio)`` of the minibatch
+        """
 
     def ais_losses(self, ais: th.Tensor, batch: AISRolloutBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
-        """The AIS loss ``(loss, reward_loss, transition_loss)`` of a minibatch."""
+        """
+        :param ais: z_t of the minibatch's steps
+        :param batch: the minibatch
+        :return: the AIS loss ``(loss, reward_loss, transition_loss)`` of the minibatch
+        """
 
 
 class MinibatchLosses:
@@ -157,7 +181,15 @@ class DetachedUpdate(UpdateMode):
     ) -> bool:
         """
         PPO's step minibatches read z_t from one no-grad pass over the rollout (which also refreshes the
-        sequence-start states); the AIS trains on its own sequence minibatches. Parameters as ``UpdateMode.run_epoch``.
+        sequence-start states); the AIS trains on its own sequence minibatches.
+
+        :param model: the algorithm
+        :param losses: the update's minibatch losses
+        :param rng: random generator of the minibatch order
+        :param epoch: the epoch's number in the update (unused here: the no-grad pass refreshes the states every epoch)
+        :param train_ppo: False once target_kl has stopped PPO, or after PPO's ``n_epochs``
+        :param train_ais: False after the AIS's ``ais_n_epochs``
+        :return: False if target_kl stopped PPO (now or in an earlier epoch)
         """
         # Starts from train_ppo: once target_kl has stopped PPO it stays stopped for the rest of the update.
         buffer, policy, ppo_running = model.rollout_buffer, model.policy, train_ppo
@@ -176,7 +208,7 @@ class DetachedUpdate(UpdateMode):
                 losses.statistics.last_loss = loss.detach()
         if train_ais:
             assert policy.ais_optimizer is not None
-            for batch in buffer.sequence_minibatches(model.ais_batch_size, model.training_sequence_length, rng):
+            for batch in buffer.sequence_minibatches(model.resolved_ais_batch_size, model.training_sequence_length, rng):
                 ais, _, taped_pass = sequence_passes.encode_sequence_batch(policy, batch, taped=model.taped_gru_gradients)
                 step = OptimizerStep(losses.ais(ais, batch), policy.ais_optimizer, model.ais_max_grad_norm)
                 (norm,) = step_on_own_losses([step], policy.gru, taped_pass)
@@ -199,7 +231,15 @@ class CoupledUpdate(UpdateMode):
     ) -> bool:
         """
         Each minibatch of whole sequences: one GRU pass, PPO's loss and the AIS loss on it, and ``step``; the epochs
-        are PPO's, and target_kl's stop ends them (the GRU's step is PPO's step). Parameters as ``UpdateMode.run_epoch``.
+        are PPO's, and target_kl's stop ends them (the GRU's step is PPO's step).
+
+        :param model: the algorithm
+        :param losses: the update's minibatch losses
+        :param rng: random generator of the minibatch order
+        :param epoch: the epoch's number in the update (the sequence-start states are fresh at epoch 0, refreshed after)
+        :param train_ppo: False once target_kl has stopped PPO, or after PPO's ``n_epochs``
+        :param train_ais: unused: the AIS trains in PPO's minibatches, for PPO's epochs
+        :return: False if target_kl stopped PPO (now or in an earlier epoch)
         """
         if not train_ppo:
             return False

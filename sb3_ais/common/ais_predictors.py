@@ -1,6 +1,6 @@
 """
 The AIS predictors: the reward head r̂(z_t, a_t) and the next-state head P̂(s_{t+1} | z_t, a_t), both MLPs on
-``[z_t, enc(a_t)]``, trained by the AIS loss (``sb3_ais.ais_ppo.losses.ais_loss``).
+``[z_t, enc(a_t)]``, trained by the AIS loss (``sb3_ais.ais_ppo.losses.ais_losses``).
 """
 
 import torch as th

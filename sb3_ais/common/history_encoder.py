@@ -184,12 +184,14 @@ def state_from_numpy(
     """
     The recurrent state a caller of ``predict`` passed back, checked and as tensors.
 
-    :param state: the ``GRUState(hidden, previous_action)`` a previous ``predict`` returned
+    :param state: the ``GRUState(hidden, previous_action)`` a previous ``predict`` returned, shapes
+        ``(n_envs, hidden_size)`` and ``(n_envs, action_dim)`` (also for a single observation)
     :param n_envs: number of observations given with it
     :param hidden_size: the GRU's hidden size
     :param action_dim: size of the encoded action
     :param device: device of the tensors
     :return: ``(hidden, previous_action)``, shapes ``(n_envs, hidden_size)`` and ``(n_envs, action_dim)``
+    :raises ValueError: if ``state`` is not such a pair, or either array has another shape
     """
     if not isinstance(state, (tuple, list)) or len(state) != 2:
         raise ValueError(
@@ -197,12 +199,13 @@ def state_from_numpy(
             f"{type(state).__name__}" + (f" of {len(state)} items" if isinstance(state, (tuple, list)) else "")
         )
     given_hidden, given_previous_action = np.asarray(state[0]), np.asarray(state[1])
-    # Checked as given (before any reshape), so the error shows the shapes the caller passed.
-    if given_hidden.size != n_envs * hidden_size or given_previous_action.size != n_envs * action_dim:
+    # The shapes predict returns, exactly: a state of the right size in another shape (transposed, (hidden_size, n_envs))
+    # would be reshaped into another env's entries without a word.
+    if given_hidden.shape != (n_envs, hidden_size) or given_previous_action.shape != (n_envs, action_dim):
         raise ValueError(
             f"state has shapes {given_hidden.shape} and {given_previous_action.shape}, expected "
             f"({n_envs}, {hidden_size}) and ({n_envs}, {action_dim}) for {n_envs} observation(s)"
         )
-    hidden = th.as_tensor(given_hidden, dtype=th.float32, device=device).reshape(n_envs, -1)
-    previous_action = th.as_tensor(given_previous_action, dtype=th.float32, device=device).reshape(n_envs, -1)
+    hidden = th.as_tensor(given_hidden, dtype=th.float32, device=device)
+    previous_action = th.as_tensor(given_previous_action, dtype=th.float32, device=device)
     return hidden, previous_action

@@ -149,6 +149,7 @@ class LatentTarget(_FrozenModule):
     end, one online step onto the terminal observation). Why one step: a target pass of its own would need the target
     GRU's hidden state at the start of every training sequence (a second set of chained, exact or stored start states)
     and a second GRU pass per minibatch; one step is one GRU cell.
+
     :param features_extractor: the online features extractor (copied)
     :param gru: the online GRU (copied)
     :param observation_space: the observation space (for SB3's preprocessing)

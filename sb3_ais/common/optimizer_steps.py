@@ -2,10 +2,11 @@
 Optimiser steps on losses: SB3's step (backward, clip, step), and several optimisers each stepping the gradient of its
 own loss (with ``detach_ais=False`` PPO's steps the GRU on ``L_PPO + ais_coef * L_AIS``, the AIS's the predictors).
 
-Each optimiser's gradient is computed at the same parameters, before any of them steps. Where the losses' GRU pass was
-taped (``sb3_ais.common.gru_gradients``), autograd stops at the GRU's outputs and one backward recurrence gives every
-loss's gradient of the GRU's weights. Nothing here holds state: the optimisers and losses are the caller's. Also
-whether a saved optimiser state fits an optimiser (loading a save).
+Each optimiser's gradient is computed at the same parameters, before any of them steps: the losses share one GRU pass,
+and the coupled ``L_PPO + ais_coef * L_AIS`` reaches the GRU through the predictors, which the AIS optimiser steps.
+Where the losses' GRU pass was taped (``sb3_ais.common.gru_gradients``), autograd stops at the GRU's outputs and one
+backward recurrence gives every loss's gradient of the GRU's weights. Nothing here holds state: the optimisers and
+losses are the caller's. Also whether a saved optimiser state fits an optimiser (loading a save).
 """
 
 from typing import NamedTuple
@@ -106,9 +107,12 @@ def step_on_own_losses(
     steps: list[OptimizerStep], gru: nn.GRU | None = None, taped_pass: TapedGRUPass | None = None
 ) -> list[th.Tensor]:
     """
-    Step each optimiser on the gradient of its own loss, all gradients taken before the first step (the steps change
-    shared parameters in place). Shared parameters get every optimiser's step, each computed at the same parameters.
-    Parameters frozen after the optimisers were built (``requires_grad=False``) get no gradient, as in SB3's PPO.
+    Step each optimiser on the gradient of its own loss, all gradients taken before the first step (a step changes in
+    place parameters that another loss's graph reads: the coupled ``L_PPO + ais_coef * L_AIS`` reaches the GRU through
+    the predictors). A parameter several optimisers held would get each one's step, all computed at the same
+    parameters; AISPPO's two hold disjoint parameters (``AISActorCriticPolicy.ppo_parameters`` and
+    ``ais_parameters``), so each of its parameters gets one step. Parameters frozen after the optimisers were built
+    (``requires_grad=False``) get no gradient, as in SB3's PPO.
 
     :param steps: the losses and their optimisers
     :param gru: the GRU of the taped pass (needed with ``taped_pass``)

@@ -144,14 +144,15 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
         if optimizer_kwargs is None and optimizer_class is th.optim.Adam:
             # SB3's default eps, plus the multi-tensor Adam (on CPU PyTorch otherwise steps one tensor at a time).
             optimizer_kwargs = {"eps": 1e-5, "foreach": True}
-        # Plain attributes read by _build(), which ActorCriticPolicy.__init__ calls.
-        self.gru_hidden_size = gru_hidden_size
+        # Plain attributes read by _build(), which ActorCriticPolicy.__init__ calls; numpy's ints and bools (checked
+        # above) as Python's, which nn.GRU and the saved policy_kwargs take.
+        self.gru_hidden_size = int(gru_hidden_size)
         self.predictor_net_arch = [64] if predictor_net_arch is None else list(predictor_net_arch)
-        self.detach_ais = detach_ais
-        self.detach_critic = detach_critic
-        self.use_ais_loss = use_ais_loss
+        self.detach_ais = bool(detach_ais)
+        self.detach_critic = bool(detach_critic)
+        self.use_ais_loss = bool(use_ais_loss)
         self.transition_head = transition_head
-        self.n_mixture_components = n_mixture_components
+        self.n_mixture_components = int(n_mixture_components)
         self.actor_critic_input = actor_critic_input
         self.next_state_indices = next_state_index_list(next_state_indices)
         self.next_state_target_kind = next_state_target
@@ -176,7 +177,7 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
             optimizer_class=optimizer_class,
             optimizer_kwargs=optimizer_kwargs,
         )
-        self.set_recurrent_attributes(gru_hidden_size)
+        self.set_recurrent_attributes(self.gru_hidden_size)
 
     # ----------------------------------------------------------------------------------------------------------------
     # Construction
@@ -213,8 +214,9 @@ class AISActorCriticPolicy(RecurrentPolicyInterface):
             self.next_state_target = LatentTarget(extractor, self.gru, space, normalize)
         elif self.use_ais_loss:
             self.next_state_target = ObservationTarget(extractor, space, normalize, self.next_state_indices)
-        # Two optimisers (paper: the AIS generator runs on a faster time scale). With detach_ais=False the extractor
-        # and GRU are PPO's optimiser's alone, stepped on L_PPO + ais_coef * L_AIS; the AIS's holds the predictors.
+        # Two optimisers on disjoint parameters. With the AIS detached the AIS optimiser trains the extractor and GRU
+        # (paper: the AIS generator on a faster time scale, ais_learning_rate); with detach_ais=False they are PPO's
+        # optimiser's alone, stepped on L_PPO + ais_coef * L_AIS, and the AIS optimiser holds the predictors only.
         self.optimizer = self.optimizer_class(self.ppo_parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
         self.ais_optimizer: th.optim.Optimizer | None = None
         if self.use_ais_loss:

@@ -186,12 +186,17 @@ class VecMultiDiscreteObservation(VecEnvWrapper):
 
     def encode(self, observation: Any) -> np.ndarray:
         """
-        One observation of the ``Tuple`` space as a ``MultiDiscrete`` vector.
+        One observation of the ``Tuple`` space as a ``MultiDiscrete`` vector (a terminal observation), checked as the
+        batches are (``tuple_observations_to_multidiscrete``).
 
         :param observation: one observation of the ``Tuple`` space
         :return: its components as one integer vector
+        :raises ValueError: if it is not one observation of the space, or a component lies outside its range
         """
-        return np.asarray(_discrete_values(self.tuple_space, observation), dtype=np.int64)
+        encoded = tuple_observations_to_multidiscrete(self.tuple_space, observation)
+        if encoded.ndim != 1:
+            raise ValueError(f"observation {observation!r} is a batch, not one observation of {self.tuple_space}")
+        return encoded
 
     def _encode_batch(self, observations: tuple) -> np.ndarray:
         return tuple_observations_to_multidiscrete(self.tuple_space, observations)

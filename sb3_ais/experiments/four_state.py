@@ -1,7 +1,7 @@
 """
 The section-2 example end to end: exact values, AISPPO trained on the 1-bit feature, and the AIS bound.
 
-    python -m sb3_ais.experiments.four_state                  # writes benchmarks/results/four_state.json
+    python -m sb3_ais.experiments.four_state                  # writes four_state.json in the current directory
 
 Prints V* and π* (value iteration on the known model), the best memoryless policy on the feature, the paper's
 finite-state controller, AISPPO's Monte-Carlo value with a 95% confidence interval, and the exact analysis of the
@@ -33,7 +33,8 @@ from sb3_ais.envs.four_state import (
 from sb3_ais.theory.exact import best_memoryless_feature_policy, finite_state_controller_value, value_iteration
 from sb3_ais.theory.four_state_analysis import analyse_four_state
 
-DEFAULT_OUTPUT = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "four_state.json"
+# In the current directory: an installed package has no benchmarks/ beside it (make four-state names the repo's file).
+DEFAULT_OUTPUT = Path("four_state.json")
 
 
 def monte_carlo_value(model: AISPPO, k: float, gamma: float, episodes: int, horizon: int, seed: int) -> tuple[float, float]:
