@@ -137,6 +137,21 @@ def test_bound_covers_the_gap_of_the_ais_dp_policy(device):
     assert 0 <= analysis.delta_tv <= 1 and analysis.epsilon >= 0
 
 
+@pytest.mark.parametrize(
+    "settings, message",
+    [
+        (dict(use_ais_loss=False, policy_kwargs=dict(detach_ais=False)), "use_ais_loss=False"),
+        (dict(ais_ipm="kl_gaussian"), "mmd_energy"),
+        (dict(ais_next_state_target="latent"), "ais_next_state_target must be 'observation'"),
+    ],
+)
+def test_exact_analysis_refuses_a_model_it_cannot_read_before_building_the_tree(settings, message):
+    env = make_vec_env("FourState-v0", n_envs=1, seed=0, env_kwargs=dict(k=10.0, max_episode_steps=20))
+    model = AISPPO("AISGRUPolicy", env, seed=0, n_steps=64, batch_size=32, **settings)
+    with pytest.raises(ValueError, match=message):
+        analyse_four_state(model, 0.5, 10.0, depth=2)
+
+
 def test_experiment_writes_the_documented_keys(tmp_path):
     out = tmp_path / "four_state.json"
     experiment.main(["--timesteps", "1024", "--depth", "3", "--episodes", "20", "--output", str(out)])

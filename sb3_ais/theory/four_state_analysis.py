@@ -175,8 +175,15 @@ def analyse_four_state(model: AISPPO, gamma: float, k: float, depth: int) -> Fou
     :param depth: history length of the tree (6^depth histories at the last level)
     :return: the analysis
     """
+    if not model.use_ais_loss:
+        raise ValueError("the exact analysis reads the AIS predictors r̂ and P̂: the model has none (use_ais_loss=False)")
     if model.ais_ipm != "mmd_energy":
         raise ValueError("the exact analysis reads P̂ as the predicted mean of the one-hot next observation (mmd_energy)")
+    if model.ais_next_state_target != "observation":
+        raise ValueError(
+            f"the exact analysis reads P̂ as a law of the next observation: ais_next_state_target must be 'observation', "
+            f"got {model.ais_next_state_target!r}"
+        )
     if depth < 1:
         raise ValueError(f"depth must be >= 1, got {depth}")
     reward_table = rewards(k)
