@@ -21,8 +21,7 @@ from sb3_ais.ais_ppo.checks import (
     check_model_settings,
     check_observation_space,
     derived_policy_kwargs,
-    policy_detach_ais,
-    sequence_length_or_default,
+    settings_sequence_length,
 )
 from sb3_ais.ais_ppo.load_checks import check_load_arguments, check_network_settings
 from sb3_ais.ais_ppo.policies import AISGRUPolicy, CnnAISGRUPolicy, MultiInputAISGRUPolicy
@@ -288,9 +287,8 @@ class AISPPO(RecurrentRolloutPPO):
 
     @property
     def resolved_sequence_length(self) -> int | str:
-        """``sequence_length``, or where it is None its default (``checks.sequence_length_or_default``)."""
-        detach_ais = policy_detach_ais(self.policy_kwargs, self.use_ais_loss)
-        return sequence_length_or_default(self.sequence_length, self.batch_size, self.ais_batch_size, detach_ais)
+        """``sequence_length``, or where it is None its default (``checks.settings_sequence_length``)."""
+        return settings_sequence_length(vars(self))
 
     @property
     def training_sequence_length(self) -> int:

@@ -236,6 +236,18 @@ def sequence_length_or_default(
     return min(32, (batch_size if ais_batch_size is None else ais_batch_size) if detach_ais else batch_size)
 
 
+def settings_sequence_length(settings: dict[str, Any]) -> int | str:
+    """
+    :param settings: the algorithm's settings by name (``sequence_length``, ``batch_size``, ``ais_batch_size``,
+        ``policy_kwargs``, ``use_ais_loss``): the constructor's arguments or a model's attributes
+    :return: ``sequence_length``, or where it is None its default (``sequence_length_or_default``) for the update mode
+        the policy has
+    """
+    s = settings
+    detach_ais = policy_detach_ais(s["policy_kwargs"], s["use_ais_loss"])
+    return sequence_length_or_default(s["sequence_length"], s["batch_size"], s["ais_batch_size"], detach_ais)
+
+
 class CheckedArguments(NamedTuple):
     """
     The constructor's arguments that ``check_constructor_arguments`` changes.
@@ -308,7 +320,7 @@ def check_constructor_arguments(
     check_policy_kwargs(policy_class, derived_policy_kwargs({**a, "policy_kwargs": policy_kwargs}))
     detach_ais = policy_detach_ais(policy_kwargs, a["use_ais_loss"])
     batch_size, ais_batch_size = a["batch_size"], a["ais_batch_size"]
-    sequence_length = sequence_length_or_default(a["sequence_length"], batch_size, ais_batch_size, detach_ais)
+    sequence_length = settings_sequence_length({**a, "policy_kwargs": policy_kwargs})
     if a["sequence_length"] is not None:
         check_sequence_length(sequence_length, a["n_steps"])  # the default may exceed a short rollout: it is cut there
     check_minibatch_parameters(
@@ -387,7 +399,7 @@ def check_model_settings(settings: dict[str, Any]) -> dict[str, Any]:
     check_ais_coef(s.get("ais_coef"), detach_ais)
     # Not check_sequence_length: the default may exceed a short rollout, where it is cut (a model saved before the
     # default was resolved where it is read stores it as a number).
-    sequence_length = sequence_length_or_default(s["sequence_length"], s["batch_size"], s["ais_batch_size"], detach_ais)
+    sequence_length = settings_sequence_length(s)
     length = minibatch_sequence_length(sequence_length, s["n_steps"])
     # The coupled update reads batch_size alone (one GRU pass per minibatch for both losses).
     ais_batch_size, ais_n_epochs = (s["ais_batch_size"], s["ais_n_epochs"]) if detach_ais else (None, None)
