@@ -60,12 +60,12 @@ Swimmer-v5:
   ais_n_epochs: 12
   policy_kwargs: "dict(gru_hidden_size=256, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 # The paper runs Humanoid with actions in (-0.4, 0.4); gymnasium's Humanoid-v5 action space is already [-0.4, 0.4].
-# Humanoid-v5: the default with PPO's gradients reaching the GRU as well as the AIS loss (detach_ais=False; chosen under
-# the two-optimiser update, since issue 49 one step on L_PPO + ais_coef * L_AIS at ais_coef 1 until ais_weight.yml
-# chooses; with the GRU trained by the AIS loss alone AISPPO was behind GRU-PPO on every seed), and the next-state head predicting the
-# 45 state entries of the observation (qpos[2:], qvel), not the 303 quantities computed from them. Each passed the
-# rule fixed before its runs (benchmarks/RESULTS.md; benchmarks/learning.py ais_ppo_undetached_mujoco, then
-# ais_ppo_state_target).
+# Humanoid-v5: the default with PPO's gradients reaching the GRU as well as the AIS loss (detach_ais=False, one step on
+# L_PPO + ais_coef * L_AIS at the coupled mode's default ais_coef 1: chosen by ais_weight.yml on seeds 0-1, median final
+# 678 against 602 for ais_coef 3, 582 for 0.1, 579 for 0.3 and 524 detached; GRU-PPO's 622 is within 10%, so the AIS
+# loss is not shown to pay here), and the next-state head predicting the 45 state entries of the observation (qpos[2:],
+# qvel), not the 303 quantities computed from them. Each passed the rule fixed before its runs (benchmarks/RESULTS.md;
+# benchmarks/learning.py ais_ppo_undetached_mujoco, then ais_ppo_state_target).
 Humanoid-v5:
   <<: *mujoco
   policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, gru_hidden_size=256, net_arch=dict(pi=[256, 256], vf=[256, 256]), detach_ais=False, next_state_indices=list(range(45)))"
