@@ -143,6 +143,7 @@ def test_the_readmes_generated_parts_are_those_of_the_committed_results():
     assert set(parts) == {
         "mujoco_fresh table", "mujoco_fresh job count", "memory_test table", "memory_test job count",
         "mujoco_recurrent_fresh readings", "ais_weight weight curve", "memory_equal_500k verdict",
+        "mujoco_entries_fresh pair",
     }  # fmt: skip
     # memory_test declares readme_table: {mmer: false} (29 of its jobs lack training episodes): the deterministic
     # evaluation alone, a caption, a header, a rule, six test tasks and the mean.
@@ -196,6 +197,43 @@ def test_the_readme_readings_line_words_each_rows_reading_and_replaces_its_own_b
         "not separable on B-v0",
         "  (900 vs 900).",
     ]
+
+
+def test_the_readme_pair_bullet_reads_the_pair_rule_per_task_and_waits_for_every_seed(tmp_path):
+    records_module = _reporting("records")
+    readme = _reporting("readme")
+    results = tmp_path / "results"
+    rows = "rows:\n  ppo: {{config: ppo, label: PPO}}\n  ais_ppo: {{config: ais_ppo, label: AISPPO}}\n"
+    pair = "  pair: {ours: ais_ppo, theirs: ppo, seeds: [3, 4, 5]}\n  readme_pair: {lead: Pair, labels: {ais_ppo: Ours}}\n"
+    head = MUJOCO_FRESH[: MUJOCO_FRESH.index("rows:")] + rows + "report:\n"
+    declaration = head.format(results=results) + pair
+    for seed in (3, 4, 5):
+        fake_result(results, "ppo", seed, 100.0, env="A-v0")
+        fake_result(results, "ais_ppo", seed, 130.0, env="A-v0")  # final and late returns both higher: ahead
+        # B-v0: a higher final return but a lower mean of the evaluations (the first one's 300): not separated.
+        fake_result(results, "ppo", seed, 100.0, env="B-v0", best=300.0)
+        if seed != 5:
+            fake_result(results, "ais_ppo", seed, 110.0, env="B-v0")
+    study = declared_study(tmp_path, declaration)
+    runs, finished, declared = records_module.study_records(study)
+    # Seed 5 of B-v0 is missing: the rule does not read B-v0 yet.
+    bullet = "- Pair, 11 of its 12 jobs: Ours vs PPO: ahead on A-v0 (130 vs 100); seeds missing on B-v0."
+    assert readme.readme_pair_line(study, runs, finished, declared) == [bullet]
+    fake_result(results, "ais_ppo", 5, 110.0, env="B-v0")
+    runs, finished, declared = records_module.study_records(study)
+    assert readme.readme_pair_line(study, runs, finished, declared) == [
+        "- Pair, 12 of its 12 jobs: Ours vs PPO: ahead on A-v0 (130 vs 100); not separated on B-v0 (110 vs 100)."
+    ]
+    # Behind when both medians are lower.
+    for seed in (3, 4, 5):
+        fake_result(results, "ais_ppo", seed, 70.0, env="A-v0")
+    runs, finished, declared = records_module.study_records(study)
+    assert readme.readme_pair_line(study, runs, finished, declared)[0].startswith(
+        "- Pair, 12 of its 12 jobs: Ours vs PPO: behind on A-v0 (70 vs 100);"
+    )
+    without_pair = declared_study(tmp_path, declaration.replace("  pair: {ours: ais_ppo, theirs: ppo, seeds: [3, 4, 5]}\n", ""))
+    with pytest.raises(ValueError, match="readme_pair reads the study's pair rule"):
+        readme.readme_pair_line(without_pair, runs, finished, declared)
 
 
 def test_the_readmes_recurrentppo_bullet_is_the_fresh_seeds_reading_from_the_committed_results():

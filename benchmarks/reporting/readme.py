@@ -2,7 +2,8 @@
 The README's generated parts, each between its markers (``markers.py``): per study that declares ``readme_table``
 its table (``readme_table: {labels}``: median final returns with the declared readings and aggregate; a study with
 ``popgym_table``: median MMERs) and its job count, per study that declares ``readme_line`` its bullet, per study that
-declares ``readme_verdict`` the bullet of its declared verdict, and the AIS-weight study's computed rule.
+declares ``readme_verdict`` the bullet of its declared verdict, per study that declares ``readme_pair`` the bullet
+of its ``pair`` rule, and the AIS-weight study's computed rule.
 """
 
 import textwrap
@@ -15,6 +16,7 @@ from .markers import write_between_markers
 from .popgym import popgym_tables
 from .readings import READING_KINDS, task_readings
 from .records import Study, study_records
+from .rules import pair_reading
 from .weight_curve import weight_readme_lines
 
 
@@ -205,6 +207,35 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 
+def readme_pair_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
+    """
+    A README bullet of a study's ``pair`` rule (``report: {readme_pair: {lead, labels}}``): per task ``pair_reading``'s
+    reading with both rows' median final returns, or that its seeds are missing.
+
+    :param study: a study that declares ``pair`` and ``readme_pair``
+    :param records: its rows' finished runs
+    :param finished: its finished jobs
+    :param declared: its declared jobs
+    :return: the bullet, wrapped at 120 characters (continuation lines indented by two spaces)
+    """
+    if "pair" not in study.report:
+        raise ValueError(f"study {study.name}: readme_pair reads the study's pair rule, and it declares none")
+    settings, pair = study.report["readme_pair"], study.report["pair"]
+    labels = study.labels | settings.get("labels", {})
+    ours, theirs = (labels.get(pair[key], pair[key]) for key in ("ours", "theirs"))
+    words, missing = [], []
+    for task in study.tasks:
+        reading, finals, _, _ = pair_reading(study, records, task.env)
+        if reading == "seeds missing":
+            missing.append(task.env)
+        else:
+            words.append(f"{reading} on {task.env} ({finals[pair['ours']]:.0f} vs {finals[pair['theirs']]:.0f})")
+    if missing:
+        words.append(f"seeds missing on {', '.join(missing)}")
+    text = f"- {settings['lead']}, {finished} of its {declared} jobs: {ours} vs {theirs}: " + "; ".join(words) + "."
+    return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
+
+
 def job_count(finished: int, declared: int) -> str:
     """:return: the README's count of a study's jobs, with the word that says whether every one has finished"""
     return (
@@ -220,7 +251,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     declares ``readme_table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
     ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``, ``<study> weight curve``
     (its job count and the computed rule's outcome, ``weight_readme_lines``) for each that declares ``readme_weight``,
-    ``<study> verdict`` (``readme_verdict_line``) for each that declares ``readme_verdict``.
+    ``<study> verdict`` (``readme_verdict_line``) for each that declares ``readme_verdict``, ``<study> pair``
+    (``readme_pair_line``) for each that declares ``readme_pair``.
 
     :param studies: the declared studies
     :return: marker name -> content
@@ -228,7 +260,7 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     """
     parts = {}
     for study in studies.values():
-        if not {"readme_table", "readme_line", "readme_weight", "readme_verdict"} & set(study.report):
+        if not {"readme_table", "readme_line", "readme_weight", "readme_verdict", "readme_pair"} & set(study.report):
             continue
         records, finished, declared = study_records(study)
         if "readme_table" in study.report:
@@ -245,6 +277,8 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
             parts[f"{study.name} readings"] = "\n".join(readme_readings_line(study, records, finished, declared))
         if "readme_verdict" in study.report:
             parts[f"{study.name} verdict"] = "\n".join(readme_verdict_line(study, records, finished, declared))
+        if "readme_pair" in study.report:
+            parts[f"{study.name} pair"] = "\n".join(readme_pair_line(study, records, finished, declared))
         if study.report.get("readme_weight"):
             parts[f"{study.name} weight curve"] = "\n".join(weight_readme_lines(study, records, job_count(finished, declared)))
     return parts

@@ -294,11 +294,43 @@ def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str
     return lines
 
 
+def pair_reading(study: Study, records: Records, env: str) -> tuple[str, dict[str, float], dict[str, float], set[int]]:
+    """
+    The rule of ``pair`` on one task: ``ours`` is ahead of (behind) ``theirs`` if both its median final return and its
+    median mean of the last ``LAST`` evaluations are above (below) theirs, over the seeds both have and only once they
+    have every one of ``seeds``; otherwise they are not separated.
+
+    :param study: a study that declares ``report: {pair: {ours, theirs, seeds}}``
+    :param records: its rows' finished runs
+    :param env: the task
+    :return: the reading ("ahead", "behind", "not separated", or "seeds missing"), the two rows' median final returns
+        and median late returns by row name (empty where they share no seed), and the seeds they share
+    """
+    pair = study.report["pair"]
+    names = (pair["ours"], pair["theirs"])
+    by_row = {name: records.get(name, {}).get(env, []) for name in names}
+    common = set.intersection(*({r["seed"] for r in runs} for runs in by_row.values()))
+    if not common:
+        return "seeds missing", {}, {}, common
+    runs = {name: [r for r in by_row[name] if r["seed"] in common] for name in names}
+    finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in names}
+    lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in names}
+    ours, theirs = names
+    if common != set(pair["seeds"]):
+        reading = "seeds missing"
+    elif finals[ours] > finals[theirs] and lates[ours] > lates[theirs]:
+        reading = "ahead"
+    elif finals[ours] < finals[theirs] and lates[ours] < lates[theirs]:
+        reading = "behind"
+    else:
+        reading = "not separated"
+    return reading, finals, lates, common
+
+
 def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
     """
-    Two rows on one task, by the rule of ``pair``: ``ours`` is ahead of (behind) ``theirs`` if both its median final
-    return and its median mean of the last ``LAST`` evaluations are above (below) theirs, over the seeds both have and
-    only once they have every one of ``seeds``; otherwise they are not separated.
+    Two rows on one task, by the rule of ``pair`` (``pair_reading``), per task that both rows have run: each seed's
+    mean of the last ``LAST`` evaluations, the reading and the probability of improvement.
     """
     pair = study.report["pair"]
     ours, theirs = pair["ours"], pair["theirs"]
@@ -306,13 +338,11 @@ def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
     for env in envs:
         if not (records.get(ours, {}).get(env) and records.get(theirs, {}).get(env)):
             continue
-        common = {r["seed"] for r in records[ours][env]} & {r["seed"] for r in records[theirs][env]}
+        state, finals, lates, common = pair_reading(study, records, env)
         if not common:
             lines += [f"{env}: `{ours}` and `{theirs}` share no seed yet.", ""]
             continue
         runs = {name: [r for r in records[name][env] if r["seed"] in common] for name in (ours, theirs)}
-        finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in runs}
-        lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in runs}
         lines += [
             f"Mean of the last {LAST} evaluations per seed (seed {min(common)} first): "
             + "; ".join(
@@ -322,14 +352,13 @@ def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
             + ".",
             "",
         ]
-        if common != set(pair["seeds"]):
-            reading = f"seeds {sorted(common)} so far; the rule reads the rows once both have seeds {list(pair['seeds'])}."
-        elif finals[ours] > finals[theirs] and lates[ours] > lates[theirs]:
-            reading = f"`{ours}` is ahead of `{theirs}` (median final return and median of the last evaluations both higher)."
-        elif finals[ours] < finals[theirs] and lates[ours] < lates[theirs]:
-            reading = f"`{ours}` is behind `{theirs}` (median final return and median of the last evaluations both lower)."
-        else:
-            reading = "not separated: the median final return and the median of the last evaluations disagree."
+        reading = {
+            "seeds missing": f"seeds {sorted(common)} so far; the rule reads the rows once both have seeds "
+            f"{list(pair['seeds'])}.",
+            "ahead": f"`{ours}` is ahead of `{theirs}` (median final return and median of the last evaluations both higher).",
+            "behind": f"`{ours}` is behind `{theirs}` (median final return and median of the last evaluations both lower).",
+            "not separated": "not separated: the median final return and the median of the last evaluations disagree.",
+        }[state]
         improvement = probability_of_improvement(*([final_return(r) for r in runs[name]] for name in (ours, theirs)))
         lines += [
             f"Reading on {env} (median final return {finals[ours]:.0f} vs {finals[theirs]:.0f}, last {LAST} evaluations "

@@ -120,6 +120,7 @@ SETTINGS = {
     "readme_line": "readme.readme_parts",
     "readme_weight": "readme.readme_parts",
     "readme_verdict": "readme.readme_parts",
+    "readme_pair": "readme.readme_parts",
     "section": "assemble (learning: the main table; memory, rerun: a section of their own)",
     "level_within": "assemble (the main table's win/loss lines)",
 }

@@ -20,7 +20,10 @@
 # take ais_coef 3 and memory_equal_500k's AISPPO row runs it. Ant-v5, decided on 2026-12-24 once its 12 jobs were in:
 # median finals over seeds 0-1 GRU-PPO 1434, ais_coef 0.1 2387, 0.3 3346, 1 3191, 3 2346, detached 2405 (its seeds
 # 1434 and 3377); the best weight, 0.3, is more than 10% above the detached entry, so ais_ppo.yml's Ant-v5 entry takes
-# it (and it is more than 10% above GRU-PPO). Humanoid-v5: not yet (its jobs run at 18be1e0's snapshot).
+# it (and it is more than 10% above GRU-PPO). Humanoid-v5, decided on 2026-12-25 once its 12 jobs were in: median
+# finals over seeds 0-1 GRU-PPO 622 (594 / 651), ais_coef 0.1 582, 0.3 579, 1 678 (720 / 636), 3 602, detached 524; the
+# entry takes ais_coef 1, which it already ran (coupled at the default weight), and 678 is 9% above GRU-PPO's 622, not
+# more than 10%. All 120 jobs ran at 18be1e0 (sb3_ais as at the weighted update).
 title: AIS-weight curve (selection tasks, seeds 0-1; POPGym 500k, NoVel 100k, MuJoCo 300k)
 kind: selection
 description: >
@@ -89,6 +92,13 @@ rule: >
   changes to the coupled weight with the highest score only if that score is more than 10% above the detached row's;
   Humanoid-v5's entry (coupled, under the two-optimiser update that no longer exists) takes the candidate with the
   highest score. Either entry's note says whether its candidate is above GRU-PPO's score by more than 10%.
+outcome: >
+  Complete (120 of 120, all at 18be1e0). Memory default: the rule picks 0, the AIS loss does not pay on the six POPGym
+  selection tasks (the top weight, ais_coef 3, scores +0.018 against the +0.02 margin and fails the CartPoleNoVel-v1
+  guard); the popgym entries and memory_equal_500k's AISPPO row run ais_coef 3. Ant-v5: the entry changes from detached
+  to coupled at ais_coef 0.3 (median final 3346 against the detached row's 2405 and GRU-PPO's 1434). Humanoid-v5: the
+  entry stays coupled at ais_coef 1 (678 against GRU-PPO's 622, +9%, inside the 10%). Both MuJoCo entries are
+  re-measured on seeds 3-5 that chose nothing by mujoco_entries_fresh.
 code:
   default: [sb3_ais]
 report:
