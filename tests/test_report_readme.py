@@ -231,7 +231,7 @@ def test_the_readme_pair_bullet_reads_the_pair_rule_per_task_and_waits_for_every
     assert readme.readme_pair_line(study, runs, finished, declared)[0].startswith(
         "- Pair, 12 of its 12 jobs: Ours vs PPO: behind on A-v0 (70 vs 100);"
     )
-    without_pair = declared_study(tmp_path, declaration.replace("  pair: {ours: ais_ppo, theirs: ppo, seeds: [3, 4, 5]}\n", ""))
+    without_pair = declared_study(tmp_path, declaration.replace(pair.split("\n")[0] + "\n", ""))
     with pytest.raises(ValueError, match="readme_pair reads the study's pair rule"):
         readme.readme_pair_line(without_pair, runs, finished, declared)
 
