@@ -194,3 +194,19 @@ def test_random_scores_roll_the_uniform_policy_and_cover_every_mujoco_task():
     committed = json.loads(random_scores.OUTPUT.read_text())
     assert {"Ant-v5", "Hopper-v5"} <= set(random_scores.normalised_tasks()) <= set(committed["scores"])
     assert committed["command"].startswith("python benchmarks/random_scores.py")
+
+
+def test_training_fingerprint_hashes_a_saved_policys_parameters_and_changes_with_any_of_them(tmp_path):
+    from sb3_ais import GRUPPO
+
+    fingerprint = benchmark_script("training_fingerprint")
+    model = GRUPPO("AISGRUPolicy", "CartPole-v1", n_steps=32, batch_size=32, policy_kwargs=dict(gru_hidden_size=8), seed=0)
+    model.save(tmp_path / "a.zip")
+    again = GRUPPO.load(tmp_path / "a.zip")
+    again.save(tmp_path / "b.zip")  # a load and save round trip keeps the numbers
+    assert fingerprint.parameter_hash(tmp_path / "a.zip") == fingerprint.parameter_hash(tmp_path / "b.zip")
+    with torch.no_grad():
+        parameter = next(again.policy.parameters())
+        parameter.view(-1)[0] += 1e-6 * max(1.0, float(parameter.view(-1)[0].abs()))  # a few float32 ulps
+    again.save(tmp_path / "c.zip")
+    assert fingerprint.parameter_hash(tmp_path / "c.zip") != fingerprint.parameter_hash(tmp_path / "a.zip")
