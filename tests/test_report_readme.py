@@ -217,19 +217,21 @@ def test_the_readme_pair_bullet_reads_the_pair_rule_per_task_and_waits_for_every
     study = declared_study(tmp_path, declaration)
     runs, finished, declared = records_module.study_records(study)
     # Seed 5 of B-v0 is missing: the rule does not read B-v0 yet.
-    bullet = "- Pair, 11 of its 12 jobs: Ours vs PPO: ahead on A-v0 (130 vs 100); seeds missing on B-v0."
+    bullet = "- Pair, 11 of its 12 jobs: Ours vs PPO: ahead on A-v0 (130 vs 100, P(Ours > PPO) 1.00); seeds missing on B-v0."
     assert readme.readme_pair_line(study, runs, finished, declared) == [bullet]
     fake_result(results, "ais_ppo", 5, 110.0, env="B-v0")
     runs, finished, declared = records_module.study_records(study)
     assert readme.readme_pair_line(study, runs, finished, declared) == [
-        "- Pair, 12 of its 12 jobs: Ours vs PPO: ahead on A-v0 (130 vs 100); not separated on B-v0 (110 vs 100)."
+        "- Pair, 12 of its 12 jobs: Ours vs PPO: ahead on A-v0 (130 vs 100, P(Ours > PPO) 1.00); not separated on B-v0 "
+        "(110 vs",
+        "  100, P(Ours > PPO) 1.00).",
     ]
     # Behind when both medians are lower.
     for seed in (3, 4, 5):
         fake_result(results, "ais_ppo", seed, 70.0, env="A-v0")
     runs, finished, declared = records_module.study_records(study)
     assert readme.readme_pair_line(study, runs, finished, declared)[0].startswith(
-        "- Pair, 12 of its 12 jobs: Ours vs PPO: behind on A-v0 (70 vs 100);"
+        "- Pair, 12 of its 12 jobs: Ours vs PPO: behind on A-v0 (70 vs 100, P(Ours > PPO) 0.00);"
     )
     without_pair = declared_study(tmp_path, declaration.replace(pair.split("\n")[0] + "\n", ""))
     with pytest.raises(ValueError, match="readme_pair reads the study's pair rule"):

@@ -210,7 +210,8 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
 def readme_pair_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
     """
     A README bullet of a study's ``pair`` rule (``report: {readme_pair: {lead, labels}}``): per task ``pair_reading``'s
-    reading with both rows' median final returns, or that its seeds are missing.
+    reading with both rows' median final returns and the probability that a seed of ``ours`` ends above one of
+    ``theirs``, or that its seeds are missing.
 
     :param study: a study that declares ``pair`` and ``readme_pair``
     :param records: its rows' finished runs
@@ -225,11 +226,12 @@ def readme_pair_line(study: Study, records: Records, finished: int, declared: in
     ours, theirs = (labels.get(pair[key], pair[key]) for key in ("ours", "theirs"))
     words, missing = [], []
     for task in study.tasks:
-        reading, finals, _, _ = pair_reading(study, records, task.env)
-        if reading == "seeds missing":
+        reading = pair_reading(study, records, task.env)
+        if reading.reading == "seeds missing":
             missing.append(task.env)
         else:
-            words.append(f"{reading} on {task.env} ({finals[pair['ours']]:.0f} vs {finals[pair['theirs']]:.0f})")
+            medians = f"{reading.finals[pair['ours']]:.0f} vs {reading.finals[pair['theirs']]:.0f}"
+            words.append(f"{reading.reading} on {task.env} ({medians}, P({ours} > {theirs}) {reading.improvement:.2f})")
     if missing:
         words.append(f"seeds missing on {', '.join(missing)}")
     text = f"- {settings['lead']}, {finished} of its {declared} jobs: {ours} vs {theirs}: " + "; ".join(words) + "."

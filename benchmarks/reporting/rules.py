@@ -5,7 +5,7 @@ The rules selections are judged by, as functions of the committed results: a stu
 
 import statistics
 from collections.abc import Callable, Collection, Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -294,7 +294,26 @@ def selection_lines(study: Study, records: Records, envs: list[str]) -> list[str
     return lines
 
 
-def pair_reading(study: Study, records: Records, env: str) -> tuple[str, dict[str, float], dict[str, float], set[int]]:
+class PairReading(NamedTuple):
+    """
+    The rule of ``pair`` on one task.
+
+    :param reading: "ahead", "behind", "not separated", or "seeds missing"
+    :param finals: the two rows' median final returns by row name (empty where they share no seed)
+    :param lates: their median means of the last ``LAST`` evaluations, the same way
+    :param seeds: the seeds both rows have
+    :param improvement: the probability that a seed of ``ours`` ends above one of ``theirs`` (final returns, ties
+        half; None where they share no seed)
+    """
+
+    reading: str
+    finals: dict[str, float]
+    lates: dict[str, float]
+    seeds: set[int]
+    improvement: float | None
+
+
+def pair_reading(study: Study, records: Records, env: str) -> PairReading:
     """
     The rule of ``pair`` on one task: ``ours`` is ahead of (behind) ``theirs`` if both its median final return and its
     median mean of the last ``LAST`` evaluations are above (below) theirs, over the seeds both have and only once they
@@ -303,15 +322,14 @@ def pair_reading(study: Study, records: Records, env: str) -> tuple[str, dict[st
     :param study: a study that declares ``report: {pair: {ours, theirs, seeds}}``
     :param records: its rows' finished runs
     :param env: the task
-    :return: the reading ("ahead", "behind", "not separated", or "seeds missing"), the two rows' median final returns
-        and median late returns by row name (empty where they share no seed), and the seeds they share
+    :return: the reading, the medians it compares and the probability of improvement
     """
     pair = study.report["pair"]
     names = (pair["ours"], pair["theirs"])
     by_row = {name: records.get(name, {}).get(env, []) for name in names}
     common = set.intersection(*({r["seed"] for r in runs} for runs in by_row.values()))
     if not common:
-        return "seeds missing", {}, {}, common
+        return PairReading("seeds missing", {}, {}, common, None)
     runs = {name: [r for r in by_row[name] if r["seed"] in common] for name in names}
     finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in names}
     lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in names}
@@ -324,7 +342,8 @@ def pair_reading(study: Study, records: Records, env: str) -> tuple[str, dict[st
         reading = "behind"
     else:
         reading = "not separated"
-    return reading, finals, lates, common
+    improvement = probability_of_improvement(*([final_return(r) for r in runs[name]] for name in names))
+    return PairReading(reading, finals, lates, common, improvement)
 
 
 def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
@@ -338,7 +357,7 @@ def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
     for env in envs:
         if not (records.get(ours, {}).get(env) and records.get(theirs, {}).get(env)):
             continue
-        state, finals, lates, common = pair_reading(study, records, env)
+        state, finals, lates, common, improvement = pair_reading(study, records, env)
         if not common:
             lines += [f"{env}: `{ours}` and `{theirs}` share no seed yet.", ""]
             continue
@@ -359,7 +378,6 @@ def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
             "behind": f"`{ours}` is behind `{theirs}` (median final return and median of the last evaluations both lower).",
             "not separated": "not separated: the median final return and the median of the last evaluations disagree.",
         }[state]
-        improvement = probability_of_improvement(*([final_return(r) for r in runs[name]] for name in (ours, theirs)))
         lines += [
             f"Reading on {env} (median final return {finals[ours]:.0f} vs {finals[theirs]:.0f}, last {LAST} evaluations "
             f"{lates[ours]:.0f} vs {lates[theirs]:.0f}): {reading} Probability that a seed of `{ours}` ends above one of "
