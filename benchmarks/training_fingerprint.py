@@ -4,11 +4,12 @@ a hash of the trained policy's parameters. The code rule's fingerprint (code_ide
 same; this says whether other code still trains the same, bit for bit, for the first few updates. Equal hashes are
 necessary, not sufficient, for equal runs; a different hash means the runs' numbers differ from the start.
 
+    git worktree add ../sb3-ais-766e508 766e508  # the other commit, checked out beside this one
     python benchmarks/training_fingerprint.py --algo gru_ppo --env Humanoid-v5 --steps 4096 --seed 3 \
-        --checkouts . /work/run-766e508
+        --checkouts . ../sb3-ais-766e508
 
-As a ``git bisect run`` test (exit 0 while the hash is still the given one), it finds the first commit that changed
-a row's numbers (docs/findings.md, "a rounding-level change moves a seed").
+With ``--expect HASH`` it exits 1 unless every checkout gives that hash: as a ``git bisect run`` test it finds the
+first commit that changed a row's numbers (docs/findings.md, "a rounding-level change moves a seed").
 """
 
 import argparse
