@@ -210,3 +210,12 @@ def test_training_fingerprint_hashes_a_saved_policys_parameters_and_changes_with
         parameter.view(-1)[0] += 1e-6 * max(1.0, float(parameter.view(-1)[0].abs()))  # a few float32 ulps
     again.save(tmp_path / "c.zip")
     assert fingerprint.parameter_hash(tmp_path / "c.zip") != fingerprint.parameter_hash(tmp_path / "a.zip")
+
+
+def test_training_fingerprint_of_a_zoo_run_is_the_same_on_a_rerun_and_differs_with_the_seed():
+    from pathlib import Path
+
+    fingerprint = benchmark_script("training_fingerprint")
+    root = Path(__file__).resolve().parents[1]
+    first, again, other_seed = (fingerprint.trained_hash(root, "gru_ppo", "CartPoleNoVel-v1", 64, seed) for seed in (0, 0, 1))
+    assert first == again != other_seed
