@@ -28,16 +28,16 @@ import torch as th
 def parameter_hash(model_zip: Path) -> str:
     """
     :param model_zip: a model saved by SB3 (``policy.pth`` inside)
-    :return: the sha256 of its policy's parameters, by name in sorted order (names, shapes and float64 bytes)
+    :return: the sha256 of its policy's parameters as a set of tensors (each tensor's shape and float64 bytes, in
+        sorted order), not of their names: a commit that renames a module (e2a83be's split) trains the same numbers
     """
     with zipfile.ZipFile(model_zip) as archive:
         state = th.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu")
-    digest = hashlib.sha256()
-    for name in sorted(state):
-        tensor = state[name].detach().to(th.float64).contiguous()
-        digest.update(f"{name}{tuple(tensor.shape)}".encode())
-        digest.update(tensor.numpy().tobytes())
-    return digest.hexdigest()
+    tensors = []
+    for tensor in state.values():
+        tensor = tensor.detach().to(th.float64).contiguous()
+        tensors.append(hashlib.sha256(f"{tuple(tensor.shape)}".encode() + tensor.numpy().tobytes()).hexdigest())
+    return hashlib.sha256("".join(sorted(tensors)).encode()).hexdigest()
 
 
 def trained_hash(checkout: Path, algo: str, env: str, steps: int, seed: int) -> str:

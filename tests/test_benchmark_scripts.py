@@ -212,6 +212,28 @@ def test_training_fingerprint_hashes_a_saved_policys_parameters_and_changes_with
     assert fingerprint.parameter_hash(tmp_path / "c.zip") != fingerprint.parameter_hash(tmp_path / "a.zip")
 
 
+def test_training_fingerprint_ignores_parameter_names(tmp_path):
+    # The same numbers under other names (a module renamed by a refactor) are the same training.
+    import io
+    import zipfile
+
+    from sb3_ais import GRUPPO
+
+    fingerprint = benchmark_script("training_fingerprint")
+    model = GRUPPO("AISGRUPolicy", "CartPole-v1", n_steps=32, batch_size=32, policy_kwargs=dict(gru_hidden_size=8), seed=0)
+    model.save(tmp_path / "a.zip")
+    with zipfile.ZipFile(tmp_path / "a.zip") as source, zipfile.ZipFile(tmp_path / "b.zip", "w") as target:
+        state = torch.load(io.BytesIO(source.read("policy.pth")), map_location="cpu")
+        renamed = {f"renamed.{name}": tensor for name, tensor in state.items()}
+        for item in source.namelist():
+            if item != "policy.pth":
+                target.writestr(item, source.read(item))
+        buffer = io.BytesIO()
+        torch.save(renamed, buffer)
+        target.writestr("policy.pth", buffer.getvalue())
+    assert fingerprint.parameter_hash(tmp_path / "b.zip") == fingerprint.parameter_hash(tmp_path / "a.zip")
+
+
 def test_training_fingerprint_of_a_zoo_run_is_the_same_on_a_rerun_and_differs_with_the_seed():
     from pathlib import Path
 

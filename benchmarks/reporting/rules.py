@@ -9,11 +9,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .aggregates import LAST, choose_configuration, final_return, late_return, best_evaluation
+from .aggregates import LAST, Records, best_evaluation, choose_configuration, final_return, late_return
 from .field_statistics import probability_of_improvement
 from .records import Study
 
-Records = Mapping[str, Mapping[str, Sequence[dict]]]  # row -> env -> finished runs (read only)
 
 MMER_MAX = 1.0  # POPGym's rewards are scaled so that an episode's return is at most 1
 
@@ -302,6 +301,7 @@ class PairReading(NamedTuple):
     :param finals: the two rows' median final returns by row name (empty where they share no seed)
     :param lates: their median means of the last ``LAST`` evaluations, the same way
     :param seeds: the seeds both rows have
+    :param runs: each row's runs on those seeds, by row name (empty where they share no seed)
     :param improvement: the probability that a seed of ``ours`` ends above one of ``theirs`` (final returns, ties
         half; None where they share no seed)
     """
@@ -310,6 +310,7 @@ class PairReading(NamedTuple):
     finals: dict[str, float]
     lates: dict[str, float]
     seeds: set[int]
+    runs: dict[str, list[dict]]
     improvement: float | None
 
 
@@ -329,7 +330,7 @@ def pair_reading(study: Study, records: Records, env: str) -> PairReading:
     by_row = {name: records.get(name, {}).get(env, []) for name in names}
     common = set.intersection(*({r["seed"] for r in runs} for runs in by_row.values()))
     if not common:
-        return PairReading("seeds missing", {}, {}, common, None)
+        return PairReading("seeds missing", {}, {}, common, {}, None)
     runs = {name: [r for r in by_row[name] if r["seed"] in common] for name in names}
     finals = {name: float(np.median([final_return(r) for r in runs[name]])) for name in names}
     lates = {name: float(np.median([late_return(r) for r in runs[name]])) for name in names}
@@ -343,7 +344,7 @@ def pair_reading(study: Study, records: Records, env: str) -> PairReading:
     else:
         reading = "not separated"
     improvement = probability_of_improvement(*([final_return(r) for r in runs[name]] for name in names))
-    return PairReading(reading, finals, lates, common, improvement)
+    return PairReading(reading, finals, lates, common, runs, improvement)
 
 
 def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
@@ -357,11 +358,10 @@ def pair_lines(study: Study, records: Records, envs: list[str]) -> list[str]:
     for env in envs:
         if not (records.get(ours, {}).get(env) and records.get(theirs, {}).get(env)):
             continue
-        state, finals, lates, common, improvement = pair_reading(study, records, env)
+        state, finals, lates, common, runs, improvement = pair_reading(study, records, env)
         if not common:
             lines += [f"{env}: `{ours}` and `{theirs}` share no seed yet.", ""]
             continue
-        runs = {name: [r for r in records[name][env] if r["seed"] in common] for name in (ours, theirs)}
         lines += [
             f"Mean of the last {LAST} evaluations per seed (seed {min(common)} first): "
             + "; ".join(

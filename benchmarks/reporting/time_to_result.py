@@ -10,10 +10,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.ticker import NullFormatter
 
+from .aggregates import Records
 from .figures import panels, save
 from .records import COLORS, label, legend_label
-
-Records = dict[str, dict[str, list[dict]]]
 
 
 def elapsed_seconds(record: dict) -> np.ndarray:
