@@ -74,3 +74,7 @@ outcome: >
   and Humanoid-v5 (567 vs 501), level on HalfCheetah-v5, Swimmer-v5 and Walker2d-v5, not separable on Hopper-v5 (every
   run of both stood still); against PPO with AISPPO's settings ahead on Ant-v5 (2705 vs 2065). Six-task IQM of finals
   over PPO's median: AISPPO 1.07 [1.03, 1.40], GRU-PPO 1.16 [0.98, 1.45], PPO 1.00 [0.96, 1.01].
+  Added 2026-12-25: GRU-PPO's rows here ran at 766e508; a change of rounding alone (474f5d0, bisected with
+  benchmarks/training_fingerprint.py) moves its seeds 3 / 4 to 2379 / 2066 on Ant-v5 and 621 / 566 on Humanoid-v5
+  (mujoco_entries_fresh), so the Ant-v5 and Humanoid-v5 readings against GRU-PPO are within what rounding gives a
+  seed (docs/findings.md).

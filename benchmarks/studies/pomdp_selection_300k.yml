@@ -60,3 +60,12 @@ rule_check:
   beside: [gru_ppo]
 code:
   default: [sb3_ais]
+outcome: >
+  All 20 jobs ran (the last on 2026-12-25; the first 16 rows' jobs at e470a31's snapshot, the coupled row's at
+  7cb9792's: the same sb3_ais). The rule adopts no candidate. Scores, as fractions of the entry's median final return
+  (HalfCheetah-P-v5 4096, Walker2d-V-v5 695): latent next-state target 0.91 / 1.08, sequences of 64 steps 1.06 / 0.65,
+  coupled at ais_coef 0.3 0.87 / 0.38 (Walker2d-V-v5 seeds 0 / 1: 409 / 126). Each falls below 1.0 on one task, so the
+  partially observed ids keep their base task's entries, and pomdp_test_300k's AISPPO row is that entry (added there
+  before its first job). Beside them, choosing nothing: GRU-PPO 0.82 / 0.95 (3355 and 659): at these two seeds the
+  AIS loss is ahead of the same GRU without it on HalfCheetah-P-v5 (seeds 3899 / 4294 against 3535 / 3174) and within
+  a seed's spread on Walker2d-V-v5 (793 / 598 against 744 / 575); a selection result, which the test table answers.

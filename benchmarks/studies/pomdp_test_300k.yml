@@ -12,8 +12,8 @@ description: >
   task (benchmarks/hyperparams/ppo.yml); on Ant, which rl-zoo has not tuned, PPO on AISPPO's settings (VecNormalize,
   AISPPO's rollout and optimiser values, its 256-256 ReLU actor and critic with log-std -2). RecurrentPPO: AISPPO's
   settings with one LSTM of 256 where AISPPO has its GRU (benchmarks/hyperparams/ppo_lstm_ais_settings.yml).
-  GRU-PPO and AISPPO: the base task's shipped entry (sb3_ais/hyperparams); AISPPO's row joins once the selection has
-  chosen what it needs on these tasks (its row is added then, before its first job). Tuning effort differs as in the
+  GRU-PPO and AISPPO: the base task's shipped entry (sb3_ais/hyperparams); AISPPO's row joined once the selection had
+  chosen what it needs on these tasks (nothing: its row was added then, before its first job). Tuning effort differs as in the
   fresh table: PPO's entries are rl-zoo's tuned ones (not on Ant), AISPPO's and GRU-PPO's were chosen on the full
   tasks' seeds 0-2, RecurrentPPO's and Ant's PPO take AISPPO's. Beside each row, the full task's number where the
   fresh MuJoCo table (mujoco_fresh, seeds 3-5, commit 766e508) or mujoco_recurrent_fresh has that row: how much of
@@ -76,6 +76,12 @@ rows:
   gru_ppo:
     config: gru_ppo
     label: GRU-PPO (base task's shipped entry)
+  # Added on 2026-12-25, before any of its jobs, once pomdp_selection_300k's rule had adopted none of its candidates
+  # (latent target 0.91 / 1.08, sequences of 64 1.06 / 0.65, coupled at 0.3 0.87 on HalfCheetah-P-v5): the partially
+  # observed ids keep their base task's entry, so AISPPO's row is that entry, as GRU-PPO's.
+  ais_ppo:
+    config: ais_ppo
+    label: AISPPO (base task's shipped entry)
 report:
   curves: true
   # The README's verdict, declared on 2026-12-24 before any job: rliable's IQM of (final - random) / (GRU-PPO's median
