@@ -13,11 +13,11 @@ description: >
   AISPPO's rollout and optimiser values, its 256-256 ReLU actor and critic with log-std -2). RecurrentPPO: AISPPO's
   settings with one LSTM of 256 where AISPPO has its GRU (benchmarks/hyperparams/ppo_lstm_ais_settings.yml).
   GRU-PPO and AISPPO: the base task's shipped entry (sb3_ais/hyperparams); AISPPO's row joined once the selection had
-  chosen what it needs on these tasks (nothing: its row was added then, before its first job). Tuning effort differs as in the
-  fresh table: PPO's entries are rl-zoo's tuned ones (not on Ant), AISPPO's and GRU-PPO's were chosen on the full
-  tasks' seeds 0-2, RecurrentPPO's and Ant's PPO take AISPPO's. Beside each row, the full task's number where the
-  fresh MuJoCo table (mujoco_fresh, seeds 3-5, commit 766e508) or mujoco_recurrent_fresh has that row: how much of
-  the full-state return the row keeps.
+  chosen what it needs on these tasks (nothing: its row was added then, before its first job). Tuning effort differs as
+  in the fresh table: PPO's entries are rl-zoo's tuned ones (not on Ant), AISPPO's and GRU-PPO's were chosen on the full
+  tasks' seeds 0-2, RecurrentPPO's and Ant's PPO take AISPPO's. Beside each row, the full task's number where the fresh
+  MuJoCo table (mujoco_fresh, seeds 3-5, commit 766e508) or mujoco_recurrent_fresh has that row: how much of the
+  full-state return the row keeps.
 results: benchmarks/results/pomdp_test_300k
 seeds: [3, 4, 5, 6, 7]
 budget: 300000
