@@ -269,7 +269,8 @@ def _text(value: Any) -> str | None:
 REPORT_KEYS = (
     *("rounds", "last", "margin", "pair", "joins", "mmer", "digits", "training_returns", "popgym_table", "done_when"),
     *("readme_table", "curves", "aggregate", "stand_still", "readings", "time", "rerun_of", "section", "level_within"),
-    *("readme_line", "weight_curve", "readme_weight", "full_task", "readme_verdict", "readme_pair"),
+    *("readme_line", "weight_curve", "readme_weight", "full_task", "readme_verdict", "readme_pair", "hidden_state"),
+    "readme_hidden_state",
 )
 
 

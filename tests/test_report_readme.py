@@ -143,7 +143,7 @@ def test_the_readmes_generated_parts_are_those_of_the_committed_results():
     assert set(parts) == {
         "mujoco_fresh table", "mujoco_fresh job count", "memory_test table", "memory_test job count",
         "mujoco_recurrent_fresh readings", "ais_weight weight curve", "memory_equal_500k verdict",
-        "mujoco_entries_fresh pair",
+        "mujoco_entries_fresh pair", "pomdp_test_300k table", "pomdp_test_300k hidden state",
     }  # fmt: skip
     # memory_test declares readme_table: {mmer: false} (29 of its jobs lack training episodes): the deterministic
     # evaluation alone, a caption, a header, a rule, six test tasks and the mean.

@@ -3,7 +3,8 @@ The README's generated parts, each between its markers (``markers.py``): per stu
 its table (``readme_table: {labels}``: median final returns with the declared readings and aggregate; a study with
 ``popgym_table``: median MMERs) and its job count, per study that declares ``readme_line`` its bullet, per study that
 declares ``readme_verdict`` the bullet of its declared verdict, per study that declares ``readme_pair`` the bullet
-of its ``pair`` rule, and the AIS-weight study's computed rule.
+of its ``pair`` rule, per study that declares ``readme_hidden_state`` the bullets of its readings by kind of hidden
+state, and the AIS-weight study's computed rule.
 """
 
 import textwrap
@@ -12,6 +13,7 @@ import numpy as np
 
 from .aggregate import aggregate_scores, interval_readings
 from .aggregates import Records, final_returns
+from .hidden_state import readme_hidden_state_lines
 from .markers import write_between_markers
 from .popgym import popgym_tables
 from .readings import READING_KINDS, task_readings
@@ -103,7 +105,8 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
     """
     The README table's last two rows for a study that declares ``aggregate`` (``aggregate.aggregate_scores``, over
     the tasks complete so far): per row its IQM and the probability that ``ours`` ends above it, each with its 95%
-    interval in brackets; ``—`` for rows the aggregate does not read.
+    interval in brackets, and with ``reading: interval`` that interval's reading (``ahead``, ``level``, ``behind``)
+    once every task has every declared seed; ``—`` for rows the aggregate does not read.
 
     :param study: the study
     :param records: its rows' finished runs
@@ -112,7 +115,8 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
     :return: two Markdown lines, or none while no task is complete
     """
     settings = study.report["aggregate"]
-    aggregate = aggregate_scores(settings, records, [task.env for task in study.tasks], study.seeds)
+    envs = [task.env for task in study.tasks]
+    aggregate = aggregate_scores(settings, records, envs, study.seeds)
     if not aggregate.tasks:
         return []
     shown = "{:.2f} [{:.2f}, {:.2f}]".format
@@ -125,6 +129,13 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
         else "—"
         for row in study.rows
     ]
+    readings = interval_readings(aggregate, envs) if settings.get("reading") == "interval" else None
+    if readings is not None:  # the declared verdict, once every task has every seed
+        words = {"ahead of": "ahead", "level with": "level", "behind": "behind"}
+        improvement = [
+            f"{cell}: {words[readings[row.name]]}" if row.name in readings else cell
+            for row, cell in zip(study.rows, improvement)
+        ]
     filler = ["—"] * extra_columns
     return [
         f"| **IQM** ({len(aggregate.tasks)} of {len(study.tasks)} tasks) | " + " | ".join(iqm + filler) + " |",
@@ -238,6 +249,10 @@ def readme_pair_line(study: Study, records: Records, finished: int, declared: in
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 
+# The report keys that give the README a part.
+README_KEYS = ("readme_table", "readme_line", "readme_weight", "readme_verdict", "readme_pair", "readme_hidden_state")
+
+
 def job_count(finished: int, declared: int) -> str:
     """:return: the README's count of a study's jobs, with the word that says whether every one has finished"""
     return (
@@ -249,12 +264,15 @@ def job_count(finished: int, declared: int) -> str:
 
 def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     """
-    The README's generated parts by marker name: ``<study> table`` and ``<study> job count`` for each study that
-    declares ``readme_table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
-    ``readme_return_table``), ``<study> readings`` for each that declares ``readme_line``, ``<study> weight curve``
-    (its job count and the computed rule's outcome, ``weight_readme_lines``) for each that declares ``readme_weight``,
-    ``<study> verdict`` (``readme_verdict_line``) for each that declares ``readme_verdict``, ``<study> pair``
-    (``readme_pair_line``) for each that declares ``readme_pair``.
+    The README's generated parts by marker name, per study that declares
+    - ``readme_table``: ``<study> table`` (its ``popgym_readme_table`` if it declares ``popgym_table``, else its
+      ``readme_return_table``) and ``<study> job count`` (unless ``readme_table: {job_count: false}``: another part
+      counts them);
+    - ``readme_line``: ``<study> readings``;
+    - ``readme_weight``: ``<study> weight curve`` (its job count and the computed rule's outcome, ``weight_readme_lines``);
+    - ``readme_verdict``: ``<study> verdict`` (``readme_verdict_line``);
+    - ``readme_pair``: ``<study> pair`` (``readme_pair_line``);
+    - ``readme_hidden_state: true``: ``<study> hidden state`` (its job count and ``hidden_state`` readings).
 
     :param studies: the declared studies
     :return: marker name -> content
@@ -262,7 +280,7 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
     """
     parts = {}
     for study in studies.values():
-        if not {"readme_table", "readme_line", "readme_weight", "readme_verdict", "readme_pair"} & set(study.report):
+        if not set(README_KEYS) & set(study.report):
             continue
         records, finished, declared = study_records(study)
         if "readme_table" in study.report:
@@ -274,13 +292,17 @@ def readme_parts(studies: dict[str, Study]) -> dict[str, str]:
                 else readme_return_table(study, records)
             )
             parts[f"{study.name} table"] = "\n".join(table)
-            parts[f"{study.name} job count"] = job_count(finished, declared)
+            if study.report["readme_table"].get("job_count", True):  # false: another of its bullets counts them
+                parts[f"{study.name} job count"] = job_count(finished, declared)
         if "readme_line" in study.report:
             parts[f"{study.name} readings"] = "\n".join(readme_readings_line(study, records, finished, declared))
         if "readme_verdict" in study.report:
             parts[f"{study.name} verdict"] = "\n".join(readme_verdict_line(study, records, finished, declared))
         if "readme_pair" in study.report:
             parts[f"{study.name} pair"] = "\n".join(readme_pair_line(study, records, finished, declared))
+        if study.report.get("readme_hidden_state"):
+            count = job_count(finished, declared)
+            parts[f"{study.name} hidden state"] = "\n".join(readme_hidden_state_lines(study, records, count))
         if study.report.get("readme_weight"):
             parts[f"{study.name} weight curve"] = "\n".join(weight_readme_lines(study, records, job_count(finished, declared)))
     return parts

@@ -11,6 +11,7 @@ from typing import NamedTuple
 from .aggregates import Records
 from .figures import study_curves_figure
 from .full_task import full_task_lines
+from .hidden_state import hidden_state_lines
 from .memory import rerun_section
 from .baselines import REFERENCE_POLICIES, reference_policy_lines
 from .popgym import mmer_lines, popgym_table_lines, training_return_lines
@@ -103,6 +104,7 @@ RENDERERS: dict[str, Renderer] = {
     "popgym_table": lambda s: _blank_after(popgym_table_lines(s.study, s.records)),
     "aggregate": _aggregate,
     "full_task": lambda s: _blank_after(full_task_lines(s.study, s.records, s.envs)),
+    "hidden_state": lambda s: _blank_after(hidden_state_lines(s.study, s.records)),
     "rerun_of": _twins,
     "stand_still": _stand_still,
     "readings": lambda s: _blank_after(reading_lines(s.study, s.records, s.envs)),
@@ -121,6 +123,7 @@ SETTINGS = {
     "readme_weight": "readme.readme_parts",
     "readme_verdict": "readme.readme_parts",
     "readme_pair": "readme.readme_parts",
+    "readme_hidden_state": "readme.readme_parts",
     "section": "assemble (learning: the main table; memory, rerun: a section of their own)",
     "level_within": "assemble (the main table's win/loss lines)",
 }

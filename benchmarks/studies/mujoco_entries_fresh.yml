@@ -35,6 +35,6 @@ report:
   pair: {ours: ais_ppo, theirs: gru_ppo, seeds: [3, 4, 5]}
   # The README's bullet under the MuJoCo table: the rule's reading per task.
   readme_pair:
-    lead: "Humanoid-v5's entry (the table's ran the replaced two-optimiser update) and Ant-v5's (coupled at c = 0.3 since) on seeds 3-5 ([study](benchmarks/studies/mujoco_entries_fresh.yml))"
+    lead: "The shipped Humanoid-v5 and Ant-v5 entries (the table's ran older ones) on seeds 3-5 ([study](benchmarks/studies/mujoco_entries_fresh.yml))"
     labels: {ais_ppo: AISPPO, gru_ppo: GRU-PPO}
   curves: true

@@ -51,7 +51,7 @@ report:
       the AIS loss's or the GRU's over the LSTM.
   # The README's RecurrentPPO bullet: the reading on seeds that chose nothing (seeds 0-2's stays in RESULTS.md).
   readme_line:
-    lead: "RecurrentPPO on AISPPO's settings (one LSTM of 256), seeds 3-5 ([study](benchmarks/studies/mujoco_recurrent_fresh.yml))"
+    lead: "RecurrentPPO ([study](benchmarks/studies/mujoco_recurrent_fresh.yml))"
     labels:
       ais_ppo: AISPPO
       ppo_lstm_ais_settings: RecurrentPPO

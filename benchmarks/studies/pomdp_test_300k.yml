@@ -95,6 +95,46 @@ report:
     normalise_by: gru_ppo
     random_scores: benchmarks/results/random_scores.json
     reading: interval
+  # Which kind of hidden state memory pays on, whether 4 stacked frames are enough there, and whether the AIS loss adds
+  # to the same GRU (issue "Partially observed continuous control", its findings). Declared on 2026-12-25 before any
+  # job of the rows it reads (PPO, 4-frame PPO, GRU-PPO, AISPPO; RecurrentPPO, which had 5 jobs, is not read).
+  hidden_state:
+    why: >
+      Declared before any job of the rows it reads. Per kind of hidden state (its two tasks, five seeds each), per
+      question, the probability that a run of the first row ends above one of the second on the same task (rliable's,
+      ties half, averaged over the two tasks) with its 95% stratified-bootstrap interval: the first is ahead where the
+      interval lies above 0.5, behind where below, level where it holds 0.5. "PPO" is rl-zoo's tuned entry of the base
+      task, on Ant PPO on AISPPO's settings (the table's rows), and "4 frames" the same with 4 stacked frames. Memory
+      pays where GRU-PPO is ahead of PPO; 4 frames are enough where they are ahead of PPO and GRU-PPO is not ahead of
+      them; the AIS loss adds where AISPPO is ahead of GRU-PPO.
+    groups:
+      Velocities hidden: [Hopper-P-v5, Ant-P-v5]
+      Positions hidden: [HalfCheetah-V-v5, Ant-V-v5]
+    rows:
+      PPO: {Hopper-P-v5: ppo, HalfCheetah-V-v5: ppo, Ant-P-v5: ppo_on_ais_settings, Ant-V-v5: ppo_on_ais_settings}
+      4 frames:
+        Hopper-P-v5: ppo_frame_stack_4
+        HalfCheetah-V-v5: ppo_frame_stack_4
+        Ant-P-v5: ppo_on_ais_settings_frame_stack_4
+        Ant-V-v5: ppo_on_ais_settings_frame_stack_4
+      GRU-PPO: gru_ppo
+      AISPPO: ais_ppo
+    comparisons:
+      memory pays: [GRU-PPO, PPO]
+      frames pay: [4 frames, PPO]
+      memory beyond frames: [GRU-PPO, 4 frames]
+      the AIS loss adds: [AISPPO, GRU-PPO]
+  readme_hidden_state: true
+  readme_table:  # its last row reads the declared verdict (aggregate's interval)
+    job_count: false  # the hidden state's part counts them
+    labels:
+      ppo_lstm_ais_settings: RecurrentPPO
+      ppo: PPO
+      ppo_frame_stack_4: PPO 4 frames
+      ppo_on_ais_settings: PPO (Ant)
+      ppo_on_ais_settings_frame_stack_4: 4 frames (Ant)
+      gru_ppo: GRU-PPO
+      ais_ppo: AISPPO
   # Hopper's healthy reward (1 a step for not falling) pays ≈1000 for standing still, as on full Hopper-v5 (mujoco_fresh's
   # band, declared there before its fresh jobs). Declared here on 2026-12-24 with three RecurrentPPO jobs finished (two
   # of which ran 1000-step episodes near 990 at most evaluations) and none of the other rows: a description of which
