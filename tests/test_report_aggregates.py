@@ -243,12 +243,28 @@ def test_the_declared_reading_of_the_improvement_interval_is_ahead_level_or_behi
     lines = aggregate.aggregate_lines(
         {"ours": "ours", "against": ["low", "high", "same"], "reading": "interval"}, records, ["A", "B"], seeds=(0, 1)
     )
-    assert lines[-1].endswith("over 2 of 2 tasks: `ours` is ahead of `low`, behind `high`, level with `same`.")
+    assert lines[-1].endswith("have every seed): `ours` is ahead of `low`, behind `high`, level with `same`.")
     # The verdict is declared over every task: with one of three still running there is none, whatever two say.
     lines = aggregate.aggregate_lines(
         {"ours": "ours", "against": ["low", "high", "same"], "reading": "interval"}, records, ["A", "B", "C"], seeds=(0, 1)
     )
-    assert lines[-1].endswith("once every task has every declared seed (2 of 3).") and "ahead of" not in lines[-1]
+    assert lines[-1].endswith("seeds missing for `low`, `high`, `same`.") and "ahead of" not in lines[-1]
+
+
+def test_a_rows_verdict_is_read_once_it_and_ours_are_complete_and_is_the_aggregates_once_every_row_is():
+    # Every run of ours above every run of "low" on both tasks; "slow" (a longer row) has one task of two so far.
+    records = {
+        "ours": {env: [_run(5.0 + task, seed=seed) for seed in (0, 1)] for task, env in enumerate("AB")},
+        "low": {env: [_run(1.0 + task + seed, seed=seed) for seed in (0, 1)] for task, env in enumerate("AB")},
+        "slow": {"A": [_run(9.0, seed=seed) for seed in (0, 1)]},
+    }
+    settings = {"ours": "ours", "against": ["low", "slow"], "reading": "interval"}
+    verdicts = aggregate.row_verdicts(settings, records, ["A", "B"], seeds=(0, 1))
+    assert verdicts == {"low": aggregate.Verdict("ahead of", (1.0, 1.0, 1.0)), "slow": None}
+    records["slow"]["B"] = [_run(5.0 + seed, seed=seed) for seed in (0, 1)]  # above ours on A; on B below, then tied
+    verdicts = aggregate.row_verdicts(settings, records, ["B", "A"], seeds=(0, 1))
+    every_row = aggregate.aggregate_scores(settings, records, ["A", "B"], seeds=(0, 1))
+    assert {row: verdict.improvement for row, verdict in verdicts.items()} == every_row.improvement
 
 
 def test_time_to_result_reads_each_evaluation_time_off_the_job_wall_time(tmp_path):

@@ -266,9 +266,8 @@ def test_the_readme_verdict_waits_for_every_task_then_reads_each_rows_interval(t
     study = declared_study(tmp_path, declaration)
     runs, finished, declared = records_module.study_records(study)
     # A-v0 alone is complete: however clear it is, the verdict is declared over both tasks.
-    assert readme.readme_verdict_line(study, runs, finished, declared) == [
-        "- The probe, 6 of its 12 jobs: the declared verdict once every task has every seed (1 of 2 so far)."
-    ]
+    waiting = "- The probe, 6 of its 12 jobs: the declared verdict against each row once it and AISPPO have every seed of"
+    assert readme.readme_verdict_line(study, runs, finished, declared) == [f"{waiting} every task."]
     for seed in (3, 4, 5):
         fake_result(results, "ppo", seed, 100.0 + seed, env="B-v0")
         fake_result(results, "ais_ppo", seed, 90.0 + seed, env="B-v0")

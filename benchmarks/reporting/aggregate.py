@@ -125,17 +125,47 @@ def improvement_reading(low: float, high: float) -> str:
     return "ahead of" if low > 0.5 + _HOLDS_HALF else "behind" if high < 0.5 - _HOLDS_HALF else "level with"
 
 
-def interval_readings(aggregate: Aggregate, envs: list[str]) -> dict[str, str] | None:
+class Verdict(NamedTuple):
     """
-    The declared reading (``improvement_reading``) of each row ``ours`` is compared with, over every task.
+    :param reading: ``improvement_reading``'s words
+    :param improvement: P(a run of ``ours`` scores above one of the row on the same task) and its 95% interval
+    """
 
-    :param aggregate: ``aggregate_scores``'s result
-    :param envs: the study's tasks
-    :return: row -> its reading; None until every task has every declared seed (the verdict is declared over all)
+    reading: str
+    improvement: Interval
+
+
+def row_verdicts(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...]) -> dict[str, Verdict | None]:
     """
-    if len(aggregate.compared) < len(envs):
-        return None
-    return {row: improvement_reading(low, high) for row, (_, low, high) in aggregate.improvement.items()}
+    The declared verdict (``aggregate: {reading: interval}``) of ``ours`` against each row of ``against``, over every
+    task. A row's verdict is read once it and ``ours`` have every declared seed on every task, without waiting for the
+    other rows: it compares those two rows' runs alone, and is the number it will be when every row has finished (the
+    aggregate's probability, ``aggregate_scores``, once every row is complete).
+
+    :param settings: the declaration's ``aggregate``
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds
+    :return: row -> its verdict, or None while it or ``ours`` lacks a seed on a task
+    """
+    ours, score = settings["ours"], SCORES[settings.get("score", "final")]
+
+    def complete(row: str) -> bool:
+        return all(set(seeds) <= {r["seed"] for r in records.get(row, {}).get(env, [])} for env in envs)
+
+    verdicts: dict[str, Verdict | None] = {}
+    for row in [row for row in settings["against"] if row != ours]:
+        if not (complete(ours) and complete(row)):
+            verdicts[row] = None
+            continue
+        # Sorted tasks, as aggregate_scores: the bootstrap's draws then match its interval.
+        ours_scores, row_scores = (
+            np.array([[score(r) for r in runs_on(records, name, env, seeds)] for env in sorted(envs)]).T
+            for name in (ours, row)
+        )
+        value, low, high = improvement_interval(ours_scores, row_scores)
+        verdicts[row] = Verdict(improvement_reading(low, high), (value, low, high))
+    return verdicts
 
 
 def normalisation_words(settings: dict) -> str:
@@ -203,17 +233,17 @@ def aggregate_lines(
         iqm_shown = "—" if iqm is None else "{:.2f} ({:.2f} to {:.2f})".format(*iqm)
         shown = "" if improvement is None else "{:.2f} ({:.2f} to {:.2f})".format(*improvement)
         lines.append(f"| `{row}` | {iqm_shown} | {shown} |")
-    if settings.get("reading") == "interval":
+    if settings.get("reading") == "interval" and seeds is not None:
         declared = (
             f"Reading (declared: ahead where the interval of P(`{ours}` > row) lies above 0.5, behind where it lies below,"
-            " level where it holds 0.5)"
+            f" level where it holds 0.5; over all {len(envs)} tasks, each row once it and `{ours}` have every seed)"
         )
-        readings = interval_readings(aggregate, envs)
-        if readings is None:
-            lines += ["", f"{declared}: once every task has every declared seed ({len(aggregate.compared)} of {len(envs)})."]
-        else:
-            words = ", ".join(f"{reading} `{row}`" for row, reading in readings.items())
-            lines += ["", f"{declared}, over {len(envs)} of {len(envs)} tasks: `{ours}` is {words}."]
+        verdicts = row_verdicts(settings, records, envs, seeds)
+        read = [f"{verdict.reading} `{row}`" for row, verdict in verdicts.items() if verdict is not None]
+        waiting = [f"`{row}`" for row, verdict in verdicts.items() if verdict is None]
+        words = [f"`{ours}` is {', '.join(read)}"] if read else []
+        words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []
+        lines += ["", f"{declared}: " + "; ".join(words) + "."]
     if figure is not None and aggregate.tasks:
         profile_figure(aggregate, figure, labels, normalised=reference is not None)
         lines += ["", f"![performance profiles](figures/{figure.name})"]

@@ -11,7 +11,7 @@ import textwrap
 
 import numpy as np
 
-from .aggregate import aggregate_scores, interval_readings
+from .aggregate import aggregate_scores, row_verdicts
 from .aggregates import Records, final_returns
 from .hidden_state import readme_hidden_state_lines
 from .markers import write_between_markers
@@ -105,8 +105,9 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
     """
     The README table's last two rows for a study that declares ``aggregate`` (``aggregate.aggregate_scores``, over
     the tasks complete so far): per row its IQM and the probability that ``ours`` ends above it, each with its 95%
-    interval in brackets, and with ``reading: interval`` that interval's reading (``ahead``, ``level``, ``behind``)
-    once every task has every declared seed; ``—`` for rows the aggregate does not read.
+    interval in brackets, and with ``reading: interval`` the declared verdict's reading (``ahead``, ``level``,
+    ``behind``; ``aggregate.row_verdicts``) once the row and ``ours`` have every seed of every task; ``—`` for rows the
+    aggregate does not read.
 
     :param study: the study
     :param records: its rows' finished runs
@@ -129,11 +130,10 @@ def readme_aggregate_rows(study: Study, records: Records, names: dict[str, str],
         else "—"
         for row in study.rows
     ]
-    readings = interval_readings(aggregate, envs) if settings.get("reading") == "interval" else None
-    if readings is not None:  # the declared verdict, once every task has every seed
-        words = {"ahead of": "ahead", "level with": "level", "behind": "behind"}
+    if settings.get("reading") == "interval":  # each row's declared verdict, once it and ours have every seed
+        verdicts = row_verdicts(settings, records, envs, study.seeds)
         improvement = [
-            f"{cell}: {words[readings[row.name]]}" if row.name in readings else cell
+            f"{cell}: {verdicts[row.name].reading.split()[0]}" if verdicts.get(row.name) else cell
             for row, cell in zip(study.rows, improvement)
         ]
     filler = ["—"] * extra_columns
@@ -188,8 +188,9 @@ def readme_readings_line(study: Study, records: Records, finished: int, declared
 def readme_verdict_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
     """
     A README bullet of a study's declared verdict (``report: {readme_verdict: {lead, labels}}`` beside an
-    ``aggregate`` with ``reading: interval``): per row of ``against`` the reading of P(``ours`` > row) with its 95%
-    interval, once every task has every declared seed; until then how many tasks have.
+    ``aggregate`` with ``reading: interval``): per row of ``against`` the reading of P(``ours`` > row) over every task
+    with its 95% interval, once that row and ``ours`` have every declared seed (``aggregate.row_verdicts``), and the
+    rows still waiting.
 
     :param study: a study that declares ``aggregate`` and ``readme_verdict``
     :param records: its rows' finished runs
@@ -202,19 +203,20 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
         raise ValueError(f"study {study.name}: readme_verdict reads an aggregate declared with reading: interval")
     labels = study.labels | settings.get("labels", {})
     envs = [task.env for task in study.tasks]
-    aggregate = aggregate_scores(aggregate_settings, records, envs, study.seeds)
+    verdicts = row_verdicts(aggregate_settings, records, envs, study.seeds)
     lead = f"- {settings['lead']}, {finished} of its {declared} jobs"
-    readings = interval_readings(aggregate, envs)
-    if readings is None:
-        complete = f"{len(aggregate.compared)} of {len(envs)} so far"
-        text = f"{lead}: the declared verdict once every task has every seed ({complete})."
+    ours = labels.get(aggregate_settings["ours"], aggregate_settings["ours"])
+    waiting = [labels.get(row, row) for row, verdict in verdicts.items() if verdict is None]
+    if len(waiting) == len(verdicts):
+        text = f"{lead}: the declared verdict against each row once it and {ours} have every seed of every task."
     else:
         words = [
-            f"{readings[row]} {labels.get(row, row)} ({value:.2f} [{low:.2f}, {high:.2f}])"
-            for row, (value, low, high) in aggregate.improvement.items()
+            f"{verdict.reading} {labels.get(row, row)} ({'{:.2f} [{:.2f}, {:.2f}]'.format(*verdict.improvement)})"
+            for row, verdict in verdicts.items()
+            if verdict is not None
         ]
-        ours = labels.get(aggregate_settings["ours"], aggregate_settings["ours"])
-        text = f"{lead}: by P({ours} > row) [95% CI], " + ", ".join(words) + "."
+        text = f"{lead}: by P({ours} > row) [95% CI], " + ", ".join(words)
+        text += f"; seeds missing for {', '.join(waiting)}." if waiting else "."
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
 

@@ -82,7 +82,8 @@ report:
   # task, over the six tasks x five seeds, with its 95% stratified-bootstrap interval; AISPPO is ahead of a row where the
   # interval lies above 0.5, behind where it lies below, level where it holds 0.5. MMERs as they are (POPGym's returns
   # lie in [-1, 1]).
-  # The README's bullet of that verdict (the count of jobs, then the reading once every task has every seed).
+  # The README's bullet of that verdict (the count of jobs, then each row's reading once it and AISPPO have every seed
+  # of every task: since 2026-12-25 a row no longer waits for the others, which changes no row's number).
   readme_verdict:
     lead: "[memory_equal_500k](benchmarks/studies/memory_equal_500k.yml) reruns it (5 seeds, equal rows, one code)"
     labels: {ais_ppo_equal: AISPPO, ppo_lstm_equal: RecurrentPPO, ppo_frame_stack_16_equal: PPO 16 frames, ppo_equal: PPO}
