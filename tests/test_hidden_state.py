@@ -73,7 +73,8 @@ def test_each_group_is_read_once_both_rows_have_every_seed_there_with_the_row_ea
     "old, new, message",
     [
         ("Positions hidden: [B-V-v0]", "Positions hidden: [C-V-v0]", "names tasks it does not run"),
-        ("memory pays: [GRU-PPO, PPO]", "memory pays: [GRU-PPO, LSTM]", "must name two of its rows"),
+        ("memory pays: [GRU-PPO, PPO]", "memory pays: [GRU-PPO, LSTM]", "must name two different rows of"),
+        ("memory pays: [GRU-PPO, PPO]", "memory pays: [PPO, PPO]", "must name two different rows of"),
         ("PPO: {{A-P-v0: ppo, B-V-v0: ppo_other}}", "PPO: {{A-P-v0: ppo}}", "'PPO' is no row of the study on B-V-v0"),
         ("PPO: {{A-P-v0: ppo, B-V-v0: ppo_other}}", "PPO: ppo", "'PPO' is no row of the study on B-V-v0"),
     ],

@@ -68,9 +68,9 @@ def check_hidden_state(study: Study) -> None:
         if unknown:
             raise ValueError(f"study {study.name}: hidden_state group {group!r} names tasks it does not run: {unknown}")
     for question, pair in settings["comparisons"].items():
-        if len(pair) != 2 or not set(pair) <= set(settings["rows"]):
+        if len(pair) != 2 or len(set(pair)) != 2 or not set(pair) <= set(settings["rows"]):
             raise ValueError(
-                f"study {study.name}: hidden_state comparison {question!r} must name two of its rows "
+                f"study {study.name}: hidden_state comparison {question!r} must name two different rows of "
                 f"{sorted(settings['rows'])}, not {pair}"
             )
     for name, mapping in settings["rows"].items():
