@@ -56,3 +56,12 @@ def test_the_table_reads_the_declared_row_of_the_full_study_with_its_commits(tmp
     assert "`random cmd`" in lines[0]
     assert lines[4] == "| Hopper-P-v5 | GRU | 510 (3) | 1010 (2; `fresh`, 04d0a12, 766e508) | 50% |"
     assert lines[5] == "| Hopper-P-v5 | frames | 100 (1) | — | — |"
+
+
+def test_a_row_that_ran_another_entry_on_one_task_reads_that_task_from_a_study_that_ran_the_same_entry():
+    module = _module()
+    source = {"Ant-v5": ["entries", "ais_ppo"], "default": ["fresh", "ais_ppo"]}
+    assert module.full_task_source(source, "Ant-v5") == ("entries", "ais_ppo")
+    assert module.full_task_source(source, "Hopper-v5") == ("fresh", "ais_ppo")
+    assert module.full_task_source({"Ant-v5": ["entries", "ais_ppo"]}, "Hopper-v5") is None
+    assert module.full_task_source(["fresh", "gru_ppo"], "Ant-v5") == ("fresh", "gru_ppo")

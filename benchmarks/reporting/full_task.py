@@ -35,6 +35,19 @@ def kept_share(partial: float, full: float, random: float) -> float | None:
     return None if full <= random else (partial - random) / (full - random)
 
 
+def full_task_source(source: Sequence[str] | Mapping[str, Sequence[str]], base: str) -> tuple[str, str] | None:
+    """
+    :param source: a row's declared source of full-task numbers: ``[study, row]``, or per full task
+        ``{<Task>-v5: [study, row], default: [study, row]}`` (where the row ran another entry on one task, a study
+        that ran the same entry there)
+    :param base: the full task
+    :return: (study, row), or None where the mapping names neither the task nor a default
+    """
+    if isinstance(source, Mapping):
+        source = source.get(base, source.get("default"))
+    return None if source is None else (source[0], source[1])
+
+
 def _medians(records: Records, row: str, env: str, seeds: Sequence[int] | None) -> tuple[float, int] | None:
     runs = [run for run in records.get(row, {}).get(env, []) if seeds is None or run["seed"] in seeds]
     return (median_over_seeds(runs, final_return), len(runs)) if runs else None
@@ -44,8 +57,8 @@ def full_task_lines(
     study: Study, records: Records, envs: Sequence[str], full: Mapping[str, Records] | None = None
 ) -> list[str]:
     """
-    :param study: the partially observed study; its ``report: full_task`` is ``{random_scores, rows: {row: [study,
-        row of that study]}}`` (a row without an entry has no full-task number)
+    :param study: the partially observed study; its ``report: full_task`` is ``{random_scores, rows: {row: source}}``
+        (``full_task_source``; a row without an entry has no full-task number)
     :param records: the study's row -> env -> finished runs
     :param envs: its tasks with a finished job
     :param full: study name -> its records (None: read the declared studies' own)
@@ -54,9 +67,10 @@ def full_task_lines(
     """
     settings = study.report["full_task"]
     random, command = read_random_scores(settings["random_scores"])
-    sources = {row: tuple(source) for row, source in settings["rows"].items()}
+    sources = settings["rows"]
     if full is None:
-        full = {name: study_records(STUDIES[name])[0] for name in {name for name, _ in sources.values()}}
+        named = {name for source in sources.values() for name, _ in _every_source(source)}
+        full = {name: study_records(STUDIES[name])[0] for name in named}
     labels = study.labels
     lines = [
         "Each row beside the same row on the full task (median final return over its seeds; kept: (partial − random) /"
@@ -71,9 +85,10 @@ def full_task_lines(
             if partial is None:
                 continue
             cells = ["—", "—"]
-            if row.name in sources:
-                name, full_row = sources[row.name]
-                base = full_task(env)
+            base = full_task(env)
+            source = full_task_source(sources[row.name], base) if row.name in sources else None
+            if source is not None:
+                name, full_row = source
                 whole = _medians(full[name], full_row, base, None)
                 if whole is not None:
                     commits = sorted({run.get("commit", "?") for run in full[name][full_row][base]})
@@ -84,3 +99,8 @@ def full_task_lines(
                     ]
             lines.append(f"| {env} | {labels[row.name]} | {partial[0]:.0f} ({partial[1]}) | {cells[0]} | {cells[1]} |")
     return lines
+
+
+def _every_source(source: Sequence[str] | Mapping[str, Sequence[str]]) -> list[tuple[str, str]]:
+    # Every (study, row) a row's declared source names.
+    return [(name, row) for name, row in (source.values() if isinstance(source, Mapping) else [source])]

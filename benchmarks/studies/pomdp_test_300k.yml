@@ -16,8 +16,8 @@ description: >
   chosen what it needs on these tasks (nothing: its row was added then, before its first job). Tuning effort differs as
   in the fresh table: PPO's entries are rl-zoo's tuned ones (not on Ant), AISPPO's and GRU-PPO's were chosen on the full
   tasks' seeds 0-2, RecurrentPPO's and Ant's PPO take AISPPO's. Beside each row, the full task's number where the fresh
-  MuJoCo table (mujoco_fresh, seeds 3-5, commit 766e508) or mujoco_recurrent_fresh has that row: how much of the
-  full-state return the row keeps.
+  MuJoCo table (mujoco_fresh, seeds 3-5, commit 766e508) or mujoco_recurrent_fresh has that row (on Ant, AISPPO's and
+  GRU-PPO's from mujoco_entries_fresh, which ran the entry they run): how much of the full-state return the row keeps.
 results: benchmarks/results/pomdp_test_300k
 seeds: [3, 4, 5, 6, 7]
 budget: 300000
@@ -145,14 +145,18 @@ report:
       returns: [950, 1050]
       why: the healthy reward of 1 a step, earned by not falling and not moving
   # How much of the full task's return each row keeps, beside the same row of the fresh MuJoCo tables (seeds 3-5, run
-  # at their own commits, which the table names; no rerun).
+  # at their own commits, which the table names; no rerun). On Ant-v5 AISPPO's entry changed after mujoco_fresh
+  # (detached, then coupled at ais_coef 0.3, the entry the Ant ids take here): its full-task number, and GRU-PPO's
+  # beside it, come from mujoco_entries_fresh, which ran that entry on seeds 3-5 at the sb3_ais these rows run (db34ce8).
+  # Ant's share is not the hidden state's alone: Ant-v5's observation has 78 contact-force entries (cfrc_ext) that
+  # both Ant variants drop (docs/pomdp.md), so a share above 100% there can come from the forces' absence.
   full_task:
     random_scores: benchmarks/results/random_scores.json
     rows:
       ppo: [mujoco_fresh, ppo]
       ppo_on_ais_settings: [mujoco_fresh, ppo_ais_settings]
-      gru_ppo: [mujoco_fresh, gru_ppo]
-      ais_ppo: [mujoco_fresh, ais_ppo]
+      gru_ppo: {Ant-v5: [mujoco_entries_fresh, gru_ppo], default: [mujoco_fresh, gru_ppo]}
+      ais_ppo: {Ant-v5: [mujoco_entries_fresh, ais_ppo], default: [mujoco_fresh, ais_ppo]}
       ppo_lstm_ais_settings: [mujoco_recurrent_fresh, ppo_lstm_ais_settings]
 # The code each row's numbers depend on (benchmarks/code_identity.py). The PPO and RecurrentPPO rows read the
 # hyperparameter modules and their own config file, not sb3_ais's AISPPO / GRU-PPO entries (ais_ppo.yml, gru_ppo.yml),
