@@ -10,6 +10,7 @@ names no ``normalise_by`` aggregates its scores as they are (POPGym's returns li
 """
 
 import json
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -20,6 +21,7 @@ from . import field_statistics
 from .field_statistics import improvement_interval, iqm_interval, performance_profiles
 from .figures import panels, save
 from .records import COLORS, HERE, label
+from .rules import has_every_seed
 
 # The score of a run that ``aggregate: {score: ...}`` names (default: final).
 SCORES = {"final": final_return, "late": late_return, "popgym_mmer": popgym_mmer}
@@ -57,6 +59,21 @@ def read_random_scores(path: str | Path) -> tuple[dict[str, float], str]:
     """
     data = json.loads((HERE.parent / path).read_text())
     return {env: score["mean"] for env, score in data["scores"].items()}, data["command"]
+
+
+def score_matrix(
+    records: Records, row: str | Mapping[str, str], envs: Sequence[str], seeds: Sequence[int] | None, score: Callable
+) -> np.ndarray:
+    """
+    :param records: row -> env -> job records
+    :param row: the row, or the row on each task (a compared "row" may be another study row on another task)
+    :param envs: the tasks, in the columns' order
+    :param seeds: the runs' seeds to take (None: every run)
+    :param score: a run's score (a value of ``SCORES``)
+    :return: the scores as they are, shape ``(runs, tasks)``
+    """
+    on = (lambda env: row) if isinstance(row, str) else row.__getitem__
+    return np.array([[score(r) for r in runs_on(records, on(env), env, seeds)] for env in envs]).T
 
 
 def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None = None) -> Aggregate:
@@ -104,7 +121,7 @@ def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: t
     # On the scores as they are: a positive per-task rescaling changes no comparison of two runs, so the probability
     # is that of the normalised scores, and a task without a scale still counts.
     compared = sorted([*tasks, *left_out])
-    raw = {row: np.array([[score(r) for r in runs_on(records, row, env, seeds)] for env in compared]).T for row in rows}
+    raw = {row: score_matrix(records, row, compared, seeds, score) for row in rows}
     improvement = {row: improvement_interval(raw[ours], raw[row]) for row in rows if row != ours} if compared else {}
     return Aggregate(tasks, left_out, iqm, improvement, scores)
 
@@ -149,23 +166,24 @@ def row_verdicts(settings: dict, records: Records, envs: list[str], seeds: tuple
     :return: row -> its verdict, or None while it or ``ours`` lacks a seed on a task
     """
     ours, score = settings["ours"], SCORES[settings.get("score", "final")]
-
-    def complete(row: str) -> bool:
-        return all(set(seeds) <= {r["seed"] for r in records.get(row, {}).get(env, [])} for env in envs)
-
     verdicts: dict[str, Verdict | None] = {}
     for row in [row for row in settings["against"] if row != ours]:
-        if not (complete(ours) and complete(row)):
+        if not (has_every_seed(records, ours, envs, seeds) and has_every_seed(records, row, envs, seeds)):
             verdicts[row] = None
             continue
         # Sorted tasks, as aggregate_scores: the bootstrap's draws then match its interval.
-        ours_scores, row_scores = (
-            np.array([[score(r) for r in runs_on(records, name, env, seeds)] for env in sorted(envs)]).T
-            for name in (ours, row)
-        )
-        value, low, high = improvement_interval(ours_scores, row_scores)
-        verdicts[row] = Verdict(improvement_reading(low, high), (value, low, high))
+        verdicts[row] = verdict(*(score_matrix(records, name, sorted(envs), seeds, score) for name in (ours, row)))
     return verdicts
+
+
+def verdict(ours: np.ndarray, theirs: np.ndarray) -> Verdict:
+    """
+    :param ours: our row's scores, shape ``(runs, tasks)``
+    :param theirs: the other row's on the same tasks in the same order
+    :return: P(a run of ours scores above one of theirs on the same task) with its 95% interval, and its reading
+    """
+    value, low, high = improvement_interval(ours, theirs)
+    return Verdict(improvement_reading(low, high), (value, low, high))
 
 
 def normalisation_words(settings: dict) -> str:

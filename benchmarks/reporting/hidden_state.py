@@ -2,7 +2,7 @@
 A study's declared readings by kind of hidden state (``report: hidden_state``): on each group of tasks (e.g. the
 velocities-hidden ``-P`` tasks), per declared comparison of two rows (e.g. GRU-PPO against PPO: does memory pay
 there?), the probability that a run of the first ends above a run of the second on the same task, with rliable's
-95% stratified-bootstrap interval over the group's tasks x seeds, read as ``aggregate.improvement_reading``.
+95% stratified-bootstrap interval over the group's tasks x seeds, read as the aggregate's verdicts are (``aggregate.verdict``).
 
 A compared "row" may be a different study row on different tasks (PPO's entry on Ant is not its entry elsewhere): the
 declaration's ``rows`` maps a name to a study row, or to a study row per task.
@@ -11,12 +11,10 @@ declaration's ``rows`` maps a name to a study row, or to a study row per task.
 import textwrap
 from typing import NamedTuple
 
-import numpy as np
-
-from .aggregate import improvement_reading
-from .aggregates import Records, final_return, runs_on
-from .field_statistics import improvement_interval
+from .aggregate import score_matrix, verdict
+from .aggregates import Records, final_return
 from .records import Study
+from .rules import has_every_seed
 from .tables import paragraph
 
 
@@ -96,19 +94,11 @@ def hidden_state_readings(study: Study, records: Records) -> list[HiddenStateRea
     for group, envs in settings["groups"].items():
         for question, (ours, theirs) in settings["comparisons"].items():
             pair = {name: {env: study_row(settings, name, env) for env in envs} for name in (ours, theirs)}
-            missing = [
-                env
-                for env in envs
-                if not all(set(seeds) <= {r["seed"] for r in records.get(pair[name][env], {}).get(env, [])} for name in pair)
-            ]
+            missing = [env for env in envs if not all(has_every_seed(records, on[env], [env], seeds) for on in pair.values())]
             improvement, reading = None, "seeds missing"
             if not missing:
-                scores = {
-                    name: np.array([[final_return(r) for r in runs_on(records, rows[env], env, seeds)] for env in envs]).T
-                    for name, rows in pair.items()
-                }
-                improvement = improvement_interval(scores[ours], scores[theirs])
-                reading = improvement_reading(improvement[1], improvement[2])
+                read = verdict(*(score_matrix(records, pair[name], envs, seeds, final_return) for name in (ours, theirs)))
+                improvement, reading = read.improvement, read.reading
             readings.append(HiddenStateReading(group, question, ours, theirs, list(envs), missing, improvement, reading))
     return readings
 
