@@ -312,7 +312,7 @@ def load_study(path: Path) -> Study:
     if uncovered:
         raise ValueError(f"{where}: code declares no paths for rows {uncovered} (give them their own, or a default)")
     rows = tuple(_row(name, row, tasks, where) for name, row in rows_data.items())
-    _check_aggregate_rows((data.get("report") or {}).get("aggregate"), rows, tasks, where)
+    _check_aggregate((data.get("report") or {}).get("aggregate"), rows, tasks, where)
     _check_rule_rows(data.get("rule_check"), set(rows_data), where)
     return Study(
         name=path.stem,
@@ -340,7 +340,7 @@ def _check_rule_rows(rule_check: dict | None, rows: set[str], where: str) -> Non
         raise ValueError(f"{where}: rule_check names rows the study does not have: {sorted(set(named) - rows)}")
 
 
-def _check_aggregate_rows(aggregate: dict | None, rows: tuple[Row, ...], tasks: set[str], where: str) -> None:
+def _check_aggregate(aggregate: dict | None, rows: tuple[Row, ...], tasks: set[str], where: str) -> None:
     """
     The rows a ``report: aggregate`` compares run on every task of the study: the aggregate compares rows on the
     tasks every one of them has, so a row of some tasks would shrink every row's aggregate to those.
@@ -350,7 +350,8 @@ def _check_aggregate_rows(aggregate: dict | None, rows: tuple[Row, ...], tasks: 
     :param tasks: the study's tasks
     :param where: the declaration, for the error
     :raises ValueError: for an against or normalise_by row the study does not have, or one of some tasks only (``ours``
-        may be a row still to be declared: its verdict is declared before its jobs)
+        may be a row still to be declared: its verdict is declared before its jobs), or checks that are not
+        ``{score, why}`` or have no declared verdict to re-read
     """
     if not aggregate:
         return
@@ -359,6 +360,12 @@ def _check_aggregate_rows(aggregate: dict | None, rows: tuple[Row, ...], tasks: 
     unknown = sorted({name for name in named if name not in by_name})
     if unknown:
         raise ValueError(f"{where}: report: aggregate names rows the study does not have: {unknown}")
+    checks = aggregate.get("checks", [])
+    if checks and aggregate.get("reading") != "interval":
+        raise ValueError(f"{where}: report: aggregate: checks re-read the declared verdict, which needs reading: interval")
+    for check in checks:
+        if not isinstance(check, dict) or set(check) != {"score", "why"}:
+            raise ValueError(f"{where}: report: aggregate: each of checks is {{score, why}}, got {check!r}")
     partial = sorted(
         {name for name in [aggregate.get("ours"), *named] if name in by_name and set(by_name[name].tasks or tasks) != tasks}
     )

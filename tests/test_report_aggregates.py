@@ -104,6 +104,16 @@ def test_popgyms_mmer_is_the_best_10k_step_mean_of_the_training_episodes():
     assert aggregates.popgym_mmer({**record, "training_returns": [0.3]}) == pytest.approx(0.3)
 
 
+def test_the_late_training_mean_is_popgyms_intervals_without_the_maximum():
+    # Seven intervals, two with no episode: the last 5 with one are -0.6, -0.2, 0.4, -0.4, 0.1 (a None is no 0).
+    record = {"eval_freq": 10_000, "training_returns": [0.9, None, -0.6, -0.2, 0.4, None, -0.4, 0.1]}
+    assert aggregates.late_training_return(record) == pytest.approx((-0.6 - 0.2 + 0.4 - 0.4 + 0.1) / 5)
+    assert aggregates.late_training_return(record, last=2) == pytest.approx(-0.15)
+    assert aggregates.popgym_mmer(record) == pytest.approx(0.9)  # the maximum, early in the run
+    with pytest.raises(ValueError, match="recorded no training returns"):
+        aggregates.late_training_return({"eval_freq": 10_000, "training_returns": []})
+
+
 @pytest.mark.parametrize(
     "change, error",
     [
@@ -307,3 +317,22 @@ def test_a_studys_curves_figure_has_a_panel_per_task_with_its_rows(tmp_path, mon
     )
     assert drawn == [(("A-v0", 20), ["ais_ppo", "ppo"]), (("B-v0", 20), ["ais_ppo"])]
     assert (tmp_path / "curves.png").stat().st_size > 0
+
+
+def test_a_check_rereads_the_declared_verdict_on_another_score_and_waits_as_it_does():
+    # Ours ends above "other" (final returns) but is below it over the last evaluations: the check says so beside
+    # the verdict, with its interval and why it is there.
+    records = {
+        "ours": {env: [_run(0.0, 0.0, 0.0, 0.0, 9.0, seed=seed) for seed in (0, 1)] for env in "AB"},
+        "other": {env: [_run(5.0, 5.0, 5.0, 5.0, 5.0, seed=seed) for seed in (0, 1)] for env in "AB"},
+    }
+    checks = [{"score": "late", "why": "less noisy"}]
+    settings = {"ours": "ours", "against": ["other"], "reading": "interval", "checks": checks}
+    lines = aggregate.aggregate_lines(settings, records, ["A", "B"], seeds=(0, 1))
+    assert lines[-3].endswith("have every seed): `ours` is ahead of `other`.")
+    assert lines[-1] == "Check, by means of the last evaluations (less noisy): `ours` is behind `other` (0.00 [0.00, 0.00])."
+    lines = aggregate.check_lines(settings, records, ["A", "B"], seeds=(0, 1, 2))  # seed 2 still running
+    assert lines == ["", "Check, by means of the last evaluations (less noisy): seeds missing for `other`."]
+    assert aggregate.check_lines({**settings, "checks": []}, records, ["A", "B"], (0, 1)) == []
+    with pytest.raises(ValueError, match="score 'best' is not one of final, late, popgym_mmer, late_training"):
+        aggregate.check_lines({**settings, "checks": [{"score": "best", "why": "x"}]}, records, ["A", "B"], (0, 1))

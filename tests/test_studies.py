@@ -142,3 +142,15 @@ def test_an_aggregate_compares_only_declared_rows_of_every_task(tmp_path):
         _load(tmp_path, rows, aggregate.format(ours="a", against="b, c"))
     with pytest.raises(ValueError, match=r"\['some'\] run on some tasks only"):
         _load(tmp_path, rows, aggregate.format(ours="a", against="some"))
+
+
+def test_an_aggregates_checks_reread_a_declared_verdict_and_say_why(tmp_path):
+    rows = "  a: {config: ppo}\n  b: {config: ppo}\n"
+    aggregate = "report:\n  aggregate: {{ours: a, against: [b], {reading}checks: [{check}]}}\n"
+    check = "{score: late, why: less noisy}"
+    loaded = _load(tmp_path, rows, aggregate.format(reading="reading: interval, ", check=check))
+    assert loaded.report["aggregate"]["checks"] == [{"score": "late", "why": "less noisy"}]
+    with pytest.raises(ValueError, match="checks re-read the declared verdict, which needs reading: interval"):
+        _load(tmp_path, rows, aggregate.format(reading="", check=check))
+    with pytest.raises(ValueError, match=r"each of checks is \{score, why\}, got \{'score': 'late'\}"):
+        _load(tmp_path, rows, aggregate.format(reading="reading: interval, ", check="{score: late}"))

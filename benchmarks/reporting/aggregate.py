@@ -16,15 +16,33 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .aggregates import Records, final_return, late_return, popgym_mmer, runs_on
+from .aggregates import Records, final_return, late_return, late_training_return, popgym_mmer, runs_on
 from . import field_statistics
 from .field_statistics import improvement_interval, iqm_interval, performance_profiles
 from .figures import panels, save
 from .records import COLORS, HERE, label
 from .rules import has_every_seed
 
-# The score of a run that ``aggregate: {score: ...}`` names (default: final).
-SCORES = {"final": final_return, "late": late_return, "popgym_mmer": popgym_mmer}
+# The score of a run that ``aggregate: {score: ...}`` (or one of its ``checks``) names (default: final), and its words.
+SCORES = {"final": final_return, "late": late_return, "popgym_mmer": popgym_mmer, "late_training": late_training_return}
+SCORE_WORDS = {
+    "final": "final returns",
+    "late": "means of the last evaluations",
+    "popgym_mmer": "POPGym's MMERs",
+    "late_training": "means of the training episodes' last intervals",
+}
+
+
+def score_function(name: str) -> Callable[[dict], float]:
+    """
+    :param name: a score's name in a declaration's ``aggregate``
+    :return: the score of a run
+    :raises ValueError: naming the known scores, for another name
+    """
+    if name not in SCORES:
+        raise ValueError(f"report: aggregate: score {name!r} is not one of {', '.join(SCORES)}")
+    return SCORES[name]
+
 
 Interval = tuple[float, float, float]  # (estimate, low, high)
 
@@ -92,7 +110,7 @@ def aggregate_scores(settings: dict, records: Records, envs: list[str], seeds: t
     """
     ours, reference = settings["ours"], settings.get("normalise_by")
     rows = [ours, *[row for row in settings["against"] if row != ours]]
-    score = SCORES[settings.get("score", "final")]
+    score = score_function(settings.get("score", "final"))
     random = read_random_scores(settings["random_scores"])[0] if "random_scores" in settings else {}
     tasks, left_out, offset, scale = [], [], {}, {}
     # Sorted: the bootstrap's draws then do not depend on the caller's task order (README and RESULTS.md).
@@ -165,7 +183,7 @@ def row_verdicts(settings: dict, records: Records, envs: list[str], seeds: tuple
     :param seeds: the study's declared seeds
     :return: row -> its verdict, or None while it or ``ours`` lacks a seed on a task
     """
-    ours, score = settings["ours"], SCORES[settings.get("score", "final")]
+    ours, score = settings["ours"], score_function(settings.get("score", "final"))
     verdicts: dict[str, Verdict | None] = {}
     for row in [row for row in settings["against"] if row != ours]:
         if not (has_every_seed(records, ours, envs, seeds) and has_every_seed(records, row, envs, seeds)):
@@ -188,8 +206,7 @@ def verdict(ours: np.ndarray, theirs: np.ndarray) -> Verdict:
 
 def normalisation_words(settings: dict) -> str:
     """:return: how the aggregate's scores are normalised, in words"""
-    name = {"final": "final returns", "late": "means of the last evaluations", "popgym_mmer": "POPGym's MMERs"}
-    what = name[settings.get("score", "final")]
+    what = SCORE_WORDS[settings.get("score", "final")]
     reference = settings.get("normalise_by")
     if reference is None:
         return f"{what} as they are"
@@ -262,9 +279,36 @@ def aggregate_lines(
         words = [f"`{ours}` is {', '.join(read)}"] if read else []
         words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []
         lines += ["", f"{declared}: " + "; ".join(words) + "."]
+        lines += check_lines(settings, records, envs, seeds)
     if figure is not None and aggregate.tasks:
         profile_figure(aggregate, figure, labels, normalised=reference is not None)
         lines += ["", f"![performance profiles](figures/{figure.name})"]
+    return lines
+
+
+def check_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...]) -> list[str]:
+    """
+    The declared verdict's reading again on each of ``aggregate: {checks: [{score, why}]}``'s other scores: whether the
+    verdict holds when a run is scored another way (a check beside the verdict, never in its place).
+
+    :param settings: the declaration's ``aggregate``
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds
+    :return: Markdown lines, one paragraph per check (none without checks)
+    """
+    lines = []
+    for check in settings.get("checks", []):
+        verdicts = row_verdicts({**settings, "score": check["score"]}, records, envs, seeds)
+        read = [
+            "{} `{}` ({:.2f} [{:.2f}, {:.2f}])".format(verdict.reading, row, *verdict.improvement)
+            for row, verdict in verdicts.items()
+            if verdict is not None
+        ]
+        waiting = [f"`{row}`" for row, verdict in verdicts.items() if verdict is None]
+        words = [f"`{settings['ours']}` is {', '.join(read)}"] if read else []
+        words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []
+        lines += ["", f"Check, by {SCORE_WORDS[check['score']]} ({check['why']}): " + "; ".join(words) + "."]
     return lines
 
 

@@ -43,15 +43,14 @@ def best_evaluation(record: dict) -> float:
 POPGYM_INTERVAL = 10_000
 
 
-def popgym_mmer(record: dict) -> float:
+def training_means(record: dict) -> list[float]:
     """
-    POPGym's MMER of one run (its baselines' and the FFM paper's): the maximum over the run of the mean return of the
-    training episodes (sampled actions) that ended in each 10k-step interval. POPGym's returns lie in [-1, 1]
-    already, so nothing is normalised.
+    The mean return of the training episodes (sampled actions) that ended in each 10k-step interval of a run, POPGym's
+    bins, in order; intervals in which no episode ended are left out.
 
     :param record: a job file: ``training_returns``, one mean per evaluation interval of ``eval_freq`` steps, None
         where no episode ended in it (``benchmarks/learning.py``'s ``training_episode_returns``)
-    :return: the MMER
+    :return: the intervals' means
     :raises ValueError: saying what is wrong, if the job recorded no training returns, its intervals are not 10k
         steps, or no training episode ended in any interval
     """
@@ -67,7 +66,31 @@ def popgym_mmer(record: dict) -> float:
     means = [mean for mean in training if mean is not None]  # None: no episode ended in that interval
     if not means:
         raise ValueError(f"{job}: no training episode ended in any interval")
-    return float(max(means))
+    return means
+
+
+def popgym_mmer(record: dict) -> float:
+    """
+    POPGym's MMER of one run (its baselines' and the FFM paper's): the maximum over the run of the mean return of the
+    training episodes (sampled actions) that ended in each 10k-step interval (``training_means``). POPGym's returns lie
+    in [-1, 1] already, so nothing is normalised.
+
+    :param record: a job file with ``training_returns``
+    :return: the MMER
+    """
+    return float(max(training_means(record)))
+
+
+def late_training_return(record: dict, last: int = LAST) -> float:
+    """
+    The mean of the last ``last`` interval means of a run's training episodes (``training_means``): the episodes of
+    POPGym's MMER without its maximum over the run, which favours a row whose interval means are noisy.
+
+    :param record: a job file with ``training_returns``
+    :param last: how many of the last intervals (with an episode) to average
+    :return: the mean
+    """
+    return float(np.mean(training_means(record)[-last:]))
 
 
 def stands_still(record: dict, episode_length: int, low: float, high: float) -> bool:

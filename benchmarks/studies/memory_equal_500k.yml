@@ -92,3 +92,12 @@ report:
     against: [gru_ppo, ppo_lstm_equal, ppo_frame_stack_16_equal, ppo_equal]
     score: popgym_mmer
     reading: interval
+    # Checks of the verdict, not in its place (RESULTS.md's aggregate paragraph), added on 2026-12-25 after 17 of the
+    # 30 AISPPO / GRU-PPO pairs of runs were in, AISPPO's MMER the higher in 13 of them: the maximum over 50 interval
+    # means favours a row whose means are noisy, so the same reading on the means without the maximum, and on the
+    # table's second column.
+    checks:
+      - score: late_training
+        why: "the last 5 interval means of POPGym's training episodes: its MMER without the maximum"
+      - score: late
+        why: "the deterministic policy's last 5 evaluations, the table's second column"

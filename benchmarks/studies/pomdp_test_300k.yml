@@ -95,6 +95,12 @@ report:
     normalise_by: gru_ppo
     random_scores: benchmarks/results/random_scores.json
     reading: interval
+    # A check of the verdict, not in its place (RESULTS.md's aggregate paragraph), added on 2026-12-25 with seeds 3-4 of
+    # GRU-PPO and AISPPO in: a final return is one evaluation of 5 episodes, and RecurrentPPO's Hopper-P-v5 runs
+    # switch between standing (about 990) and falling (under 100) from one evaluation to the next.
+    checks:
+      - score: late
+        why: "the mean of the last 5 evaluations, less noisy than the final one"
   # Which kind of hidden state memory pays on, whether 4 stacked frames are enough there, and whether the AIS loss adds
   # to the same GRU (issue "Partially observed continuous control", its findings). Declared on 2026-12-25 before any
   # job of the rows it reads (PPO, 4-frame PPO, GRU-PPO, AISPPO; RecurrentPPO, which had 5 jobs, is not read).
