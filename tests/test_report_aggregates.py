@@ -331,6 +331,11 @@ def test_a_check_rereads_the_declared_verdict_on_another_score_and_waits_as_it_d
     lines = aggregate.aggregate_lines(settings, records, ["A", "B"], seeds=(0, 1))
     assert lines[-3].endswith("have every seed): `ours` is ahead of `other`.")
     assert lines[-1] == "Check, by means of the last evaluations (less noisy): `ours` is behind `other` (0.00 [0.00, 0.00])."
+    # A row with no run yet leaves the aggregate without a task, but not the readings of the complete rows.
+    lines = aggregate.aggregate_lines({**settings, "against": ["other", "slow"]}, records, ["A", "B"], seeds=(0, 1))
+    assert lines[0].startswith("Aggregate: no task yet where `ours`, `other`, `slow` have every declared seed")
+    assert lines[2].endswith("have every seed): `ours` is ahead of `other`; seeds missing for `slow`.")
+    assert lines[4].endswith("`ours` is behind `other` (0.00 [0.00, 0.00]); seeds missing for `slow`.")
     lines = aggregate.check_lines(settings, records, ["A", "B"], seeds=(0, 1, 2))  # seed 2 still running
     assert lines == ["", "Check, by means of the last evaluations (less noisy): seeds missing for `other`."]
     assert aggregate.check_lines({**settings, "checks": []}, records, ["A", "B"], (0, 1)) == []

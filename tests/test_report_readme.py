@@ -274,7 +274,16 @@ def test_the_readme_verdict_waits_for_every_task_then_reads_each_rows_interval(t
     runs, finished, declared = records_module.study_records(study)
     # Every AISPPO run above every PPO run on A, below on B: P = 1/2 in every resample, and the interval holds 0.5.
     assert readme.readme_verdict_line(study, runs, finished, declared) == [
-        "- The probe, 12 of its 12 jobs: by P(AISPPO > row) [95% CI], level with PPO (0.50 [0.50, 0.50])."
+        "- The probe, 12 of its 12 jobs: by P(AISPPO > row) [95% CI] of final returns, level with PPO (0.50 [0.50, 0.50])."
+    ]
+    # A declared check follows, read on its own score: the means of the last evaluations order the runs as their final
+    # returns do (every AISPPO run above on A, below on B), so it reads level too.
+    checked = declared_study(
+        tmp_path, declaration.replace("reading: interval}", "reading: interval, checks: [{score: late, why: x}]}")
+    )
+    assert readme.readme_verdict_line(checked, runs, finished, declared) == [
+        "- The probe, 12 of its 12 jobs: by P(AISPPO > row) [95% CI] of final returns, level with PPO (0.50 [0.50, 0.50]).",
+        "  Checks, by means of the last evaluations, level with PPO (0.50 [0.50, 0.50]).",
     ]
     with pytest.raises(ValueError, match="reading: interval"):
         readme.readme_verdict_line(declared_study(tmp_path, declaration.replace(", reading: interval", "")), runs, 12, 12)

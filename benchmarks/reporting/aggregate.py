@@ -250,7 +250,9 @@ def aggregate_lines(
     if not aggregate.compared:
         rows = [ours, *[row for row in settings["against"] if row != ours]]
         wanted = "every declared seed" if seeds is not None else "the same seeds"
-        return [f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."]
+        # The declared reading does not wait for every row: each row's is read once it and ours are complete.
+        waiting = f"Aggregate: no task yet where {', '.join(f'`{row}`' for row in rows)} have {wanted}{skipped}."
+        return [waiting, *reading_lines(settings, records, envs, seeds)]
     compared_words = (
         f"; the probability over {len(aggregate.compared)} task(s), those left out included" if aggregate.left_out else ""
     )
@@ -268,22 +270,45 @@ def aggregate_lines(
         iqm_shown = "—" if iqm is None else "{:.2f} ({:.2f} to {:.2f})".format(*iqm)
         shown = "" if improvement is None else "{:.2f} ({:.2f} to {:.2f})".format(*improvement)
         lines.append(f"| `{row}` | {iqm_shown} | {shown} |")
-    if settings.get("reading") == "interval" and seeds is not None:
-        declared = (
-            f"Reading (declared: ahead where the interval of P(`{ours}` > row) lies above 0.5, behind where it lies below,"
-            f" level where it holds 0.5; over all {len(envs)} tasks, each row once it and `{ours}` have every seed)"
-        )
-        verdicts = row_verdicts(settings, records, envs, seeds)
-        read = [f"{verdict.reading} `{row}`" for row, verdict in verdicts.items() if verdict is not None]
-        waiting = [f"`{row}`" for row, verdict in verdicts.items() if verdict is None]
-        words = [f"`{ours}` is {', '.join(read)}"] if read else []
-        words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []
-        lines += ["", f"{declared}: " + "; ".join(words) + "."]
-        lines += check_lines(settings, records, envs, seeds)
+    lines += reading_lines(settings, records, envs, seeds)
     if figure is not None and aggregate.tasks:
         profile_figure(aggregate, figure, labels, normalised=reference is not None)
         lines += ["", f"![performance profiles](figures/{figure.name})"]
     return lines
+
+
+def reading_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...] | None) -> list[str]:
+    """
+    The declared verdict (``aggregate: {reading: interval}``, ``row_verdicts``) in words, then its ``checks``.
+
+    :param settings: the declaration's ``aggregate``
+    :param records: row -> env -> job records
+    :param envs: the study's tasks
+    :param seeds: the study's declared seeds (None: no declared verdict is read)
+    :return: Markdown lines (none without a declared verdict)
+    """
+    if settings.get("reading") != "interval" or seeds is None:
+        return []
+    ours = settings["ours"]
+    declared = (
+        f"Reading (declared: ahead where the interval of P(`{ours}` > row) lies above 0.5, behind where it lies below,"
+        f" level where it holds 0.5; over all {len(envs)} tasks, each row once it and `{ours}` have every seed)"
+    )
+    words = _verdict_words(ours, row_verdicts(settings, records, envs, seeds), intervals=False)
+    return ["", f"{declared}: {words}.", *check_lines(settings, records, envs, seeds)]
+
+
+def _verdict_words(ours: str, verdicts: dict[str, Verdict | None], intervals: bool) -> str:
+    """``row_verdicts``'s readings in words: the rows read (with their intervals), then those still missing seeds."""
+    read = []
+    for row, verdict in verdicts.items():
+        if verdict is not None:
+            interval = " ({:.2f} [{:.2f}, {:.2f}])".format(*verdict.improvement) if intervals else ""
+            read.append(f"{verdict.reading} `{row}`{interval}")
+    waiting = [f"`{row}`" for row, verdict in verdicts.items() if verdict is None]
+    words = [f"`{ours}` is {', '.join(read)}"] if read else []
+    words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []
+    return "; ".join(words)
 
 
 def check_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[int, ...]) -> list[str]:
@@ -300,15 +325,8 @@ def check_lines(settings: dict, records: Records, envs: list[str], seeds: tuple[
     lines = []
     for check in settings.get("checks", []):
         verdicts = row_verdicts({**settings, "score": check["score"]}, records, envs, seeds)
-        read = [
-            "{} `{}` ({:.2f} [{:.2f}, {:.2f}])".format(verdict.reading, row, *verdict.improvement)
-            for row, verdict in verdicts.items()
-            if verdict is not None
-        ]
-        waiting = [f"`{row}`" for row, verdict in verdicts.items() if verdict is None]
-        words = [f"`{settings['ours']}` is {', '.join(read)}"] if read else []
-        words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []
-        lines += ["", f"Check, by {SCORE_WORDS[check['score']]} ({check['why']}): " + "; ".join(words) + "."]
+        words = _verdict_words(settings["ours"], verdicts, intervals=True)
+        lines += ["", f"Check, by {SCORE_WORDS[check['score']]} ({check['why']}): {words}."]
     return lines
 
 
