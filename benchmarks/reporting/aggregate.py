@@ -298,13 +298,26 @@ def reading_lines(settings: dict, records: Records, envs: list[str], seeds: tupl
     return ["", f"{declared}: {words}.", *check_lines(settings, records, envs, seeds)]
 
 
-def _verdict_words(ours: str, verdicts: dict[str, Verdict | None], intervals: bool) -> str:
-    """``row_verdicts``'s readings in words: the rows read (with their intervals), then those still missing seeds."""
-    read = []
+def verdict_phrases(
+    verdicts: dict[str, Verdict | None], name: Callable[[str], str] = "`{}`".format, intervals: bool = True
+) -> list[str]:
+    """
+    :param verdicts: ``row_verdicts``'s result
+    :param name: how a row is named (default: its name in backticks)
+    :param intervals: give each reading's P(``ours`` > row) and its interval
+    :return: each read verdict as "<reading> <row> (P [low, high])" (rows still missing seeds left out)
+    """
+    phrases = []
     for row, verdict in verdicts.items():
         if verdict is not None:
             interval = " ({:.2f} [{:.2f}, {:.2f}])".format(*verdict.improvement) if intervals else ""
-            read.append(f"{verdict.reading} `{row}`{interval}")
+            phrases.append(f"{verdict.reading} {name(row)}{interval}")
+    return phrases
+
+
+def _verdict_words(ours: str, verdicts: dict[str, Verdict | None], intervals: bool) -> str:
+    """``row_verdicts``'s readings in words: the rows read (with their intervals), then those still missing seeds."""
+    read = verdict_phrases(verdicts, intervals=intervals)
     waiting = [f"`{row}`" for row, verdict in verdicts.items() if verdict is None]
     words = [f"`{ours}` is {', '.join(read)}"] if read else []
     words += [f"seeds missing for {', '.join(waiting)}"] if waiting else []

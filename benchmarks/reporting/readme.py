@@ -11,7 +11,7 @@ import textwrap
 
 import numpy as np
 
-from .aggregate import SCORE_WORDS, aggregate_scores, row_verdicts
+from .aggregate import SCORE_WORDS, aggregate_scores, row_verdicts, verdict_phrases
 from .aggregates import Records, final_returns
 from .hidden_state import readme_hidden_state_lines
 from .markers import write_between_markers
@@ -210,25 +210,16 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
     if len(waiting) == len(verdicts):
         text = f"{lead}: the declared verdict against each row once it and {ours} have every seed of every task."
     else:
-        score = SCORE_WORDS[aggregate_settings.get("score", "final")]
-        text = f"{lead}: by P({ours} > row) [95% CI] of {score}, " + ", ".join(_read_words(verdicts, labels))
+        score, named = SCORE_WORDS[aggregate_settings.get("score", "final")], lambda row: labels.get(row, row)
+        text = f"{lead}: by P({ours} > row) [95% CI] of {score}, " + ", ".join(verdict_phrases(verdicts, named))
         text += f"; seeds missing for {', '.join(waiting)}." if waiting else "."
         checks = [
-            f"by {SCORE_WORDS[check['score']]}, " + ", ".join(_read_words(checked, labels))
+            f"by {SCORE_WORDS[check['score']]}, " + ", ".join(verdict_phrases(checked, named))
             for check in aggregate_settings.get("checks", [])
             if (checked := row_verdicts({**aggregate_settings, "score": check["score"]}, records, envs, study.seeds))
         ]
         text += f" Checks, {'; '.join(checks)}." if checks else ""
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
-
-
-def _read_words(verdicts: dict, labels: dict[str, str]) -> list[str]:
-    """:return: each read verdict as "<reading> <row's label> (P [low, high])" (rows still missing seeds left out)"""
-    return [
-        f"{verdict.reading} {labels.get(row, row)} ({'{:.2f} [{:.2f}, {:.2f}]'.format(*verdict.improvement)})"
-        for row, verdict in verdicts.items()
-        if verdict is not None
-    ]
 
 
 def readme_pair_line(study: Study, records: Records, finished: int, declared: int) -> list[str]:
