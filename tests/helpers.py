@@ -109,11 +109,14 @@ def reporting_module(name: str):
 
 
 def benchmark_script(name: str):
-    """A script of benchmarks/ (``learning``, ``throughput``, ...), imported from its file."""
+    """A script of benchmarks/ (``learning``, ``throughput``, ...), imported from its file with benchmarks/ on the path."""
     import importlib.util
+    import sys
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
+    if str(root / "benchmarks") not in sys.path:
+        sys.path.insert(0, str(root / "benchmarks"))  # as running the script puts it: it imports its siblings
     spec = importlib.util.spec_from_file_location(name, root / "benchmarks" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -1,18 +1,16 @@
 """The study declarations' format (benchmarks/studies.py): per-row and per-task seeds, jobs_of, task folders."""
 
-import importlib.util
 from pathlib import Path
 
 import pytest
+
+from tests.helpers import benchmark_script
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _studies():
-    spec = importlib.util.spec_from_file_location("studies", ROOT / "benchmarks" / "studies.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return benchmark_script("studies")
 
 
 BASE = """
