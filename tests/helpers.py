@@ -96,28 +96,30 @@ def fake_result(
     (folder / f"{algo}__{env}__{seed}.json").write_text(json.dumps(record))
 
 
-def reporting_module(name: str):
-    """A module of benchmarks/reporting, imported as benchmarks/report.py imports it (benchmarks/ on the path)."""
-    import importlib
+def _benchmarks_on_path():
+    """:return: benchmarks/, put first on the import path as running one of its scripts puts it (they import siblings)"""
     import sys
     from pathlib import Path
 
-    benchmarks = str(Path(__file__).resolve().parents[1] / "benchmarks")
-    if benchmarks not in sys.path:
-        sys.path.insert(0, benchmarks)
+    benchmarks = Path(__file__).resolve().parents[1] / "benchmarks"
+    if str(benchmarks) not in sys.path:
+        sys.path.insert(0, str(benchmarks))
+    return benchmarks
+
+
+def reporting_module(name: str):
+    """A module of benchmarks/reporting, imported as benchmarks/report.py imports it (benchmarks/ on the path)."""
+    import importlib
+
+    _benchmarks_on_path()
     return importlib.import_module(f"reporting.{name}")
 
 
 def benchmark_script(name: str):
     """A script of benchmarks/ (``learning``, ``throughput``, ...), imported from its file with benchmarks/ on the path."""
     import importlib.util
-    import sys
-    from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
-    if str(root / "benchmarks") not in sys.path:
-        sys.path.insert(0, str(root / "benchmarks"))  # as running the script puts it: it imports its siblings
-    spec = importlib.util.spec_from_file_location(name, root / "benchmarks" / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(name, _benchmarks_on_path() / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

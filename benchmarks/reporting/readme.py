@@ -213,11 +213,11 @@ def readme_verdict_line(study: Study, records: Records, finished: int, declared:
         score, named = SCORE_WORDS[aggregate_settings.get("score", "final")], lambda row: labels.get(row, row)
         text = f"{lead}: by P({ours} > row) [95% CI] of {score}, " + ", ".join(verdict_phrases(verdicts, named))
         text += f"; seeds missing for {', '.join(waiting)}." if waiting else "."
-        checks = [
-            f"by {SCORE_WORDS[check['score']]}, " + ", ".join(verdict_phrases(checked, named))
-            for check in aggregate_settings.get("checks", [])
-            if (checked := row_verdicts({**aggregate_settings, "score": check["score"]}, records, envs, study.seeds))
-        ]
+        # A check's rows are complete where the verdict's are: only the score differs.
+        checks = []
+        for check in aggregate_settings.get("checks", []):
+            checked = row_verdicts({**aggregate_settings, "score": check["score"]}, records, envs, study.seeds)
+            checks.append(f"by {SCORE_WORDS[check['score']]}, " + ", ".join(verdict_phrases(checked, named)))
         text += f" Checks, {'; '.join(checks)}." if checks else ""
     return textwrap.wrap(text, width=120, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
 
